@@ -1,0 +1,1 @@
+"""The ``graspbench`` command line: one console script, one module per subcommand."""

@@ -1,0 +1,60 @@
+"""``graspbench info PATH``: what a dataset holds."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+NAME = "info"
+HELP = "summarise a dataset: episodes, frames, objects, label balance, hand"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("path", help="dataset root (folder with meta/ and data/)")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def summarise(ds) -> dict:
+    eps = ds.episodes
+    labels = eps["label"].value_counts().to_dict()
+    return {
+        "path": str(ds.root),
+        "episodes": int(len(ds)),
+        "frames": int(ds.lengths.sum()),
+        "frames_per_episode": {"min": int(ds.lengths.min()), "mean": float(np.mean(ds.lengths)), "max": int(ds.lengths.max())},
+        "fps": ds.fps,
+        "labels": {k: int(v) for k, v in sorted(labels.items())},
+        "objects": {k: int(v) for k, v in eps["object_id"].value_counts().sort_index().items()},
+        "strategies": {k: int(v) for k, v in eps["strategy"].value_counts().sort_index().items()},
+        "rigs": sorted(eps["rig"].unique().tolist()),
+        "hand": {
+            "name": ds.hand.name,
+            "joints": list(ds.hand.joint_names),
+            "pads": {p.name: f"{p.rows}x{p.cols} @ {p.pitch_m * 1000:g} mm, {p.range_kpa:g} kPa" for p in ds.hand.pads},
+            "urdf": ds.hand.urdf,
+        },
+    }
+
+
+def run(args) -> int:
+    from graspbench.dataset import load
+
+    summary = summarise(load(args.path))
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    print(f"dataset   {summary['path']}")
+    print(f"episodes  {summary['episodes']}  frames {summary['frames']}  "
+          f"(per episode {summary['frames_per_episode']['min']}-{summary['frames_per_episode']['max']}, "
+          f"{summary['fps']:g} fps)")
+    total = max(summary["episodes"], 1)
+    print("labels    " + ", ".join(f"{k} {v} ({100 * v / total:.1f}%)" for k, v in summary["labels"].items()))
+    print("objects   " + ", ".join(f"{k} {v}" for k, v in summary["objects"].items()))
+    print("strategy  " + ", ".join(f"{k} {v}" for k, v in summary["strategies"].items()))
+    print("rigs      " + ", ".join(summary["rigs"]))
+    hand = summary["hand"]
+    print(f"hand      {hand['name']}: {len(hand['joints'])} joints ({', '.join(hand['joints'])})")
+    for pad, desc in hand["pads"].items():
+        print(f"  pad     {pad}: {desc}")
+    return 0

@@ -158,8 +158,8 @@ def iter_problems(root: str | Path) -> Iterator[Problem]:
                 yield Problem(rel, f"wrong shape ({str(exc).split(': ')[-1]})", field=key)
                 continue
             except (pa.ArrowInvalid, OSError) as exc:
-                yield Problem(rel, f"unreadable column ({str(exc).splitlines()[0]})", field=key)
-                continue
+                yield Problem(rel, f"unreadable parquet ({str(exc).splitlines()[0]})", field=key)
+                break  # the rest of a corrupt file would only repeat this
             if key in fields:
                 finding = check_episode_value(fields[key], values)
                 varies = values[1:] != values[:-1]

@@ -25,6 +25,7 @@ Examples
 from __future__ import annotations
 
 import logging
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -147,7 +148,11 @@ class GraspDatasetWriter:
         task = f"grasp the {meta.object_class}"
         for frame in self._frames:
             self._dataset.add_frame({**frame, **columns, "task": task})
-        with SuppressProgressBars():  # datasets' per-episode "Map" bars drown a recorder's own bar
+        with SuppressProgressBars(), warnings.catch_warnings():
+            # datasets' per-episode "Map" bars drown a recorder's own bar; and datasets encodes the
+            # (1,)-shaped arrays lerobot requires for scalar features with float(array), which
+            # numpy >= 1.25 deprecates (harmless: exactly one element).
+            warnings.filterwarnings("ignore", "Conversion of an array with ndim > 0", DeprecationWarning)
             self._dataset.save_episode()
         self._frames = []
         return self._dataset.meta.total_episodes - 1

@@ -111,19 +111,29 @@ class _Store:
         return () if shape == (1,) else shape
 
     def column(self, key: str) -> np.ndarray:
-        if key not in self._columns:
-            shape = self.shape_of(key) if key in self.features else ()
-            parts = []
+        return self.columns([key])[key]
+
+    def columns(self, keys: Iterable[str]) -> dict[str, np.ndarray]:
+        """Read every key not cached yet in one pass per file (pyarrow decodes columns in parallel)."""
+        keys = list(dict.fromkeys(keys))
+        missing = [k for k in keys if k not in self._columns]
+        if missing:
+            parts: dict[str, list[np.ndarray]] = {k: [] for k in missing}
             for path in self.files:
                 try:
-                    table = pq.read_table(path, columns=[key])
+                    parquet = pq.ParquetFile(path)
+                    absent = [k for k in missing if k not in parquet.schema_arrow.names]
+                    if absent:
+                        raise SchemaError(f"{path}: field {absent[0]}: missing column")
+                    table = parquet.read(columns=missing)
                 except (pa.ArrowInvalid, OSError) as exc:
                     raise DatasetError(f"{path}: unreadable parquet ({str(exc).splitlines()[0]})") from None
-                except KeyError:
-                    raise SchemaError(f"{path}: field {key}: missing column") from None
-                parts.append(arrow_to_numpy(table.column(0), shape, source=f"{path}: field {key}"))
-            self._columns[key] = np.concatenate(parts) if len(parts) > 1 else parts[0]
-        return self._columns[key]
+                for k in missing:
+                    shape = self.shape_of(k) if k in self.features else ()
+                    parts[k].append(arrow_to_numpy(table.column(k), shape, source=f"{path}: field {k}"))
+            for k, chunks in parts.items():
+                self._columns[k] = np.concatenate(chunks) if len(chunks) > 1 else chunks[0]
+        return {k: self._columns[k] for k in keys}
 
 
 class GraspDataset:
@@ -202,8 +212,15 @@ class GraspDataset:
 
     def final_frame(self, key: str) -> np.ndarray:
         """The static frame before lifting of every episode: ``(n_episodes, *shape)``."""
-        self._require(feature_modality(key), key)
-        return self._store.column(key)[self._store.offsets[self._pos + 1] - 1]
+        return self.final_frames([key])[key]
+
+    def final_frames(self, keys: Iterable[str]) -> dict[str, np.ndarray]:
+        """Final frames of several features, read together (faster than one at a time)."""
+        keys = list(keys)
+        for key in keys:
+            self._require(feature_modality(key), key)
+        last = self._store.offsets[self._pos + 1] - 1
+        return {k: v[last] for k, v in self._store.columns(keys).items()}
 
     def sequence(self, key: str) -> Ragged:
         """Every frame of every episode, as one :class:`Ragged` block."""
@@ -221,8 +238,11 @@ class GraspDataset:
 
     def tactile(self, *, final: bool = True) -> dict[str, np.ndarray | Ragged]:
         """Readings of every pad, keyed by pad name (final frames, or sequences)."""
-        get = self.final_frame if final else self.sequence
-        return {p: get(schema.tactile_key(p)) for p in self.hand.pad_names}
+        keys = [schema.tactile_key(p) for p in self.hand.pad_names]
+        if final:
+            return dict(zip(self.hand.pad_names, self.final_frames(keys).values()))
+        self._store.columns(keys)
+        return {p: self.sequence(k) for p, k in zip(self.hand.pad_names, keys)}
 
     def episode_field(self, name: str) -> np.ndarray:
         """One per-episode field, e.g. ``"approach"`` -> ``(n_episodes, 3)``."""

@@ -34,17 +34,22 @@ def _origin(ep: EntryPoint) -> str:
     return f"{ep.value} (from {dist.name if dist else 'unknown distribution'})"
 
 
-def available_predictors() -> dict[str, EntryPoint]:
-    """Installed predictors by name; raises ``RegistryError`` on a name registered twice."""
+def registered(group: str, what: str) -> dict[str, EntryPoint]:
+    """Entry points of ``group`` by name; raises ``RegistryError`` on a name registered twice."""
     found: dict[str, EntryPoint] = {}
-    for ep in entry_points(group=GROUP):
+    for ep in entry_points(group=group):
         other = found.get(ep.name)
         if other is not None and other.value != ep.value:
             raise RegistryError(
-                f"predictor name collision: {ep.name!r} is registered by {_origin(other)} and by {_origin(ep)}"
+                f"{what} name collision: {ep.name!r} is registered by {_origin(other)} and by {_origin(ep)}"
             )
         found[ep.name] = ep
     return dict(sorted(found.items()))
+
+
+def available_predictors() -> dict[str, EntryPoint]:
+    """Installed predictors by name; raises ``RegistryError`` on a name registered twice."""
+    return registered(GROUP, "predictor")
 
 
 def _load_file_class(spec: str) -> type:
@@ -98,4 +103,4 @@ def make_predictor(spec: str, **params):
     return cls(**params)
 
 
-__all__ = ["GROUP", "available_predictors", "make_predictor", "predictor_card", "resolve_predictor"]
+__all__ = ["GROUP", "available_predictors", "registered", "make_predictor", "predictor_card", "resolve_predictor"]

@@ -15,7 +15,7 @@ import sys
 
 from graspbench.errors import GraspbenchError
 
-SUBCOMMANDS = ("info", "validate", "check", "predictors", "demo")
+SUBCOMMANDS = ("info", "validate", "record", "check", "predictors", "demo")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,45 @@
+"""What a recording asks of a rig, and how rigs are found (entry points in ``graspbench.rigs``).
+
+Rigs are registered by name, as LeRobot registers robot types: ``--rig pybullet`` resolves the
+entry point ``pybullet`` of the group ``graspbench.rigs`` to a callable ``record(request) -> Path``.
+The core never imports a rig by name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from graspbench.errors import RegistryError
+from graspbench.registry import registered
+
+RIG_GROUP = "graspbench.rigs"
+
+
+@dataclass(frozen=True)
+class RecordRequest:
+    """A recording: what to record, where, and how to run it."""
+
+    out: Path
+    recipe: str | None = None
+    episodes: int | None = None
+    seed: int = 0
+    objects: tuple[str, ...] = ()
+    scales: tuple[float, ...] = ()
+    strategies: tuple[str, ...] = ()
+    balanced: bool | None = None  # None: the recipe's choice
+    workers: int = 1
+    scheduler: str | None = None  # address of a Dask scheduler, e.g. tcp://127.0.0.1:8786
+    resume: bool = False
+    gui: bool = False
+    progress: bool = True
+
+
+def resolve_rig(name: str):
+    rigs = registered(RIG_GROUP, "rig")
+    if name not in rigs:
+        raise RegistryError(f"unknown rig {name!r}; installed: {', '.join(rigs) or 'none'}")
+    try:
+        return rigs[name].load()
+    except Exception as exc:
+        raise RegistryError(f"rig {name!r}: loading {rigs[name].value} failed ({exc})") from exc

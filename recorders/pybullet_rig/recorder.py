@@ -1,0 +1,295 @@
+"""``graspbench record --rig pybullet``: run trials in parallel, survive interruption, write the dataset.
+
+Every finished trial is checkpointed at once as ``<out>.recording/trials/<index>.npz`` (written to a
+temporary name and renamed, so a kill leaves either a whole trial or none). Trials are numbered
+and fully determined by (recipe, seed, index), so workers may finish them in any order and
+``--resume`` re-runs exactly the missing ones. Selection only ever looks at the longest run of
+consecutive finished indices, so the kept episodes do not depend on the number of workers or on
+interruptions: unbalanced keeps trials ``0..N-1``; balanced keeps the first N/2 stable and N/2
+unstable trials in index order. Trials in which the hand never touched the object are not kept.
+When the selection is complete the dataset is written through lerobot in index order into a
+temporary folder, validated, and renamed to ``--out``; then the checkpoints are removed.
+
+Trials run in this process (``--workers 1``), in a local process pool, or on a Dask cluster
+(``--scheduler tcp://HOST:PORT``).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import shutil
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, replace
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from graspbench.errors import DatasetError, GraspbenchError
+from graspbench.recording import RecordRequest
+from graspbench.validate import validate
+from graspbench.writer import EpisodeMeta, GraspDatasetWriter
+from recorders.pybullet_rig.recipes import Recipe, get_recipe
+from recorders.pybullet_rig.sim_hand import hand_description
+from recorders.pybullet_rig.strategies import plan_grasp
+
+log = logging.getLogger(__name__)
+_CLIENT: dict[str, int] = {}
+
+
+def _client(gui: bool = False) -> int:
+    import pybullet as p
+
+    key = "gui" if gui else "direct"
+    if key not in _CLIENT:
+        _CLIENT[key] = p.connect(p.GUI if gui else p.DIRECT)
+    return _CLIENT[key]
+
+
+def simulate(recipe: Recipe, seed: int, index: int, *, gui: bool = False, settings=None):
+    """Run trial ``index`` of ``recipe`` with ``seed``; returns the :class:`TrialResult`."""
+    import pybullet as p
+
+    from recorders.pybullet_rig.trial import run_trial
+
+    obj, strategy, rng = recipe.trial(index, seed)
+    plan = plan_grasp(strategy, obj, obj.mesh().vertices, rng)
+    return run_trial(p, _client(gui), obj, plan, settings or recipe.settings, rng=rng, seed=int(seed) * 1_000_003 + index)
+
+
+def _save(path: Path, result) -> None:
+    frames = result.frames
+    arrays = {f"tactile.{pad}": np.stack([f["tactile"][pad] for f in frames]) for pad in frames[0]["tactile"]}
+    for key in ("state", "wrist_pose", "object_pose", "action"):
+        arrays[key] = np.stack([np.asarray(f[key], np.float32) for f in frames])
+    meta = {k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v) for k, v in asdict(result.meta).items()}
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as fh:
+        np.savez(fh, meta=json.dumps(meta), analytic_stable=result.analytic_stable, contact=result.contact, **arrays)
+        fh.flush()
+        os.fsync(fh.fileno())
+    tmp.replace(path)
+
+
+def load_trial(path: Path) -> tuple[list[dict], EpisodeMeta, dict]:
+    with np.load(path) as z:
+        meta = json.loads(str(z["meta"]))
+        pads = [k[len("tactile."):] for k in z.files if k.startswith("tactile.")]
+        n = len(z["state"])
+        frames = [
+            {
+                "tactile": {pad: z[f"tactile.{pad}"][t] for pad in pads},
+                **{key: z[key][t] for key in ("state", "wrist_pose", "object_pose", "action")},
+            }
+            for t in range(n)
+        ]
+        extra = {"analytic_stable": bool(z["analytic_stable"]), "contact": bool(z["contact"])}
+    return frames, EpisodeMeta(**meta), extra
+
+
+def run_and_save(recipe: Recipe, seed: int, index: int, trials_dir: str) -> tuple[int, str, bool, float]:
+    """Worker entry point: one trial, checkpointed. Returns (index, label, contact, seconds)."""
+    start = time.perf_counter()
+    try:
+        result = simulate(recipe, seed, index)
+    except Exception as exc:  # a physics failure skips this trial instead of stalling the recording
+        Path(trials_dir, f"{index:07d}.failed").write_text(f"{type(exc).__name__}: {exc}\n")
+        return index, "failed", False, time.perf_counter() - start
+    _save(Path(trials_dir, f"{index:07d}.npz"), result)
+    return index, result.meta.label, result.contact, time.perf_counter() - start
+
+
+def _scan(trials: Path) -> dict[int, str]:
+    """Finished trials: index -> label, or "skip" for failed or contact-free trials."""
+    done: dict[int, str] = {}
+    for path in trials.glob("*.failed"):
+        done[int(path.stem)] = "skip"
+    for path in trials.glob("*.npz"):
+        try:
+            with np.load(path) as z:
+                done[int(path.stem)] = json.loads(str(z["meta"]))["label"] if bool(z["contact"]) else "skip"
+        except Exception:  # a checkpoint cut short by a crash of the disk, not of us: redo it
+            path.unlink()
+    return done
+
+
+def select(done: dict[int, str], n: int, balanced: bool) -> tuple[list[int] | None, int]:
+    """Kept indices once the selection is complete (else None), and the length of the finished prefix."""
+    prefix = 0
+    while prefix in done:
+        prefix += 1
+    if not balanced:
+        kept = [i for i in range(prefix) if done[i] != "skip"][:n]
+        return (kept if len(kept) == n else None), prefix
+    need = {"stable": (n + 1) // 2, "unstable": n // 2}
+    picked = {"stable": [], "unstable": []}
+    for i in range(prefix):
+        label = done[i]
+        if label in picked and len(picked[label]) < need[label]:
+            picked[label].append(i)
+    complete = all(len(picked[k]) == need[k] for k in need)
+    return (sorted(picked["stable"] + picked["unstable"]) if complete else None), prefix
+
+
+def _next_batch(done: dict[int, str], n: int, balanced: bool, prefix: int, width: int) -> list[int]:
+    labels = [done[i] for i in range(prefix)]
+    if balanced:
+        counts = {k: labels.count(k) for k in ("stable", "unstable")}
+        need = {"stable": (n + 1) // 2, "unstable": n // 2}
+        deficit = max(need[k] - counts[k] for k in need)
+        rate = min(max(counts[k] / max(prefix, 1), 0.05) for k in need) if prefix >= 8 else 0.5
+        size = int(np.clip(np.ceil(deficit / rate), width, 20 * width))
+    else:
+        size = max(n - sum(label != "skip" for label in labels), width)
+    batch, i = [], prefix
+    while len(batch) < size:
+        if i not in done:
+            batch.append(i)
+        i += 1
+    return batch
+
+
+class _Progress:
+    def __init__(self, enabled: bool, n: int):
+        from tqdm import tqdm
+
+        self.bar = tqdm(unit="trial", desc="trials", disable=not enabled, dynamic_ncols=True)
+        self.n, self.start, self.ran = n, time.perf_counter(), 0
+
+    def update(self, done: dict[int, str]) -> None:
+        self.ran += 1
+        labels = list(done.values())
+        rate = self.ran / max(time.perf_counter() - self.start, 1e-9)
+        self.bar.set_postfix_str(f"{rate:.2f} trials/s, stable {labels.count('stable')}, unstable "
+                                 f"{labels.count('unstable')}, skipped {labels.count('skip')}", refresh=False)
+        self.bar.update()
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _effective_recipe(request: RecordRequest) -> Recipe:
+    recipe = get_recipe(request.recipe or "sim-hierarchy")
+    if request.objects or request.scales or request.strategies:
+        combos = [c for c in recipe.combos
+                  if (not request.objects or c[0] in request.objects)
+                  and (not request.scales or c[1] in request.scales)
+                  and (not request.strategies or c[2] in request.strategies)]
+        if not combos:
+            raise DatasetError(f"recipe {recipe.id}: no (object, scale, strategy) left after the --objects/--scales/--strategies filters")
+        recipe = replace(recipe, combos=tuple(combos))
+    return recipe
+
+
+def _manifest(recipe: Recipe, request: RecordRequest, n: int, balanced: bool) -> dict:
+    return {"recipe": recipe.id, "combos": [list(c) for c in recipe.combos], "seed": request.seed,
+            "episodes": n, "balanced": balanced, "settings": repr(recipe.settings)}
+
+
+def record(request: RecordRequest) -> Path:
+    """Record a dataset as ``request`` says; see the module docstring."""
+    recipe = _effective_recipe(request)
+    n = request.episodes or recipe.default_episodes
+    balanced = recipe.balanced if request.balanced is None else request.balanced
+    if n < 1 or (balanced and n < 2):
+        raise DatasetError(f"--episodes {n}: need at least {2 if balanced else 1}")
+    out = Path(request.out)
+    work = out.with_name(out.name + ".recording")
+    trials = work / "trials"
+    manifest = _manifest(recipe, request, n, balanced)
+    if out.exists():
+        raise DatasetError(f"{out}: already exists; graspbench never records into an existing dataset")
+    if work.exists():
+        if not request.resume:
+            raise DatasetError(f"{work}: an interrupted recording is here; pass --resume to continue it, or remove it")
+        old = json.loads((work / "manifest.json").read_text())
+        changed = [k for k in manifest if old.get(k) != manifest[k]]
+        if changed:
+            raise DatasetError(f"{work}: --resume with a different {changed[0]} ({old.get(changed[0])!r} was recorded)")
+    elif request.resume:
+        raise DatasetError(f"{out}: nothing to resume (no {work.name} next to it)")
+    else:
+        trials.mkdir(parents=True)
+        (work / "manifest.json").write_text(json.dumps(manifest, indent=2))
+
+    done = _scan(trials)
+    progress = _Progress(request.progress, n)
+    workers = 1 if request.gui else max(1, request.workers)
+    try:
+        kept = _run(recipe, request, n, balanced, trials, done, progress, workers)
+    finally:
+        progress.close()
+    path = _write(out, kept, trials, recipe, request)
+    shutil.rmtree(work)
+    return path
+
+
+def _run(recipe, request, n, balanced, trials, done, progress, workers) -> list[int]:
+    executor = None
+    client = None
+    try:
+        while True:
+            kept, prefix = select(done, n, balanced)
+            if kept is not None:
+                return kept
+            if prefix > 50 * n + 100:
+                raise DatasetError(f"gave up after {prefix} trials: too few of one class for a balanced set of {n}")
+            batch = _next_batch(done, n, balanced, prefix, width=2 * workers)
+            if request.scheduler:
+                if client is None:
+                    from distributed import Client
+
+                    client = Client(request.scheduler)
+                futures = client.map(run_and_save, [recipe] * len(batch), [request.seed] * len(batch), batch,
+                                     [str(trials)] * len(batch), pure=False)
+                from distributed import as_completed as dask_completed
+
+                results = (f.result() for f in dask_completed(futures))
+            elif workers > 1:
+                if executor is None:
+                    executor = ProcessPoolExecutor(workers, mp_context=get_context("spawn"))
+                futures = [executor.submit(run_and_save, recipe, request.seed, i, str(trials)) for i in batch]
+                results = (f.result() for f in as_completed(futures))
+            else:
+                if request.gui:
+                    _client(gui=True)
+                results = (_inline(recipe, request, i, trials) for i in batch)
+            for index, label, contact, _ in results:
+                done[index] = label if contact and label != "failed" else "skip"
+                progress.update(done)
+    finally:
+        if executor is not None:
+            executor.shutdown(cancel_futures=True)
+        if client is not None:
+            client.close()
+
+
+def _inline(recipe, request, index, trials):
+    if request.gui:
+        start = time.perf_counter()
+        result = simulate(recipe, request.seed, index, gui=True)
+        _save(trials / f"{index:07d}.npz", result)
+        return index, result.meta.label, result.contact, time.perf_counter() - start
+    return run_and_save(recipe, request.seed, index, str(trials))
+
+
+def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: RecordRequest) -> Path:
+    tmp = out.with_name(out.name + ".writing")
+    shutil.rmtree(tmp, ignore_errors=True)  # a write cut short: the checkpoints are still there
+    from tqdm import tqdm
+
+    with GraspDatasetWriter.create(tmp, hand_description(), repo_id=f"local/{out.name}",
+                                   fps=recipe.settings.physics.fps, robot_type="graspbench_sdh_pybullet") as writer:
+        for index in tqdm(kept, desc="writing episodes", unit="ep", disable=not request.progress):
+            frames, meta, _ = load_trial(trials / f"{index:07d}.npz")
+            for frame in frames:
+                writer.add_frame(**frame)
+            writer.save_episode(meta)
+    problems = validate(tmp)
+    if problems:
+        raise GraspbenchError(f"{tmp}: the recorded dataset fails validation: {problems[0]}")
+    tmp.replace(out)
+    return out

@@ -1,0 +1,269 @@
+"""One simulated grasp trial: place the hand, preshape, close, record, test the outcome, label it.
+
+1. The object stands at the origin, held by a fixture (a fixed constraint of limited force that
+   stands in for the support surface and lets the fingers push the object a little).
+2. The hand is placed by a :class:`~recorders.pybullet_rig.strategies.GraspPlan` (backed off along
+   the approach until it does not overlap the object) and preshaped.
+3. The flexion joints close with constant torques; frames are recorded at ``fps`` from the first
+   hand-object contact until the joints are still (steady state) or ``close_s`` runs out.
+4. The analytic quality of the steady-state contacts is computed (:mod:`.quality`).
+5. The fixture lets go and the outcome test runs: ``"staged"`` (thesis 3.2.3 / 3.4.3: lift,
+   transport, rotate +-120 deg about the approach, push; stable once "rotated" is reached) or
+   ``"lift"`` (chapter 4: lift 5 cm; stable if the object neither slips nor rotates in the hand).
+   Each stage holds while the object's drift and rotation relative to the hand stay below the
+   thresholds; the continuous drift and rotation are kept, since labels near a threshold are fragile.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from graspbench.writer import EpisodeMeta
+from recorders.pybullet_rig import quat
+from recorders.pybullet_rig.objects import ObjectSpec, create_body
+from recorders.pybullet_rig.quality import QualityThresholds, grasp_quality
+from recorders.pybullet_rig.sim_hand import PALM_COM, SimHand
+from recorders.pybullet_rig.strategies import GraspPlan
+from recorders.pybullet_rig.tactile import TactileModel
+
+OBJECT_GROUP = 2  # collision filter group of the grasped object; pad rays see nothing else
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """Contact-accurate defaults: about 1 mm worst penetration on these objects."""
+
+    dt: float = 1 / 500
+    solver_iterations: int = 50
+    fps: int = 50
+
+
+@dataclass(frozen=True)
+class OutcomeTest:
+    kind: str = "staged"  # "staged" or "lift"
+    lift_m: float = 0.10
+    transport_m: float = 0.15
+    rotate_deg: float = 120.0
+    push_n: float = 3.0
+    max_drift_m: float = 0.02
+    max_rotation_deg: float = 20.0
+
+    def __post_init__(self):
+        if self.kind not in ("staged", "lift"):
+            raise ValueError(f"outcome test kind {self.kind!r}: expected 'staged' or 'lift'")
+
+
+@dataclass(frozen=True)
+class TrialSettings:
+    physics: PhysicsSettings = field(default_factory=PhysicsSettings)
+    tactile: TactileModel = field(default_factory=TactileModel)
+    outcome: OutcomeTest = field(default_factory=OutcomeTest)
+    thresholds: QualityThresholds = field(default_factory=QualityThresholds)
+    close_s: float = 1.2
+    torques: tuple[float, ...] = (0.6, 0.35) * 3  # proximal, distal per finger (N.m)
+    fixture_force_factor: float = 1.5  # fixture holds up to this many times the object's weight
+    tracker_noise_m: float = 0.002  # object pose "as a tracker sees it"; 0 switches it off
+    tracker_noise_deg: float = 1.0
+    sensor_noise: bool = True
+
+
+@dataclass
+class TrialResult:
+    frames: list[dict]
+    meta: EpisodeMeta
+    analytic_stable: bool
+    contact: bool
+
+
+def _relative(hand_pose: np.ndarray, obj_pos, obj_orn) -> tuple[np.ndarray, np.ndarray]:
+    """Object position and orientation in the wrist frame."""
+    inv = quat.conj(hand_pose[3:])
+    return quat.rotate(inv, np.asarray(obj_pos) - hand_pose[:3]), quat.mul(inv, np.asarray(obj_orn))
+
+
+class _Sim:
+    """A PyBullet world with one object and the hand."""
+
+    def __init__(self, p, client, obj: ObjectSpec, plan: GraspPlan, settings: TrialSettings,
+                 object_orientation=(0.0, 0.0, 0.0, 1.0)):
+        self.p, self.c, self.settings = p, client, settings
+        ph = settings.physics
+        p.resetSimulation(physicsClientId=client)
+        p.setPhysicsEngineParameter(fixedTimeStep=ph.dt, numSolverIterations=ph.solver_iterations,
+                                    deterministicOverlappingPairs=1, physicsClientId=client)
+        p.setGravity(0, 0, -9.81, physicsClientId=client)
+        self.obj = create_body(p, client, obj, [0, 0, 0], list(object_orientation))
+        p.setCollisionFilterGroupMask(self.obj, -1, OBJECT_GROUP, 0xFFFF, physicsClientId=client)
+        self.spec = obj
+        mass = p.getDynamicsInfo(self.obj, -1, physicsClientId=client)[0]
+        self.fixture = p.createConstraint(self.obj, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 0],
+                                          childFrameOrientation=list(object_orientation), physicsClientId=client)
+        p.changeConstraint(self.fixture, maxForce=settings.fixture_force_factor * mass * 9.81 + 1.0, physicsClientId=client)
+        self.mass = mass
+        self.hand = SimHand(p, client, plan.wrist_position, plan.wrist_quaternion)
+        self.hand.set_preshape(plan.preshape)
+        self.steps_per_frame = max(1, round(1 / (ph.fps * ph.dt)))
+
+    def step(self, n: int = 1):
+        for _ in range(n):
+            self.hand.reapply_torques()
+            self.p.stepSimulation(physicsClientId=self.c)
+
+    def in_contact(self) -> bool:
+        return bool(self.p.getContactPoints(self.hand.id, self.obj, physicsClientId=self.c))
+
+    def object_pose(self):
+        return self.p.getBasePositionAndOrientation(self.obj, physicsClientId=self.c)
+
+
+def _back_off(sim: _Sim, plan: GraspPlan) -> np.ndarray:
+    """Move the wrist back along the approach until the hand does not overlap the object."""
+    p, c = sim.p, sim.c
+    wrist = np.asarray(plan.wrist_position, float)
+    for _ in range(60):
+        p.performCollisionDetection(physicsClientId=c)
+        if not any(cp[8] < -1e-4 for cp in p.getClosestPoints(sim.hand.id, sim.obj, 0.0, physicsClientId=c)):
+            break
+        wrist = wrist - plan.approach * 0.002
+        sim.hand.move_wrist(wrist, plan.wrist_quaternion)
+        com = wrist + quat.rotate(np.asarray(plan.wrist_quaternion), PALM_COM)
+        p.resetBasePositionAndOrientation(sim.hand.id, com.tolist(), list(plan.wrist_quaternion), physicsClientId=c)
+    return wrist
+
+
+def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialSettings, *,
+              rng: np.random.Generator, seed: int, object_orientation=(0.0, 0.0, 0.0, 1.0)) -> TrialResult:
+    """Run one trial in ``client`` and return its frames and episode fields.
+
+    The object's centre of mass is at the origin, turned by ``object_orientation`` (a lying box).
+    """
+    sim = _Sim(p, client, obj, plan, settings, object_orientation)
+    wrist = _back_off(sim, plan)
+    sensor_rng = rng if settings.sensor_noise else None
+    tracker = settings.tracker_noise_m > 0 or settings.tracker_noise_deg > 0
+
+    def frame() -> dict:
+        pos, orn = sim.object_pose()
+        if tracker:
+            pos = np.asarray(pos) + rng.normal(0, settings.tracker_noise_m, 3)
+            wobble = rng.normal(0, np.deg2rad(settings.tracker_noise_deg), 3)
+            orn = quat.mul(quat.from_axis_angle(wobble, np.linalg.norm(wobble)), np.asarray(orn)) if wobble.any() else orn
+        return {
+            "tactile": sim.hand.sense(sim.obj, settings.tactile, sensor_rng, object_mask=OBJECT_GROUP),
+            "state": sim.hand.joint_angles(),
+            "wrist_pose": sim.hand.wrist_pose(),
+            "object_pose": np.concatenate([pos, orn]),
+            "action": sim.hand.action(),
+        }
+
+    # Close and record from first contact to steady state.
+    sim.hand.close(np.asarray(settings.torques))
+    frames: list[dict] = []
+    steps = int(settings.close_s / settings.physics.dt)
+    still = 0
+    contact = False
+    for step in range(steps):
+        sim.step()
+        contact = contact or sim.in_contact()
+        if contact and step % sim.steps_per_frame == 0:
+            frames.append(frame())
+        moving = np.abs(sim.hand.joint_velocities()).max() > 0.02
+        still = 0 if moving else still + 1
+        if step * settings.physics.dt > 0.2 and still * settings.physics.dt >= 0.1:
+            break
+    if not frames or not sim.in_contact():
+        frames.append(frame())  # the static frame is always recorded, even without contact
+    contact = sim.in_contact()
+
+    # Analytic quality from the steady-state contacts.
+    cps = p.getContactPoints(sim.hand.id, sim.obj, physicsClientId=client)
+    com = np.asarray(sim.object_pose()[0])
+    points = np.array([cp[6] for cp in cps]) if cps else np.zeros((0, 3))
+    normals = -np.array([cp[7] for cp in cps]) if cps else np.zeros((0, 3))  # into the object
+    mu = obj.friction * 1.0
+    quality = grasp_quality(points, normals, com, mu)
+    analytic_stable = settings.thresholds.stable(quality)
+
+    stage, drift, rotation = _outcome(sim, plan, wrist, settings.outcome) if contact else ("reached", np.inf, np.inf)
+    label = _label(stage, settings.outcome)
+    meta = EpisodeMeta(
+        object_id=obj.object_id,
+        object_class=obj.object_class,
+        object_scale=obj.scale,
+        strategy=plan.strategy,
+        level=plan.level,
+        preshape=plan.preshape,
+        approach=plan.approach,
+        rig="pybullet",
+        seed=seed,
+        label=label,
+        stage=stage,
+        drift_m=float(min(drift, 1e3)),
+        rotation_rad=float(min(rotation, 1e3)),
+        quality=np.where(np.isfinite(quality), quality, 1e3).astype(np.float32),
+    )
+    return TrialResult(frames, meta, analytic_stable, contact)
+
+
+STAGES_IN_ORDER = ("reached", "lifted", "transported", "rotated", "pushed")
+
+
+def _label(stage: str, test: OutcomeTest) -> str:
+    needed = "rotated" if test.kind == "staged" else "lifted"
+    return "stable" if STAGES_IN_ORDER.index(stage) >= STAGES_IN_ORDER.index(needed) else "unstable"
+
+
+def _outcome(sim: _Sim, plan: GraspPlan, wrist: np.ndarray, test: OutcomeTest) -> tuple[str, float, float]:
+    """Run the outcome test; returns the highest stage held and the worst drift and rotation."""
+    p, c, dt = sim.p, sim.c, sim.settings.physics.dt
+    p.removeConstraint(sim.fixture, physicsClientId=c)
+    hand_pose = sim.hand.wrist_pose()
+    ref_pos, ref_rot = _relative(hand_pose, *sim.object_pose())
+    worst = [0.0, 0.0]
+    q0 = np.asarray(plan.wrist_quaternion, float)
+
+    def held() -> bool:
+        pos, rot = _relative(sim.hand.wrist_pose(), *sim.object_pose())
+        worst[0] = max(worst[0], float(np.linalg.norm(pos - ref_pos)))
+        worst[1] = max(worst[1], quat.angle(quat.mul(quat.conj(ref_rot), rot)))
+        return worst[0] <= test.max_drift_m and worst[1] <= np.deg2rad(test.max_rotation_deg)
+
+    def move(to_pos, to_rot: np.ndarray, seconds: float, start_pos, start_rot: np.ndarray) -> bool:
+        n = max(1, int(seconds / dt))
+        for i in range(1, n + 1):
+            s = i / n
+            s = s * s * (3 - 2 * s)  # smooth start and stop
+            sim.hand.move_wrist(start_pos + (to_pos - start_pos) * s, quat.slerp(start_rot, to_rot, s))
+            sim.step()
+            if i % 10 == 0 and not held():
+                return False
+        sim.step(int(0.15 / dt))  # settle
+        return held()
+
+    up = wrist + np.array([0, 0, test.lift_m if test.kind == "staged" else 0.05])
+    if not move(up, q0, 0.5, wrist, q0):
+        return "reached", *worst
+    if test.kind == "lift":
+        return "lifted", *worst
+    side = np.cross(plan.approach, [0, 0, 1.0])
+    side = side / np.linalg.norm(side) if np.linalg.norm(side) > 1e-6 else np.array([1.0, 0, 0])
+    there = up + side * test.transport_m
+    if not move(there, q0, 0.5, up, q0):
+        return "lifted", *worst
+    axis = plan.approach / np.linalg.norm(plan.approach)
+    turned = quat.mul(quat.from_axis_angle(axis, np.deg2rad(test.rotate_deg)), q0)
+    back = quat.mul(quat.from_axis_angle(axis, -np.deg2rad(test.rotate_deg)), q0)
+    # +120 deg and back, then -120 deg and back: each leg short enough for slerp to take the intended way.
+    legs = ((q0, turned, 0.5), (turned, q0, 0.4), (q0, back, 0.5), (back, q0, 0.4))
+    if not all(move(there, b, seconds, there, a) for a, b, seconds in legs):
+        return "transported", *worst
+    direction = np.cross(axis, [0.0, 0.0, 1.0]) if abs(axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    direction /= np.linalg.norm(direction)
+    for _ in range(int(0.2 / dt)):
+        p.applyExternalForce(sim.obj, -1, (direction * test.push_n).tolist(), sim.object_pose()[0], p.WORLD_FRAME,
+                             physicsClientId=c)
+        sim.step()
+    sim.step(int(0.15 / dt))
+    return ("pushed" if held() else "rotated"), *worst

@@ -1,0 +1,98 @@
+"""graspbench record --rig pybullet: valid datasets, determinism across workers, resume after SIGKILL, Dask."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+
+import graspbench  # noqa: E402
+from graspbench.errors import DatasetError  # noqa: E402
+from graspbench.recording import RecordRequest, resolve_rig  # noqa: E402
+
+EPISODES, SEED = 8, 3
+
+
+def _record(out, **kw):
+    record = resolve_rig("pybullet")
+    return record(RecordRequest(out=out, recipe="sim-hierarchy", episodes=EPISODES, seed=SEED, progress=False, **kw))
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    return _record(tmp_path_factory.mktemp("rec") / "ref")
+
+
+def _assert_same(a_root, b_root):
+    a, b = graspbench.load(a_root), graspbench.load(b_root)
+    assert list(a.episodes.seed) == list(b.episodes.seed)
+    assert list(a.episodes.label) == list(b.episodes.label)
+    for pad, arr in a.tactile(final=False).items():
+        np.testing.assert_array_equal(arr.values, b.tactile(final=False)[pad].values)
+    np.testing.assert_array_equal(a.sequence("observation.object_pose").values, b.sequence("observation.object_pose").values)
+
+
+def test_the_recipe_gives_a_valid_balanced_dataset(reference):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    assert graspbench.validate(reference) == []
+    ds = graspbench.load(reference)
+    assert len(ds) == EPISODES and ds.labels.sum() == EPISODES // 2
+    assert set(ds.episodes.rig) == {"pybullet"} and ds.hand.urdf.endswith("sdh.urdf")
+    assert len(set(ds.episodes.seed)) == EPISODES  # no trial twice
+    assert (ds.final_frame("observation.tactile.finger2_proximal").sum(axis=(1, 2)) >= 0).all()
+    lr = LeRobotDataset("local/ref", root=reference)
+    assert lr.meta.total_episodes == EPISODES and tuple(lr[0]["observation.tactile.finger1_proximal"].shape) == (84,)
+    assert not reference.with_name("ref.recording").exists()
+
+
+def test_two_workers_record_the_same_dataset(reference, tmp_path):
+    _assert_same(reference, _record(tmp_path / "two", workers=2))
+
+
+def test_sigkill_then_resume_loses_and_duplicates_nothing(reference, tmp_path):
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "graspbench.cli.main", "record", "--rig", "pybullet", "--recipe", "sim-hierarchy",
+           "--episodes", str(EPISODES), "--seed", str(SEED), "--out", str(out), "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    trials = out.with_name("killed.recording") / "trials"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and len(list(trials.glob("*.npz"))) < 3:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = sorted(trials.glob("*.npz"))
+    assert len(finished) >= 3 and not out.exists()
+    again = subprocess.run(cmd, capture_output=True, text=True)
+    assert again.returncode == 2 and "pass --resume" in again.stderr  # refuses to start over silently
+    resumed = subprocess.run(cmd + ["--resume"], capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    _assert_same(reference, out)
+    assert not trials.exists()
+
+
+def test_resume_refuses_a_different_recording(tmp_path):
+    work = tmp_path / "x.recording" / "trials"
+    work.mkdir(parents=True)
+    import json
+
+    (work.parent / "manifest.json").write_text(json.dumps({"recipe": "sim-hierarchy-v1", "seed": 99}))
+    with pytest.raises(DatasetError, match="different"):
+        _record(tmp_path / "x", resume=True)
+    with pytest.raises(DatasetError, match="nothing to resume"):
+        _record(tmp_path / "y", resume=True)
+
+
+def test_recording_on_a_dask_cluster_on_loopback(reference, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        _assert_same(reference, _record(tmp_path / "dask", scheduler=cluster.scheduler_address))

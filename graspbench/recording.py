@@ -1,7 +1,8 @@
 """What a recording asks of a rig, and how rigs are found (entry points in ``graspbench.rigs``).
 
 Rigs are registered by name, as LeRobot registers robot types: ``--rig pybullet`` resolves the
-entry point ``pybullet`` of the group ``graspbench.rigs`` to a callable ``record(request) -> Path``.
+entry point ``pybullet`` of the group ``graspbench.rigs`` to a callable ``record(request)`` that
+returns the dataset path (or None when it only reported).
 The core never imports a rig by name.
 """
 
@@ -20,7 +21,7 @@ RIG_GROUP = "graspbench.rigs"
 class RecordRequest:
     """A recording: what to record, where, and how to run it."""
 
-    out: Path
+    out: Path | None
     recipe: str | None = None
     episodes: int | None = None
     seed: int = 0
@@ -33,6 +34,7 @@ class RecordRequest:
     resume: bool = False
     gui: bool = False
     progress: bool = True
+    fidelity: int = 0  # > 0: print the rig's fidelity report on that many trials instead of recording
 
 
 def resolve_rig(name: str):

@@ -1,9 +1,9 @@
-"""``graspbench demo``: the core end to end, until the PyBullet rig lands.
+"""``graspbench demo``: the package end to end on the embedded default, the PyBullet rig.
 
-Writes a synthetic dataset through lerobot, validates it, summarises it, runs the predictor
-contract on a predictor and scores it by stratified 5-fold cross-validation with scikit-learn.
-The data is synthetic (see :mod:`graspbench.synthetic`), so the score says the plumbing works,
-not how well anything predicts grasp stability.
+Records a small balanced dataset with a rig (``--rig pybullet --recipe sim-hierarchy``), validates
+it, summarises it, runs the predictor contract on a predictor and scores it by stratified 5-fold
+cross-validation with scikit-learn. With ``--rig synthetic`` it writes synthetic episodes
+instead (no physics; see :mod:`graspbench.synthetic`), which shows the plumbing only.
 """
 
 from __future__ import annotations
@@ -11,14 +11,33 @@ from __future__ import annotations
 from pathlib import Path
 
 NAME = "demo"
-HELP = "write a small synthetic dataset with lerobot, validate it, check and cross-validate a predictor"
+HELP = "record a small dataset (PyBullet rig by default), validate it, check and cross-validate a predictor"
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--out", default="demo-output/synthetic", help="dataset folder (reused if already valid)")
-    parser.add_argument("--episodes", type=int, default=120, help="episodes to write (default 120)")
-    parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--predictor", required=True, help="entry-point name or path/to/file.py:Class")
+    parser.add_argument("--rig", default="pybullet", help="registered rig, or 'synthetic' (default pybullet)")
+    parser.add_argument("--recipe", default="sim-hierarchy", help="the rig's recipe (default sim-hierarchy)")
+    parser.add_argument("--out", type=Path, help="dataset folder (reused if already valid; default demo-output/RIG)")
+    parser.add_argument("--episodes", type=int, default=60, help="episodes to keep (default 60)")
+    parser.add_argument("--workers", type=int, default=2, help="parallel simulation workers (default 2)")
+    parser.add_argument("--seed", type=int, default=0)
+
+
+def _make(args, out: Path):
+    from graspbench.dataset import load
+    from graspbench.recording import RecordRequest, resolve_rig
+    from graspbench.synthetic import write_synthetic_dataset
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if args.rig == "synthetic":
+        print(f"[1/4] writing {args.episodes} synthetic episodes with lerobot to {out}")
+        return write_synthetic_dataset(out, n_episodes=args.episodes, seed=args.seed, progress=True)
+    print(f"[1/4] recording {args.episodes} balanced episodes with the {args.rig} rig ({args.recipe}) to {out}")
+    record = resolve_rig(args.rig)
+    record(RecordRequest(out=out, recipe=args.recipe, episodes=args.episodes, seed=args.seed, balanced=True,
+                         workers=args.workers, resume=out.with_name(out.name + ".recording").exists()))
+    return load(out)
 
 
 def run(args) -> int:
@@ -30,13 +49,12 @@ def run(args) -> int:
     from graspbench.dataset import load
     from graspbench.errors import DatasetError
     from graspbench.registry import resolve_predictor
-    from graspbench.synthetic import write_synthetic_dataset
     from graspbench.validate import validate
 
     if args.episodes < 30:
         raise DatasetError(f"--episodes {args.episodes}: the demo's 5-fold cross-validation needs at least 30")
-    cls = resolve_predictor(args.predictor)  # fail before writing anything
-    out = Path(args.out)
+    cls = resolve_predictor(args.predictor)  # fail before recording anything
+    out = args.out or Path("demo-output") / args.rig
     if out.exists():
         problems = validate(out)
         if problems:
@@ -44,9 +62,7 @@ def run(args) -> int:
         print(f"[1/4] reusing the dataset at {out}")
         ds = load(out)
     else:
-        print(f"[1/4] writing {args.episodes} synthetic episodes with lerobot to {out}")
-        out.parent.mkdir(parents=True, exist_ok=True)
-        ds = write_synthetic_dataset(out, n_episodes=args.episodes, seed=args.seed, progress=True)
+        ds = _make(args, out)
         problems = validate(out)
         if problems:
             raise DatasetError(f"{out}: freshly written dataset fails validation: {problems[0]}")
@@ -64,5 +80,9 @@ def run(args) -> int:
     scores = cross_val_score(cls(), ds.restrict(cls.card.modalities), y, cv=cv, scoring="accuracy")
     print(f"[4/4] {cls.card.name}: 5-fold accuracy {scores.mean():.3f} +- {scores.std():.3f} "
           f"(folds {', '.join(f'{s:.3f}' for s in scores)}; majority class {max(y.mean(), 1 - y.mean()):.3f})")
-    print("      synthetic data: this shows the pipeline runs, not how well anything predicts stability")
+    if args.rig == "synthetic":
+        print("      synthetic data: this shows the pipeline runs, not how well anything predicts stability")
+    else:
+        print("      plain 5-fold CV of one example predictor; the thesis baselines and the standard harness "
+              "(repeated double cross-validation) are not built yet")
     return 0 if np.isfinite(scores).all() else 1

@@ -14,7 +14,7 @@ def _csv(kind):
 
 def add_arguments(parser) -> None:
     parser.add_argument("--rig", required=True, help="registered rig, e.g. pybullet")
-    parser.add_argument("--out", required=True, type=Path, help="dataset folder to create")
+    parser.add_argument("--out", type=Path, help="dataset folder to create")
     parser.add_argument("--recipe", help="versioned recipe, e.g. sim-hierarchy")
     parser.add_argument("--episodes", type=int, help="episodes to keep (default: the recipe's)")
     parser.add_argument("--seed", type=int, default=0)
@@ -30,17 +30,24 @@ def add_arguments(parser) -> None:
     parser.add_argument("--resume", action="store_true", help="continue an interrupted recording into --out")
     parser.add_argument("--gui", action="store_true", help="show the simulation window (one worker)")
     parser.add_argument("--no-progress", dest="progress", action="store_false")
+    parser.add_argument("--fidelity", type=int, default=0, metavar="N",
+                        help="print the rig's fidelity report on N trials of the recipe instead of recording")
 
 
 def run(args) -> int:
     from graspbench.recording import RecordRequest, resolve_rig
 
+    from graspbench.errors import GraspbenchError
+
+    if args.out is None and not args.fidelity:
+        raise GraspbenchError("--out is required (unless --fidelity N only reports)")
     record = resolve_rig(args.rig)
     request = RecordRequest(
         out=args.out, recipe=args.recipe, episodes=args.episodes, seed=args.seed, objects=args.objects,
         scales=args.scales, strategies=args.strategies, balanced=args.balanced, workers=args.workers,
-        scheduler=args.scheduler, resume=args.resume, gui=args.gui, progress=args.progress,
+        scheduler=args.scheduler, resume=args.resume, gui=args.gui, progress=args.progress, fidelity=args.fidelity,
     )
     out = record(request)
-    print(f"recorded {out}")
+    if out is not None:
+        print(f"recorded {out}")
     return 0

@@ -16,7 +16,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from recorders.pybullet_rig.objects import SCALES, THESIS_SIMULATED, ObjectSpec, thesis_object
+from recorders.pybullet_rig.objects import SCALES, THESIS_SIMULATED, ObjectSpec, file_object, thesis_object
+
+FILE_SUFFIXES = (".urdf", ".obj", ".stl", ".ply", ".off", ".glb")
 from recorders.pybullet_rig.trial import OutcomeTest, TrialSettings
 
 
@@ -36,7 +38,14 @@ class Recipe:
 
     def trial(self, index: int, seed: int) -> tuple[ObjectSpec, str, np.random.Generator]:
         name, scale, strategy = self.combos[index % len(self.combos)]
-        return thesis_object(name, scale=scale), strategy, np.random.default_rng([seed, index])
+        return object_named(name, scale), strategy, np.random.default_rng([seed, index])
+
+
+def object_named(name: str, scale: float) -> ObjectSpec:
+    """A thesis object by name, or a user's URDF or mesh file by path."""
+    if name.lower().endswith(FILE_SUFFIXES):
+        return file_object(name, scale=scale)
+    return thesis_object(name, scale=scale)
 
 
 _HIERARCHY_STRATEGIES = {

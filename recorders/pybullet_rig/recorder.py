@@ -32,7 +32,7 @@ from graspbench.errors import DatasetError, GraspbenchError
 from graspbench.recording import RecordRequest
 from graspbench.validate import validate
 from graspbench.writer import EpisodeMeta, GraspDatasetWriter
-from recorders.pybullet_rig.recipes import Recipe, get_recipe
+from recorders.pybullet_rig.recipes import FILE_SUFFIXES, Recipe, get_recipe
 from recorders.pybullet_rig.sim_hand import hand_description
 from recorders.pybullet_rig.strategies import plan_grasp
 
@@ -173,6 +173,14 @@ class _Progress:
 
 def _effective_recipe(request: RecordRequest) -> Recipe:
     recipe = get_recipe(request.recipe or "sim-hierarchy")
+    files = [o for o in request.objects if o.lower().endswith(FILE_SUFFIXES)]
+    if files:  # the user's own objects: every file at every scale with every strategy asked for
+        missing = [f for f in files if not Path(f).is_file()]
+        if missing:
+            raise DatasetError(f"{missing[0]}: no such object file")
+        combos = [(str(Path(f).resolve()), s, st) for st in (request.strategies or ("spherical",))
+                  for s in (request.scales or (1.0,)) for f in files]
+        return replace(recipe, name=f"{recipe.name}+files", combos=tuple(combos))
     if request.objects or request.scales or request.strategies:
         combos = [c for c in recipe.combos
                   if (not request.objects or c[0] in request.objects)
@@ -189,9 +197,14 @@ def _manifest(recipe: Recipe, request: RecordRequest, n: int, balanced: bool) ->
             "episodes": n, "balanced": balanced, "settings": repr(recipe.settings)}
 
 
-def record(request: RecordRequest) -> Path:
-    """Record a dataset as ``request`` says; see the module docstring."""
+def record(request: RecordRequest) -> Path | None:
+    """Record a dataset as ``request`` says (see the module docstring), or print the fidelity report."""
     recipe = _effective_recipe(request)
+    if request.fidelity:
+        from recorders.pybullet_rig.fidelity import fidelity_report, format_report
+
+        print(format_report(fidelity_report(recipe, request.seed, request.fidelity, progress=request.progress)))
+        return None
     n = request.episodes or recipe.default_episodes
     balanced = recipe.balanced if request.balanced is None else request.balanced
     if n < 1 or (balanced and n < 2):
@@ -289,6 +302,10 @@ def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: Re
                 writer.add_frame(**frame)
             writer.save_episode(meta)
     problems = validate(tmp)
+    one_class = [p for p in problems if "only one class" in p.message]
+    if one_class:  # an unbalanced recording may hold one class; it is data all the same, so keep it
+        log.warning("%s: %s; `graspbench validate` refuses it until both classes are recorded", out, one_class[0].message)
+    problems = [p for p in problems if p not in one_class]
     if problems:
         raise GraspbenchError(f"{tmp}: the recorded dataset fails validation: {problems[0]}")
     tmp.replace(out)

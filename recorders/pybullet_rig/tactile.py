@@ -43,9 +43,12 @@ class TactileModel:
 
     def render(self, pad: PadSpec, texel_forces: np.ndarray, rng: np.random.Generator | None) -> np.ndarray:
         """Pressure image in kPa (``(rows, cols)``, float32) of point forces (N) at texel centres."""
-        kernel = self.response(pad.pitch_m, pad.texel_m)
-        pressure = convolve2d(texel_forces, kernel, mode="same") / (pad.pitch_m**2) / 1000.0  # N/m^2 -> kPa
-        pressure *= self.gain
+        if texel_forces.any():
+            kernel = self.response(pad.pitch_m, pad.texel_m)
+            pressure = convolve2d(texel_forces, kernel, mode="same") / (pad.pitch_m**2) / 1000.0  # N/m^2 -> kPa
+            pressure *= self.gain
+        else:  # most pads touch nothing most of the time: skip the convolution
+            pressure = np.zeros(texel_forces.shape)
         if rng is not None and self.noise_kpa > 0:
             pressure = pressure + rng.normal(0.0, self.noise_kpa, pressure.shape)
         top = self.saturation_kpa if self.saturation_kpa is not None else pad.range_kpa

@@ -67,6 +67,7 @@ class TrialSettings:
     tracker_noise_m: float = 0.002  # object pose "as a tracker sees it"; 0 switches it off
     tracker_noise_deg: float = 1.0
     sensor_noise: bool = True
+    sense: bool = True  # False: physics only (no tactile, no tracker, no frames kept)
 
 
 @dataclass
@@ -145,6 +146,8 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
     tracker = settings.tracker_noise_m > 0 or settings.tracker_noise_deg > 0
 
     def frame() -> dict:
+        if not settings.sense:
+            return {}
         pos, orn = sim.object_pose()
         if tracker:
             pos = np.asarray(pos) + rng.normal(0, settings.tracker_noise_m, 3)

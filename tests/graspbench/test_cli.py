@@ -55,10 +55,10 @@ def test_predictors_lists_without_crashing():
 
 def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
     out = tmp_path / "demo"
-    first = graspbench("demo", "--out", out, "--episodes", 30, "--predictor", EXAMPLE)
+    first = graspbench("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE)
     assert first.returncode == 0, first.stderr[-2000:]
     assert "[4/4] example-total-pressure: 5-fold accuracy" in first.stdout
-    second = graspbench("demo", "--out", out, "--episodes", 30, "--predictor", EXAMPLE)
+    second = graspbench("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE)
     assert second.returncode == 0 and "reusing the dataset" in second.stdout
 
 

@@ -96,3 +96,18 @@ def test_recording_on_a_dask_cluster_on_loopback(reference, tmp_path):
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         _assert_same(reference, _record(tmp_path / "dask", scheduler=cluster.scheduler_address))
+
+
+def test_a_users_mesh_file_can_be_recorded(tmp_path):
+    import trimesh
+
+    mesh = tmp_path / "capsule.obj"
+    mesh.write_text(trimesh.exchange.obj.export_obj(trimesh.creation.capsule(height=0.1, radius=0.03)))
+    record = resolve_rig("pybullet")
+    out = record(RecordRequest(out=tmp_path / "mine", objects=(str(mesh),), strategies=("side",), episodes=2,
+                               balanced=False, progress=False))
+    ds = graspbench.load(out)
+    assert len(ds) == 2 and set(ds.episodes.object_id) == {"capsule@1.00"}
+    problems = [str(p) for p in graspbench.validate(out)]
+    assert problems in ([], ["data: field episode.label: only one class ('stable'); a stability dataset needs both"],
+                        ["data: field episode.label: only one class ('unstable'); a stability dataset needs both"])

@@ -62,6 +62,7 @@ class TrialSettings:
     outcome: OutcomeTest = field(default_factory=OutcomeTest)
     thresholds: QualityThresholds = field(default_factory=QualityThresholds)
     close_s: float = 1.2
+    still_rad_s: float = 0.05  # steady state: every flexion joint slower than this for 0.1 s
     torques: tuple[float, ...] = (0.6, 0.35) * 3  # proximal, distal per finger (N.m)
     fixture_force_factor: float = 1.5  # fixture holds up to this many times the object's weight
     tracker_noise_m: float = 0.002  # object pose "as a tracker sees it"; 0 switches it off
@@ -172,7 +173,7 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
         contact = contact or sim.in_contact()
         if contact and step % sim.steps_per_frame == 0:
             frames.append(frame())
-        moving = np.abs(sim.hand.joint_velocities()).max() > 0.02
+        moving = np.abs(sim.hand.joint_velocities()).max() > settings.still_rad_s
         still = 0 if moving else still + 1
         if step * settings.physics.dt > 0.2 and still * settings.physics.dt >= 0.1:
             break

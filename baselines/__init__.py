@@ -1,5 +1,10 @@
-"""Reference predictors of the thesis (AdaBoost, SVM, HMM, KLR, BN), written against graspbench's
-public API exactly as an outside submission would be.
+"""Reference predictors of the thesis, written against graspbench's public API exactly as an outside
+submission would be, and registered through the same entry points (``graspbench.predictors``).
 
-Not built yet: the baselines land with issue 4 (and the Bayesian network with issue 8).
+- :mod:`.adaboost`: AdaBoost on decision stumps, one-shot (chapter 3).
+- :mod:`.svm`: RBF support vector machine with Platt probabilities, one-shot (chapter 3).
+- :mod:`.hmm`: two-HMM classifier over the moment sequence, temporal (chapter 3).
+- :mod:`.klr`: kernel logistic regression on touch and pose (chapter 4).
+
+The Bayesian network of chapter 5 is not built yet (issue 8); nor is a neural baseline.
 """

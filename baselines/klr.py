@@ -1,0 +1,246 @@
+"""Kernel logistic regression on touch and pose (thesis chapter 4, eq. 4.2-4.7).
+
+Written here because no maintained library offers KLR: scikit-learn's ``LogisticRegression`` is
+linear, and kernelising it through ``Nystroem`` is an approximation, used here only past a size
+threshold. The model is
+
+    P(stable | x) = 1 / (1 + exp(-sum_i v_i K(x, x_i)))                       (4.2)
+
+with v minimising  -sum_i log P(S_i | x_i; v) + c v'Kv                        (4.3)
+
+by Newton's method. The kernel is the product K = K_t(tactile) K_g(pose) K_a(angle) (4.4):
+isotropic Gaussians on the normalised central tactile moments (sigma_t), on the object-relative
+hand position (sigma_p) and on the approach angle to gravity (sigma_a), and the antipodal
+von Mises-Fisher pair cosh(sigma_o o1.o2) on the orientation quaternions (4.6), scaled by
+cosh(sigma_o) so that K(x, x) = 1 (the Gaussians' normalising constants are absorbed into c).
+``variant`` selects K_t alone, K_g K_a alone, or the product.
+
+Above ``nystroem_threshold`` training grasps the Gram matrix is replaced by a Nystroem
+approximation on ``n_landmarks`` landmarks (phi = K_nm K_mm^-1/2) and the same objective is solved
+in the primal (||w||^2 = v'Kv): fit cost grows linearly in n instead of cubically. The linear
+algebra runs in numpy; a torch backend was not needed at these sizes and is not provided.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import expit
+from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.model_selection import GridSearchCV, StratifiedKFold
+from sklearn.preprocessing import StandardScaler
+from sklearn.utils.validation import check_is_fitted
+
+from graspbench import PredictorCard
+from graspbench.features import MomentFeatures, PoseFeatures
+
+# Column layout of the feature matrix KLRStability builds: tactile block, then pose (3 + 4 + 1).
+POSE_WIDTH = 8
+
+
+def product_kernel(A: np.ndarray, B: np.ndarray, *, n_tactile: int, variant: str, sigma_t: float, sigma_p: float,
+                   sigma_o: float, sigma_a: float) -> np.ndarray:
+    """K(A, B) of eq. 4.4 for feature rows laid out as [tactile | position(3) | quaternion(4) | angle(1)]."""
+    K = np.ones((len(A), len(B)))
+    if variant in ("tactile", "tactile+pose"):
+        K *= _gauss(A[:, :n_tactile], B[:, :n_tactile], sigma_t)
+    if variant in ("pose", "tactile+pose"):
+        p0 = n_tactile
+        K *= _gauss(A[:, p0:p0 + 3], B[:, p0:p0 + 3], sigma_p)
+        dots = A[:, p0 + 3:p0 + 7] @ B[:, p0 + 3:p0 + 7].T
+        K *= np.exp(sigma_o * (np.abs(dots) - 1)) * (1 + np.exp(-2 * sigma_o * np.abs(dots))) / (1 + np.exp(-2 * sigma_o))
+        K *= _gauss(A[:, p0 + 7:p0 + 8], B[:, p0 + 7:p0 + 8], sigma_a)
+    if variant not in ("tactile", "pose", "tactile+pose"):
+        raise ValueError(f"variant {variant!r}: expected 'tactile', 'pose' or 'tactile+pose'")
+    return K
+
+
+def _gauss(A, B, sigma):
+    d2 = (A**2).sum(1)[:, None] + (B**2).sum(1)[None, :] - 2 * A @ B.T
+    return np.exp(-np.maximum(d2, 0) / (2 * sigma**2))
+
+
+def klr_objective(v: np.ndarray, K: np.ndarray, y: np.ndarray, c: float) -> float:
+    """Eq. 4.3: negative log-likelihood plus c v'Kv (labels y in {0, 1})."""
+    f = K @ v
+    return float(np.sum(np.logaddexp(0, f) - y * f) + c * v @ K @ v)
+
+
+def newton_klr(K: np.ndarray, y: np.ndarray, c: float, *, tol: float = 1e-10, max_iter: int = 100) -> np.ndarray:
+    """Minimise eq. 4.3 over v by damped Newton steps on the IRLS system (W K + 2c I) dv = p - y + 2c v."""
+    n = len(y)
+    v = np.zeros(n)
+    obj = klr_objective(v, K, y, c)
+    for _ in range(max_iter):
+        p = expit(K @ v)
+        w = p * (1 - p)
+        step = np.linalg.solve(w[:, None] * K + 2 * c * np.eye(n), p - y + 2 * c * v)
+        t = 1.0
+        while True:  # backtracking keeps every step a descent step
+            new = v - t * step
+            new_obj = klr_objective(new, K, y, c)
+            if new_obj <= obj + 1e-12 or t < 1e-8:
+                break
+            t /= 2
+        v, done = new, abs(obj - new_obj) <= tol * max(1.0, abs(obj))
+        obj = new_obj
+        if done:
+            break
+    return v
+
+
+def newton_primal(Phi: np.ndarray, y: np.ndarray, c: float, *, tol: float = 1e-10, max_iter: int = 100) -> np.ndarray:
+    """Minimise -loglik(Phi w) + c ||w||^2 by Newton's method (the Nystroem form of eq. 4.3)."""
+    m = Phi.shape[1]
+    w = np.zeros(m)
+    for _ in range(max_iter):
+        p = expit(Phi @ w)
+        grad = Phi.T @ (p - y) + 2 * c * w
+        H = (Phi * (p * (1 - p))[:, None]).T @ Phi + 2 * c * np.eye(m)
+        step = np.linalg.solve(H, grad)
+        w -= step
+        if np.abs(step).max() < tol:
+            break
+    return w
+
+
+class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
+    """KLR on array input with the product kernel of eq. 4.4 (see the module docstring)."""
+
+    def __init__(self, variant="tactile+pose", n_tactile=30, c=0.01, sigma_t=1.0, sigma_p=0.02, sigma_o=10.0,
+                 sigma_a=0.3, nystroem_threshold=2000, n_landmarks=500, random_state=0):
+        self.variant = variant
+        self.n_tactile = n_tactile
+        self.c = c
+        self.sigma_t = sigma_t
+        self.sigma_p = sigma_p
+        self.sigma_o = sigma_o
+        self.sigma_a = sigma_a
+        self.nystroem_threshold = nystroem_threshold
+        self.n_landmarks = n_landmarks
+        self.random_state = random_state
+
+    def _kernel(self, A, B):
+        return product_kernel(A, B, n_tactile=self.n_tactile, variant=self.variant, sigma_t=self.sigma_t,
+                              sigma_p=self.sigma_p, sigma_o=self.sigma_o, sigma_a=self.sigma_a)
+
+    def fit(self, X, y):
+        X = np.asarray(X, float)
+        self.classes_, y01 = np.unique(y, return_inverse=True)
+        if len(self.classes_) != 2:
+            raise ValueError(f"KLR is a two-class model; got classes {self.classes_.tolist()}")
+        y01 = y01.astype(float)
+        if len(X) <= self.nystroem_threshold:
+            self.X_ = X
+            self.v_ = newton_klr(self._kernel(X, X), y01, self.c)
+            self.landmarks_ = None
+        else:
+            rng = np.random.default_rng(self.random_state)
+            self.landmarks_ = X[rng.choice(len(X), size=min(self.n_landmarks, len(X)), replace=False)]
+            evals, evecs = np.linalg.eigh(self._kernel(self.landmarks_, self.landmarks_))
+            keep = evals > 1e-10 * evals.max()
+            self.projection_ = evecs[:, keep] / np.sqrt(evals[keep])  # K_mm^-1/2 on its range
+            self.w_ = newton_primal(self._kernel(X, self.landmarks_) @ self.projection_, y01, self.c)
+        return self
+
+    def decision_function(self, X):
+        check_is_fitted(self, "classes_")
+        X = np.asarray(X, float)
+        if self.landmarks_ is None:
+            return self._kernel(X, self.X_) @ self.v_
+        return self._kernel(X, self.landmarks_) @ self.projection_ @ self.w_
+
+    def predict_proba(self, X):
+        p = expit(self.decision_function(X))
+        return np.column_stack([1 - p, p])
+
+    def predict(self, X):
+        return self.classes_[(self.decision_function(X) > 0).astype(int)]
+
+
+class _TouchPose:
+    """Episodes -> [normalised central moments (30) | object-relative pose (7) | angle (1)]."""
+
+    def __init__(self, variant):
+        self.variant = variant
+
+    def matrix(self, X) -> np.ndarray:
+        parts = []
+        if self.variant in ("tactile", "tactile+pose"):
+            parts.append(MomentFeatures(representation="central", joints=False).transform(X))
+        else:
+            parts.append(np.zeros((len(X), 0)))
+        if self.variant in ("pose", "tactile+pose"):
+            parts.append(PoseFeatures().transform(X))
+        else:
+            parts.append(np.zeros((len(X), POSE_WIDTH)))
+        return np.concatenate(parts, axis=1)
+
+
+class KLRStability(ClassifierMixin, BaseEstimator):
+    """Thesis chapter 4's predictor on episodes: touch, pose, or both.
+
+    sigma_t, sigma_a and c are chosen in an inner loop (stratified 3-fold ``GridSearchCV`` on the
+    training episodes) when ``grid=True``; sigma_p and sigma_o are fixed parameters, as in the thesis.
+    Tactile moments are standardised on the training episodes.
+    """
+
+    card = PredictorCard(
+        name="klr", version="1.0", modalities=("tactile", "pose"), authors=("graspbench developers",),
+        license="Apache-2.0", reference="Bekiroglu 2012, chapter 4 (eq. 4.2-4.7)",
+        description="Kernel logistic regression, product kernel on central tactile moments, object-relative pose "
+                    "and approach angle; Newton fit, Nystroem past a size threshold.",
+    )
+
+    # Bandwidths: sigma_t ~ sqrt(30) for 30 standardised moments (so typical pairs are not all ~0),
+    # 5 cm for positions, sigma_o = 4 for quaternions (cosh(4 d)/cosh 4 halves by d = 0.83), 0.5 rad.
+    def __init__(self, variant="tactile+pose", c=0.01, sigma_t=5.0, sigma_p=0.05, sigma_o=4.0, sigma_a=0.5,
+                 grid=False, nystroem_threshold=2000, n_landmarks=500, random_state=0):
+        self.variant = variant
+        self.c = c
+        self.sigma_t = sigma_t
+        self.sigma_p = sigma_p
+        self.sigma_o = sigma_o
+        self.sigma_a = sigma_a
+        self.grid = grid
+        self.nystroem_threshold = nystroem_threshold
+        self.n_landmarks = n_landmarks
+        self.random_state = random_state
+
+    def modalities(self) -> set[str]:
+        return {"tactile+pose": {"tactile", "pose"}, "tactile": {"tactile"}, "pose": {"pose"}}[self.variant]
+
+    def _model(self, n_tactile):
+        klr = KernelLogisticRegression(
+            variant=self.variant, n_tactile=n_tactile, c=self.c, sigma_t=self.sigma_t, sigma_p=self.sigma_p,
+            sigma_o=self.sigma_o, sigma_a=self.sigma_a, nystroem_threshold=self.nystroem_threshold,
+            n_landmarks=self.n_landmarks, random_state=self.random_state)
+        if not self.grid:
+            return klr
+        grid = {"c": [0.001, 0.01, 0.1]}
+        if self.variant != "pose":
+            grid["sigma_t"] = [1.0, 2.0, 4.0]
+        if self.variant != "tactile":
+            grid["sigma_a"] = [0.1, 0.3, 1.0]
+        return GridSearchCV(klr, grid, cv=StratifiedKFold(3, shuffle=True, random_state=self.random_state),
+                            scoring="neg_log_loss")
+
+    def fit(self, X, y):
+        M = _TouchPose(self.variant).matrix(X)
+        n_tactile = M.shape[1] - POSE_WIDTH
+        self.scaler_ = StandardScaler().fit(M[:, :n_tactile]) if n_tactile else None
+        self.model_ = self._model(n_tactile).fit(self._scaled(M), np.asarray(y))
+        self.classes_ = self.model_.classes_
+        return self
+
+    def _scaled(self, M):
+        n_tactile = M.shape[1] - POSE_WIDTH
+        if not n_tactile:
+            return M
+        return np.concatenate([self.scaler_.transform(M[:, :n_tactile]), M[:, n_tactile:]], axis=1)
+
+    def predict_proba(self, X):
+        check_is_fitted(self, "model_")
+        return self.model_.predict_proba(self._scaled(_TouchPose(self.variant).matrix(X)))
+
+    def predict(self, X):
+        return self.classes_[np.argmax(self.predict_proba(X), axis=1)]

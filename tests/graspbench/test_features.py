@@ -1,0 +1,66 @@
+"""Features: moments by hand-computed examples, pose algebra, and no held-out statistic in a fit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import graspbench
+from baselines.hmm import HMMStability
+from baselines.svm import SVMStability
+from graspbench.features import MomentFeatures, PoseFeatures, central_moments, raw_moments, relative_pose
+
+
+def test_raw_and_central_moments_of_a_known_image():
+    img = np.zeros((1, 14, 6))
+    img[0, 3, 1] = 1.0
+    img[0, 5, 1] = 3.0  # two texels in column 1, rows 3 and 5
+    m00, m01, m10, m11, m20, m02 = raw_moments(img)[0]
+    assert (m00, m01, m10, m11, m20, m02) == (4.0, 3 + 15, 4.0, 3 + 15, 4.0, 9 + 75)
+    cx, cy, mu20, mu02, mu11 = central_moments(img)[0]
+    assert cx == 1.0 and cy == 4.5 and mu20 == 0.0 and mu11 == 0.0
+    assert mu02 == pytest.approx((1 * 1.5**2 + 3 * 0.5**2) / 4)
+    assert central_moments(np.zeros((1, 13, 6)))[0].tolist() == [2.5, 6.0, 0.0, 0.0, 0.0]
+
+
+def test_moment_features_shapes(synthetic_root):
+    ds = graspbench.load(synthetic_root)
+    assert MomentFeatures().fit_transform(ds).shape == (36, 43)  # thesis 3.1: 6 x 6 + 7
+    assert MomentFeatures(representation="central", joints=False).fit_transform(ds).shape == (36, 30)
+    seqs = MomentFeatures(frames="sequence").fit_transform(ds)
+    assert [len(s) for s in seqs] == list(ds.lengths)
+    np.testing.assert_allclose(np.stack([s[-1] for s in seqs]), MomentFeatures().fit_transform(ds), rtol=1e-6)
+
+
+def test_relative_pose_and_approach_angle():
+    hand = np.array([[0.0, 0.0, 0.3, 1.0, 0.0, 0.0, 0.0]])  # palm turned upside down: approach along -z
+    obj = np.array([[0.0, 0.0, 0.1, 0.0, 0.0, 0.7071068, 0.7071068]])  # object yawed 90 deg
+    rel = relative_pose(hand, obj)[0]
+    np.testing.assert_allclose(rel[:3], [0, 0, 0.2], atol=1e-6)
+    assert np.linalg.norm(rel[3:]) == pytest.approx(1.0) and rel[6] >= 0
+
+    class View:
+        def final_frames(self, keys):
+            return {"observation.wrist_pose": hand, "observation.object_pose": obj}
+
+    assert PoseFeatures().fit_transform(View())[0, 7] == pytest.approx(0.0, abs=1e-6)  # approach = gravity
+
+
+def test_no_statistic_of_a_held_out_fold_reaches_the_fitted_transformers(synthetic_root):
+    ds = graspbench.load(synthetic_root)
+    train, test = np.arange(0, 24), np.arange(24, 36)
+    features = MomentFeatures().fit_transform(ds)
+    svm = SVMStability().fit(ds[train], ds.labels[train])
+    scaler = svm.pipeline_.named_steps["standardscaler"]
+    np.testing.assert_allclose(scaler.mean_, features[train].mean(axis=0))
+    assert not np.allclose(scaler.mean_, features.mean(axis=0))  # the whole set would have differed
+
+    hmm = HMMStability(n_states=2, n_mix=1).fit(ds[train], ds.labels[train])
+    frames = np.concatenate(MomentFeatures(frames="sequence").fit_transform(ds[train]))
+    np.testing.assert_allclose(hmm.scaler_.model_.mean_, frames.mean(axis=0))
+    scaled = hmm.scaler_.model_.transform(frames)
+    np.testing.assert_allclose(hmm.pca_.models_[0].mean_, scaled[:, :36].mean(axis=0), atol=1e-9)
+    # Predicting on the held-out fold leaves the fitted statistics as they were.
+    before = hmm.scaler_.model_.mean_.copy()
+    hmm.predict_proba(ds[test])
+    np.testing.assert_array_equal(hmm.scaler_.model_.mean_, before)

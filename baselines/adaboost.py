@@ -11,6 +11,8 @@ Examples
 
 from __future__ import annotations
 
+import numpy as np
+from scipy.special import expit
 from sklearn.ensemble import AdaBoostClassifier
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
@@ -36,6 +38,25 @@ class AdaBoostStability(PipelinePredictor):
         self.joints = joints
         self.random_state = random_state
 
+    def fit(self, X, y):
+        super().fit(X, y)
+        self.stumps_ = _compile(self.pipeline_)
+        return self
+
+    def predict_proba(self, X):
+        """Same numbers as the fitted scikit-learn pipeline, computed with one vectorised pass.
+
+        scikit-learn evaluates the 200 stumps one estimator call at a time (tens of milliseconds per
+        grasp); the compiled form keeps the per-grasp latency well under a millisecond.
+        """
+        if not hasattr(self, "stumps_"):
+            return super().predict_proba(X)  # raises NotFittedError
+        features, mean, scale, feature, threshold, sign, weight = self.stumps_
+        z = ((features.transform(X) - mean) / scale).astype(np.float32)  # trees compare in float32
+        votes = np.where(z[:, feature] <= threshold, sign[0], sign[1])
+        p = expit(2 * (votes @ weight))
+        return np.column_stack([1 - p, p])
+
     def _pipeline(self):
         return make_pipeline(
             MomentFeatures(representation="raw", joints=self.joints),
@@ -43,3 +64,22 @@ class AdaBoostStability(PipelinePredictor):
             AdaBoostClassifier(DecisionTreeClassifier(max_depth=1), n_estimators=self.n_estimators,
                                learning_rate=self.learning_rate, random_state=self.random_state),
         )
+
+
+def _compile(pipeline):
+    """Pull the scaler and the stumps out of a fitted pipeline into arrays (two classes, SAMME)."""
+    features, scaler, boost = (step for _, step in pipeline.steps)
+    classes = boost.classes_
+    feature, threshold, sign_left, sign_right = [], [], [], []
+    for est in boost.estimators_:
+        tree = est.tree_
+        to_sign = lambda node: 1.0 if est.classes_[np.argmax(tree.value[node])] == classes[1] else -1.0  # noqa: E731
+        if tree.node_count == 1:  # a stump that never split votes one way
+            feature.append(0), threshold.append(np.inf), sign_left.append(to_sign(0)), sign_right.append(to_sign(0))
+        else:
+            feature.append(tree.feature[0]), threshold.append(tree.threshold[0])
+            sign_left.append(to_sign(tree.children_left[0])), sign_right.append(to_sign(tree.children_right[0]))
+    weight = boost.estimator_weights_[: len(boost.estimators_)]
+    scale = np.where(scaler.scale_ is None, 1.0, scaler.scale_)
+    return (features, scaler.mean_, scale, np.array(feature), np.array(threshold),
+            (np.array(sign_left), np.array(sign_right)), weight / weight.sum())

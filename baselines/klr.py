@@ -28,7 +28,8 @@ from scipy.special import expit
 from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.model_selection import GridSearchCV, StratifiedKFold
 from sklearn.preprocessing import StandardScaler
-from sklearn.utils.validation import check_is_fitted
+from sklearn.utils.multiclass import check_classification_targets
+from sklearn.utils.validation import check_is_fitted, validate_data
 
 from graspbench import PredictorCard
 from graspbench.features import MomentFeatures, PoseFeatures
@@ -123,11 +124,18 @@ class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
         return product_kernel(A, B, n_tactile=self.n_tactile, variant=self.variant, sigma_t=self.sigma_t,
                               sigma_p=self.sigma_p, sigma_o=self.sigma_o, sigma_a=self.sigma_a)
 
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.classifier_tags.multi_class = False  # eq. 4.2 is a two-class model
+        return tags
+
     def fit(self, X, y):
-        X = np.asarray(X, float)
+        X, y = validate_data(self, X, y, dtype=float)
+        check_classification_targets(y)
         self.classes_, y01 = np.unique(y, return_inverse=True)
         if len(self.classes_) != 2:
-            raise ValueError(f"KLR is a two-class model; got classes {self.classes_.tolist()}")
+            raise ValueError(f"Only binary classification is supported. KLR (eq. 4.2) got {len(self.classes_)} "
+                             f"class(es): {self.classes_.tolist()}")
         y01 = y01.astype(float)
         if len(X) <= self.nystroem_threshold:
             self.X_ = X
@@ -144,16 +152,24 @@ class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
 
     def decision_function(self, X):
         check_is_fitted(self, "classes_")
-        X = np.asarray(X, float)
+        return self._decision(validate_data(self, X, dtype=float, reset=False))
+
+    def _decision(self, X: np.ndarray) -> np.ndarray:
+        """The decision on an already validated float array (KLRStability builds its own)."""
         if self.landmarks_ is None:
             return self._kernel(X, self.X_) @ self.v_
         return self._kernel(X, self.landmarks_) @ self.projection_ @ self.w_
 
     def predict_proba(self, X):
-        p = expit(self.decision_function(X))
+        return self._proba(self.decision_function(X))
+
+    @staticmethod
+    def _proba(decision: np.ndarray) -> np.ndarray:
+        p = expit(decision)
         return np.column_stack([1 - p, p])
 
     def predict(self, X):
+        check_is_fitted(self, "classes_")
         return self.classes_[(self.decision_function(X) > 0).astype(int)]
 
 
@@ -236,11 +252,14 @@ class KLRStability(ClassifierMixin, BaseEstimator):
         n_tactile = M.shape[1] - POSE_WIDTH
         if not n_tactile:
             return M
-        return np.concatenate([self.scaler_.transform(M[:, :n_tactile]), M[:, n_tactile:]], axis=1)
+        # The fitted scaler's own arithmetic, without its per-call validation (a third of the latency).
+        tactile = (M[:, :n_tactile] - self.scaler_.mean_) / self.scaler_.scale_
+        return np.concatenate([tactile, M[:, n_tactile:]], axis=1)
 
     def predict_proba(self, X):
         check_is_fitted(self, "model_")
-        return self.model_.predict_proba(self._scaled(_TouchPose(self.variant).matrix(X)))
+        model = getattr(self.model_, "best_estimator_", self.model_)
+        return model._proba(model._decision(self._scaled(_TouchPose(self.variant).matrix(X))))
 
     def predict(self, X):
         return self.classes_[np.argmax(self.predict_proba(X), axis=1)]

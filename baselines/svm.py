@@ -12,6 +12,8 @@ Examples
 
 from __future__ import annotations
 
+import numpy as np
+from scipy.special import expit
 from sklearn.calibration import CalibratedClassifierCV
 from sklearn.model_selection import GridSearchCV, StratifiedKFold
 from sklearn.pipeline import make_pipeline
@@ -40,6 +42,26 @@ class SVMStability(PipelinePredictor):
         self.joints = joints
         self.random_state = random_state
 
+    def fit(self, X, y):
+        super().fit(X, y)
+        self.compiled_ = _compile(self.pipeline_)
+        return self
+
+    def predict_proba(self, X):
+        """Same numbers as the fitted scikit-learn pipeline, without its per-call input validation.
+
+        scikit-learn re-validates the input at every step (scaler, calibrator, SVC): about 2 ms per
+        grasp; the compiled RBF expansion plus the Platt sigmoid is a few tens of microseconds.
+        """
+        if not hasattr(self, "compiled_"):
+            return super().predict_proba(X)  # raises NotFittedError
+        features, mean, scale, support, dual, intercept, gamma, a, b = self.compiled_
+        z = (features.transform(X) - mean) / scale
+        d2 = (z**2).sum(1)[:, None] + (support**2).sum(1)[None, :] - 2 * z @ support.T
+        decision = np.exp(-gamma * np.maximum(d2, 0)) @ dual + intercept
+        p = expit(-(a * decision + b))
+        return np.column_stack([1 - p, p])
+
     def _pipeline(self):
         pipe = make_pipeline(
             MomentFeatures(representation="raw", joints=self.joints),
@@ -56,3 +78,13 @@ class SVMStability(PipelinePredictor):
 
     def modalities(self) -> set[str]:
         return MomentFeatures(joints=self.joints).modalities()
+
+
+def _compile(fitted):
+    """Scaler, support vectors and Platt sigmoid of a fitted pipeline (or of a grid search's best)."""
+    pipeline = getattr(fitted, "best_estimator_", fitted)
+    features, scaler, calibrated = (step for _, step in pipeline.steps)
+    (inner,) = calibrated.calibrated_classifiers_  # ensemble=False: one SVC fitted on all training episodes
+    svc, (sigmoid,) = inner.estimator, inner.calibrators
+    return (features, scaler.mean_, scaler.scale_, svc.support_vectors_, svc.dual_coef_[0], svc.intercept_[0],
+            svc._gamma, sigmoid.a_, sigmoid.b_)

@@ -34,3 +34,17 @@ def test_predictor_card_is_complete(spec):
     card = resolve_predictor(spec).card
     assert card.problems() == []
     assert card.license, "a ranked predictor states its licence"
+
+
+# scikit-learn's own estimator checks need array input. Of the baselines' parts, the kernel logistic
+# regression takes arrays and runs them all; the episode-level predictors above take GraspDataset
+# views and TwoHMMClassifier takes lists of sequences, which those checks cannot generate: they are
+# exempt and covered by check_predictor instead.
+from sklearn.utils.estimator_checks import parametrize_with_checks  # noqa: E402
+
+from baselines.klr import KernelLogisticRegression  # noqa: E402
+
+
+@parametrize_with_checks([KernelLogisticRegression(variant="tactile", n_tactile=2, sigma_t=1.0)])
+def test_sklearn_estimator_checks(estimator, check):
+    check(estimator)

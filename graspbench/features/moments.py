@@ -13,39 +13,40 @@ Examples
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin
 
 from graspbench import schema
 
 
-def _grids(shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+@lru_cache(maxsize=16)
+def _basis(shape: tuple[int, int]) -> np.ndarray:
+    """``(rows*cols, 6)``: x^p y^q per texel for the six moments (built once per pad shape)."""
     rows, cols = shape
-    y, x = np.mgrid[0:rows, 0:cols]
-    return x.astype(float), y.astype(float)
+    y, x = np.mgrid[0:rows, 0:cols].astype(float)
+    return np.stack([np.ones_like(x), y, x, x * y, x**2, y**2]).reshape(6, -1).T
 
 
 def raw_moments(images: np.ndarray) -> np.ndarray:
     """``(n, 6)`` moments m00, m01, m10, m11, m20, m02 of ``(n, rows, cols)`` pressure images."""
-    x, y = _grids(images.shape[1:])
-    f = images.reshape(len(images), -1).astype(float)
-    basis = np.stack([np.ones_like(x), y, x, x * y, x**2, y**2]).reshape(6, -1)  # m_pq = sum x^p y^q f
-    return f @ basis.T
+    return images.reshape(len(images), -1).astype(float) @ _basis(tuple(images.shape[1:]))
 
 
 def central_moments(images: np.ndarray) -> np.ndarray:
     """``(n, 5)``: (cx, cy, mu20/m00, mu02/m00, mu11/m00); a pad without pressure reads its centre and 0."""
-    m00, m01, m10, m11, m20, m02 = raw_moments(images).T
+    m = raw_moments(images)
     rows, cols = images.shape[1:]
-    safe = np.where(m00 > 0, m00, 1.0)
-    # The thesis writes (cx, cy) = (m01/m00, m10/m00); with x along the columns that pair is (y, x),
-    # so cx is returned as the column centroid and cy as the row centroid, which is what it means.
-    cx = np.where(m00 > 0, m10 / safe, (cols - 1) / 2)
-    cy = np.where(m00 > 0, m01 / safe, (rows - 1) / 2)
-    mu20 = np.where(m00 > 0, m20 / safe - cx**2, 0.0)
-    mu02 = np.where(m00 > 0, m02 / safe - cy**2, 0.0)
-    mu11 = np.where(m00 > 0, m11 / safe - cx * cy, 0.0)
-    return np.stack([cx, cy, mu20, mu02, mu11], axis=1)
+    empty = m[:, 0] <= 0
+    inv = 1.0 / np.where(empty, 1.0, m[:, 0])
+    # The thesis writes (cx, cy) = (m01/m00, m10/m00) with its own axis naming; here cx is the
+    # centroid across the columns (x) and cy along the rows (y).
+    cx, cy = m[:, 2] * inv, m[:, 1] * inv
+    out = np.column_stack([cx, cy, m[:, 4] * inv - cx * cx, m[:, 5] * inv - cy * cy, m[:, 3] * inv - cx * cy])
+    if empty.any():
+        out[empty] = ((cols - 1) / 2, (rows - 1) / 2, 0.0, 0.0, 0.0)
+    return out
 
 
 class MomentFeatures(TransformerMixin, BaseEstimator):

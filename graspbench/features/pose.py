@@ -23,10 +23,16 @@ def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz], axis=1)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    # np.cross costs tens of microseconds of axis bookkeeping per call; this is the same product.
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+
+
 def _rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     u, w = q[:, :3], q[:, 3:4]
-    t = 2 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
+    t = 2 * _cross(u, v)
+    return v + w * t + _cross(u, t)
 
 
 def relative_pose(hand: np.ndarray, obj: np.ndarray) -> np.ndarray:

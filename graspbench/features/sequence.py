@@ -21,7 +21,9 @@ class SequenceScaler(TransformerMixin, BaseEstimator):
         return self
 
     def transform(self, X):
-        return [self.model_.transform(s) for s in X]
+        # The fitted scaler's arithmetic, without scikit-learn's per-call validation of every sequence.
+        mean, scale = self.model_.mean_, self.model_.scale_
+        return [(s - mean) / scale for s in X]
 
 
 class SequencePCA(TransformerMixin, BaseEstimator):
@@ -43,4 +45,6 @@ class SequencePCA(TransformerMixin, BaseEstimator):
         return self
 
     def transform(self, X):
-        return [np.concatenate([m.transform(s[:, g]) for m, g in zip(self.models_, self.groups_)], axis=1) for s in X]
+        # PCA.transform without its per-call validation: centre, then project (no whitening).
+        blocks = [(g, m.mean_, m.components_.T) for m, g in zip(self.models_, self.groups_)]
+        return [np.concatenate([(s[:, g] - mean) @ comp for g, mean, comp in blocks], axis=1) for s in X]

@@ -12,6 +12,7 @@ import graspbench
 from baselines.adaboost import AdaBoostStability
 from baselines.hmm import TwoHMMClassifier
 from baselines.klr import KernelLogisticRegression, klr_objective, newton_klr, product_kernel
+from baselines.neural import GRUStability
 from baselines.svm import SVMStability
 
 
@@ -84,10 +85,23 @@ def synthetic_120(tmp_path_factory, seed):
     return write_synthetic_dataset(tmp_path_factory.mktemp("s120") / "s", n_episodes=120, seed=seed, frames=(2, 3))
 
 
-@pytest.mark.parametrize("cls", [AdaBoostStability, SVMStability])
-def test_one_shot_baselines_recover_the_synthetic_rule(cls, synthetic_120):
+@pytest.mark.parametrize("cls", [AdaBoostStability, SVMStability, GRUStability])
+def test_baselines_recover_the_synthetic_rule(cls, synthetic_120):
     """The synthetic episodes' label is a noisy rule of contact strength and closure (graspbench.synthetic)."""
     ds = synthetic_120
     scores = cross_val_score(cls(), ds, ds.labels, cv=StratifiedKFold(5, shuffle=True, random_state=0))
     majority = max(ds.labels.mean(), 1 - ds.labels.mean())
     assert scores.mean() > majority + 0.1, (scores, majority)
+
+
+def test_compiled_adaboost_gives_the_pipelines_numbers(synthetic_root):
+    ds = graspbench.load(synthetic_root)
+    est = AdaBoostStability(n_estimators=50).fit(ds[:24], ds.labels[:24])
+    np.testing.assert_allclose(est.predict_proba(ds[24:]), est.pipeline_.predict_proba(ds[24:]), atol=1e-12)
+
+
+@pytest.mark.parametrize("grid", [False, True])
+def test_compiled_svm_gives_the_pipelines_numbers(synthetic_root, grid):
+    ds = graspbench.load(synthetic_root)
+    est = SVMStability(grid=grid).fit(ds[:24], ds.labels[:24])
+    np.testing.assert_allclose(est.predict_proba(ds[24:]), est.pipeline_.predict_proba(ds[24:]), atol=1e-9)

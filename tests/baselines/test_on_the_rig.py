@@ -1,4 +1,4 @@
-"""Every registered baseline beats chance by a clear margin on a small dataset from the PyBullet rig."""
+"""Every registered baseline beats chance by a clear margin on small datasets from the PyBullet rig."""
 
 from __future__ import annotations
 
@@ -11,28 +11,45 @@ from graspbench.recording import RecordRequest, resolve_rig
 from graspbench.registry import available_predictors, resolve_predictor
 
 pytest.importorskip("pybullet")
-BASELINES = [n for n in available_predictors() if n in ("adaboost", "svm", "hmm", "klr")]
+BASELINES = [n for n in available_predictors() if n in ("adaboost", "svm", "hmm", "klr", "gru")]
 
 
-@pytest.fixture(scope="session")
-def rig_dataset(tmp_path_factory):
-    out = tmp_path_factory.mktemp("rig") / "sim-hierarchy-80"
-    resolve_rig("pybullet")(RecordRequest(out=out, recipe="sim-hierarchy", episodes=80, seed=11, workers=2, progress=False))
+def _record(tmp_path_factory, name, **kw):
+    out = tmp_path_factory.mktemp("rig") / name
+    resolve_rig("pybullet")(RecordRequest(out=out, recipe="sim-hierarchy", workers=2, progress=False, **kw))
     return graspbench.load(out)
 
 
-# KLR's pose kernel compares object-relative hand poses, which mean something per object (thesis
-# chapter 4 trains per object); on this mixed-object set its tactile+pose and pose variants stayed
-# at 0.55-0.59 (see the issue note), so the tactile variant is the one held to the margin here.
-PARAMS = {"klr": {"variant": "tactile"}}
+@pytest.fixture(scope="session")
+def mixed(tmp_path_factory):
+    """80 balanced episodes over all five objects, three scales and three strategies."""
+    return _record(tmp_path_factory, "mixed-80", episodes=80, seed=11)
+
+
+@pytest.fixture(scope="session")
+def cylinder(tmp_path_factory):
+    """60 balanced side and top grasps on the cylinder: one object, as chapter 4's KLR is trained."""
+    return _record(tmp_path_factory, "cylinder-60", episodes=60, seed=5, objects=("cylinder",), strategies=("side", "top"))
+
+
+def _score(est, ds):
+    return cross_val_score(est, ds.restrict(est.modalities()), ds.labels, cv=StratifiedKFold(5, shuffle=True, random_state=0))
+
+
+# KLR's pose kernel compares object-relative hand poses, which mean something per object: on the
+# mixed set its tactile+pose variant stayed at 0.55-0.59, so there the tactile variant is held to
+# the margin, and the default (tactile+pose) is held to it on one object.
+MIXED_PARAMS = {"klr": {"variant": "tactile"}}
 
 
 @pytest.mark.parametrize("name", BASELINES)
-def test_baseline_beats_chance_on_rig_data(name, rig_dataset):
-    cls = resolve_predictor(name)
-    est = cls(**PARAMS.get(name, {}))
-    scores = cross_val_score(est, rig_dataset.restrict(est.modalities()), rig_dataset.labels,
-                             cv=StratifiedKFold(5, shuffle=True, random_state=0))
-    print(f"{name}: 5-fold accuracy {scores.mean():.3f} +- {scores.std():.3f} on 80 balanced rig episodes")
-    assert scores.mean() >= 0.6, scores  # chance is 0.5 on this balanced set
-    assert np.isfinite(scores).all()
+def test_baseline_beats_chance_on_mixed_rig_data(name, mixed):
+    scores = _score(resolve_predictor(name)(**MIXED_PARAMS.get(name, {})), mixed)
+    print(f"{name}: 5-fold accuracy {scores.mean():.3f} +- {scores.std():.3f} on 80 balanced mixed rig episodes")
+    assert np.isfinite(scores).all() and scores.mean() >= 0.6, scores  # chance is 0.5
+
+
+def test_klr_touch_and_pose_beats_chance_on_one_object(cylinder):
+    scores = _score(resolve_predictor("klr")(), cylinder)
+    print(f"klr tactile+pose: 5-fold accuracy {scores.mean():.3f} +- {scores.std():.3f} on 60 cylinder episodes")
+    assert scores.mean() >= 0.6, scores

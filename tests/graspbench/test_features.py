@@ -64,3 +64,15 @@ def test_no_statistic_of_a_held_out_fold_reaches_the_fitted_transformers(synthet
     before = hmm.scaler_.model_.mean_.copy()
     hmm.predict_proba(ds[test])
     np.testing.assert_array_equal(hmm.scaler_.model_.mean_, before)
+
+
+def test_sequence_transforms_equal_scikit_learns(synthetic_root):
+    ds = graspbench.load(synthetic_root)
+    hmm = HMMStability(n_states=2, n_mix=1).fit(ds, ds.labels)
+    seqs = MomentFeatures(frames="sequence").fit_transform(ds)
+    ours = hmm.pca_.transform(hmm.scaler_.transform(seqs))
+    scaled = [hmm.scaler_.model_.transform(s) for s in seqs]
+    theirs = [np.concatenate([m.transform(s[:, g]) for m, g in zip(hmm.pca_.models_, hmm.pca_.groups_)], axis=1)
+              for s in scaled]
+    for a, b in zip(ours, theirs):
+        np.testing.assert_allclose(a, b, atol=1e-10)

@@ -17,8 +17,9 @@ cosh(sigma_o) so that K(x, x) = 1 (the Gaussians' normalising constants are abso
 
 Above ``nystroem_threshold`` training grasps the Gram matrix is replaced by a Nystroem
 approximation on ``n_landmarks`` landmarks (phi = K_nm K_mm^-1/2) and the same objective is solved
-in the primal (||w||^2 = v'Kv): fit cost grows linearly in n instead of cubically. The linear
-algebra runs in numpy; a torch backend was not needed at these sizes and is not provided.
+in the primal (||w||^2 = v'Kv): fit cost grows linearly in n instead of cubically. The Newton
+solves run in numpy by default, or in torch (``backend="torch"``); ``benchmarks/predict_latency.py``
+measures which is faster on the machine at hand.
 """
 
 from __future__ import annotations
@@ -104,11 +105,61 @@ def newton_primal(Phi: np.ndarray, y: np.ndarray, c: float, *, tol: float = 1e-1
     return w
 
 
+def newton_primal_torch(Phi: np.ndarray, y: np.ndarray, c: float, *, tol: float = 1e-10, max_iter: int = 100) -> np.ndarray:
+    """:func:`newton_primal` with torch (float64, CPU threads) doing the linear algebra."""
+    import torch
+
+    P, t = torch.as_tensor(Phi, dtype=torch.float64), torch.as_tensor(y, dtype=torch.float64)
+    m = P.shape[1]
+    w = torch.zeros(m, dtype=torch.float64)
+    eye = torch.eye(m, dtype=torch.float64)
+    for _ in range(max_iter):
+        p = torch.sigmoid(P @ w)
+        grad = P.T @ (p - t) + 2 * c * w
+        H = (P * (p * (1 - p))[:, None]).T @ P + 2 * c * eye
+        step = torch.linalg.solve(H, grad)
+        w -= step
+        if step.abs().max() < tol:
+            break
+    return w.numpy()
+
+
+def newton_klr_torch(K: np.ndarray, y: np.ndarray, c: float, *, tol: float = 1e-10, max_iter: int = 100) -> np.ndarray:
+    """:func:`newton_klr` with torch doing the n x n solves."""
+    import torch
+
+    Kt, t = torch.as_tensor(K, dtype=torch.float64), torch.as_tensor(y, dtype=torch.float64)
+    n = len(y)
+    eye = torch.eye(n, dtype=torch.float64)
+
+    def objective(v):
+        f = Kt @ v
+        return float(torch.sum(torch.logaddexp(torch.zeros_like(f), f) - t * f) + c * v @ Kt @ v)
+
+    v = torch.zeros(n, dtype=torch.float64)
+    obj = objective(v)
+    for _ in range(max_iter):
+        p = torch.sigmoid(Kt @ v)
+        step = torch.linalg.solve((p * (1 - p))[:, None] * Kt + 2 * c * eye, p - t + 2 * c * v)
+        s = 1.0
+        while True:
+            new = v - s * step
+            new_obj = objective(new)
+            if new_obj <= obj + 1e-12 or s < 1e-8:
+                break
+            s /= 2
+        v, done = new, abs(obj - new_obj) <= tol * max(1.0, abs(obj))
+        obj = new_obj
+        if done:
+            break
+    return v.numpy()
+
+
 class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
     """KLR on array input with the product kernel of eq. 4.4 (see the module docstring)."""
 
     def __init__(self, variant="tactile+pose", n_tactile=30, c=0.01, sigma_t=1.0, sigma_p=0.02, sigma_o=10.0,
-                 sigma_a=0.3, nystroem_threshold=2000, n_landmarks=500, random_state=0):
+                 sigma_a=0.3, nystroem_threshold=2000, n_landmarks=500, backend="numpy", random_state=0):
         self.variant = variant
         self.n_tactile = n_tactile
         self.c = c
@@ -118,6 +169,7 @@ class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
         self.sigma_a = sigma_a
         self.nystroem_threshold = nystroem_threshold
         self.n_landmarks = n_landmarks
+        self.backend = backend
         self.random_state = random_state
 
     def _kernel(self, A, B):
@@ -137,9 +189,12 @@ class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
             raise ValueError(f"Only binary classification is supported. KLR (eq. 4.2) got {len(self.classes_)} "
                              f"class(es): {self.classes_.tolist()}")
         y01 = y01.astype(float)
+        if self.backend not in ("numpy", "torch"):
+            raise ValueError(f"backend {self.backend!r}: expected 'numpy' or 'torch'")
+        exact, primal = (newton_klr, newton_primal) if self.backend == "numpy" else (newton_klr_torch, newton_primal_torch)
         if len(X) <= self.nystroem_threshold:
             self.X_ = X
-            self.v_ = newton_klr(self._kernel(X, X), y01, self.c)
+            self.v_ = exact(self._kernel(X, X), y01, self.c)
             self.landmarks_ = None
         else:
             rng = np.random.default_rng(self.random_state)
@@ -147,7 +202,7 @@ class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
             evals, evecs = np.linalg.eigh(self._kernel(self.landmarks_, self.landmarks_))
             keep = evals > 1e-10 * evals.max()
             self.projection_ = evecs[:, keep] / np.sqrt(evals[keep])  # K_mm^-1/2 on its range
-            self.w_ = newton_primal(self._kernel(X, self.landmarks_) @ self.projection_, y01, self.c)
+            self.w_ = primal(self._kernel(X, self.landmarks_) @ self.projection_, y01, self.c)
         return self
 
     def decision_function(self, X):

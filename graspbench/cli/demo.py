@@ -1,8 +1,8 @@
 """``graspbench demo``: the package end to end on the embedded default, the PyBullet rig.
 
 Records a small balanced dataset with a rig (``--rig pybullet --recipe sim-hierarchy``), validates
-it, summarises it, runs the predictor contract on a predictor and scores it by stratified 5-fold
-cross-validation with scikit-learn. With ``--rig synthetic`` it writes synthetic episodes
+it, summarises it, runs the predictor contract on ``--predictor`` and scores it and every installed
+predictor (the baselines) by stratified 5-fold cross-validation with scikit-learn. With ``--rig synthetic`` it writes synthetic episodes
 instead (no physics; see :mod:`graspbench.synthetic`), which shows the plumbing only.
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 NAME = "demo"
-HELP = "record a small dataset (PyBullet rig by default), validate it, check and cross-validate a predictor"
+HELP = "record a small dataset (PyBullet rig by default), validate it, check a predictor, cross-validate it and the baselines"
 
 
 def add_arguments(parser) -> None:
@@ -22,6 +22,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--episodes", type=int, default=60, help="episodes to keep (default 60)")
     parser.add_argument("--workers", type=int, default=2, help="parallel simulation workers (default 2)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--no-baselines", dest="baselines", action="store_false",
+                        help="score only --predictor, not the installed predictors too")
 
 
 def _make(args, out: Path):
@@ -76,13 +78,22 @@ def run(args) -> int:
     y = ds.labels
     if np.bincount(y, minlength=2).min() < 5:
         raise DatasetError(f"{out}: fewer than 5 episodes of one class; 5-fold cross-validation needs more")
+    from graspbench.registry import available_predictors
+
     cv = StratifiedKFold(n_splits=5, shuffle=True, random_state=args.seed)
-    scores = cross_val_score(cls(), ds.restrict(cls.card.modalities), y, cv=cv, scoring="accuracy")
-    print(f"[4/4] {cls.card.name}: 5-fold accuracy {scores.mean():.3f} +- {scores.std():.3f} "
-          f"(folds {', '.join(f'{s:.3f}' for s in scores)}; majority class {max(y.mean(), 1 - y.mean()):.3f})")
+    print(f"[4/4] stratified 5-fold accuracy on {len(ds)} episodes (majority class {max(y.mean(), 1 - y.mean()):.3f})")
+    rows = [(cls.card.name, cls)] + ([(name, resolve_predictor(name)) for name in available_predictors()]
+                                     if args.baselines else [])
+    ok = True
+    for name, predictor in rows:
+        est = predictor()
+        scores = cross_val_score(est, ds.restrict(est.modalities() if hasattr(est, "modalities") else predictor.card.modalities),
+                                 y, cv=cv, scoring="accuracy")
+        ok &= bool(np.isfinite(scores).all())
+        print(f"      {name:24s} {scores.mean():.3f} +- {scores.std():.3f}  (folds {', '.join(f'{v:.2f}' for v in scores)})")
     if args.rig == "synthetic":
         print("      synthetic data: this shows the pipeline runs, not how well anything predicts stability")
     else:
-        print("      plain 5-fold CV of one example predictor; the thesis baselines and the standard harness "
-              "(repeated double cross-validation) are not built yet")
-    return 0 if np.isfinite(scores).all() else 1
+        print("      plain 5-fold CV on one small recording; the standard harness (repeated double "
+              "cross-validation on versioned tasks) is not built yet")
+    return 0 if ok else 1

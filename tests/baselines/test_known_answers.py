@@ -105,3 +105,14 @@ def test_compiled_svm_gives_the_pipelines_numbers(synthetic_root, grid):
     ds = graspbench.load(synthetic_root)
     est = SVMStability(grid=grid).fit(ds[:24], ds.labels[:24])
     np.testing.assert_allclose(est.predict_proba(ds[24:]), est.pipeline_.predict_proba(ds[24:]), atol=1e-9)
+
+
+@pytest.mark.parametrize("threshold", [10_000, 100])  # exact, then Nystroem
+def test_klr_torch_backend_gives_the_numpy_fit(threshold):
+    rng = np.random.default_rng(3)
+    X = np.concatenate([rng.normal(size=(300, 2)), np.zeros((300, 36))], axis=1)
+    y = (X[:, 0] > X[:, 1]).astype(int)
+    kw = dict(variant="tactile", sigma_t=1.0, c=0.01, nystroem_threshold=threshold, n_landmarks=150)
+    a = KernelLogisticRegression(backend="numpy", **kw).fit(X, y)
+    b = KernelLogisticRegression(backend="torch", **kw).fit(X, y)
+    np.testing.assert_allclose(a.predict_proba(X), b.predict_proba(X), atol=1e-8)

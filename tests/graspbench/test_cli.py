@@ -57,8 +57,10 @@ def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
     out = tmp_path / "demo"
     first = graspbench("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE)
     assert first.returncode == 0, first.stderr[-2000:]
-    assert "[4/4] example-total-pressure: 5-fold accuracy" in first.stdout
-    second = graspbench("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE)
+    assert "[4/4] stratified 5-fold accuracy on 30 episodes" in first.stdout
+    assert "example-total-pressure" in first.stdout and "adaboost" in first.stdout
+    second = graspbench("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE,
+                        "--no-baselines")
     assert second.returncode == 0 and "reusing the dataset" in second.stdout
 
 

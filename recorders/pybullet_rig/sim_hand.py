@@ -167,4 +167,4 @@ class SimHand:
                         r = int(np.clip(np.round(local[1] / pad.pitch_m + (pad.rows - 1) / 2), 0, pad.rows - 1))
                         col = int(np.clip(np.round(local[0] / pad.pitch_m + (pad.cols - 1) / 2), 0, pad.cols - 1))
                         texel_forces[k][r, col] += force
-        return {pad.name: model.render(pad, f, rng) for pad, f in zip(pads, texel_forces)}
+        return dict(zip(self.description.pad_names, model.render_all(pads, texel_forces, rng)))

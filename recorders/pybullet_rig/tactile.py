@@ -41,14 +41,27 @@ class TactileModel:
     def response(self, pitch_m: float, texel_m: float) -> np.ndarray:
         return _response(self.alpha, self.beta, pitch_m, texel_m, self.subsamples)
 
+    def render_all(self, pads, texel_forces: list[np.ndarray], rng: np.random.Generator | None) -> list[np.ndarray]:
+        """:meth:`render` for every pad of a hand at once: one noise draw and one quantisation pass."""
+        pressures = [self._spread(pad, f) for pad, f in zip(pads, texel_forces)]
+        flat = np.concatenate([q.ravel() for q in pressures])
+        if rng is not None and self.noise_kpa > 0:
+            flat = flat + rng.normal(0.0, self.noise_kpa, flat.shape)
+        tops = np.concatenate([np.full(pad.size, self.saturation_kpa or pad.range_kpa) for pad in pads])
+        flat = np.minimum(np.maximum(flat, 0.0), tops)
+        step = tops / (2**self.bits - 1)
+        flat = (np.round(flat / step) * step).astype(np.float32)
+        return [part.reshape(pad.shape) for pad, part in zip(pads, np.split(flat, np.cumsum([p.size for p in pads])[:-1]))]
+
+    def _spread(self, pad: PadSpec, texel_forces: np.ndarray) -> np.ndarray:
+        if not texel_forces.any():  # most pads touch nothing most of the time: skip the convolution
+            return np.zeros(texel_forces.shape)
+        kernel = self.response(pad.pitch_m, pad.texel_m)
+        return convolve2d(texel_forces, kernel, mode="same") / (pad.pitch_m**2) / 1000.0 * self.gain  # N/m^2 -> kPa
+
     def render(self, pad: PadSpec, texel_forces: np.ndarray, rng: np.random.Generator | None) -> np.ndarray:
         """Pressure image in kPa (``(rows, cols)``, float32) of point forces (N) at texel centres."""
-        if texel_forces.any():
-            kernel = self.response(pad.pitch_m, pad.texel_m)
-            pressure = convolve2d(texel_forces, kernel, mode="same") / (pad.pitch_m**2) / 1000.0  # N/m^2 -> kPa
-            pressure *= self.gain
-        else:  # most pads touch nothing most of the time: skip the convolution
-            pressure = np.zeros(texel_forces.shape)
+        pressure = self._spread(pad, texel_forces)
         if rng is not None and self.noise_kpa > 0:
             pressure = pressure + rng.normal(0.0, self.noise_kpa, pressure.shape)
         top = self.saturation_kpa if self.saturation_kpa is not None else pad.range_kpa

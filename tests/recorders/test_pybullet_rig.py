@@ -126,3 +126,14 @@ def test_analytic_quality_is_kept_next_to_the_physical_label():
     result = simulate(get_recipe("sim-hierarchy"), 0, 1)
     assert result.meta.quality.shape == (3,) and np.isfinite(result.meta.quality).all()
     assert isinstance(result.analytic_stable, bool)
+
+
+def test_rendering_all_pads_at_once_equals_rendering_each():
+    hand = hand_description()
+    model = TactileModel(noise_kpa=0.0)
+    rng = np.random.default_rng(0)
+    forces = [rng.uniform(0, 0.5, pad.shape) * (rng.uniform() < 0.5) for pad in hand.pads]
+    together = model.render_all(hand.pads, forces, None)
+    for pad, f, image in zip(hand.pads, forces, together):
+        np.testing.assert_array_equal(image, model.render(pad, f, None))
+        assert image.max() <= pad.range_kpa

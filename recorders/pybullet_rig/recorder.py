@@ -153,11 +153,13 @@ def _next_batch(done: dict[int, str], n: int, balanced: bool, prefix: int, width
 
 
 class _Progress:
-    def __init__(self, enabled: bool, n: int):
+    """trials/s and the running label balance; the total is open (balanced runs stop when both classes are full)."""
+
+    def __init__(self, enabled: bool):
         from tqdm import tqdm
 
         self.bar = tqdm(unit="trial", desc="trials", disable=not enabled, dynamic_ncols=True)
-        self.n, self.start, self.ran = n, time.perf_counter(), 0
+        self.start, self.ran = time.perf_counter(), 0
 
     def update(self, done: dict[int, str]) -> None:
         self.ran += 1
@@ -229,7 +231,7 @@ def record(request: RecordRequest) -> Path | None:
         (work / "manifest.json").write_text(json.dumps(manifest, indent=2))
 
     done = _scan(trials)
-    progress = _Progress(request.progress, n)
+    progress = _Progress(request.progress)
     workers = 1 if request.gui else max(1, request.workers)
     try:
         kept = _run(recipe, request, n, balanced, trials, done, progress, workers)

@@ -168,17 +168,19 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
     steps = int(settings.close_s / settings.physics.dt)
     still = 0
     contact = False
+    framed = -1  # step of the last recorded frame
     for step in range(steps):
         sim.step()
         contact = contact or sim.in_contact()
         if contact and step % sim.steps_per_frame == 0:
             frames.append(frame())
+            framed = step
         moving = np.abs(sim.hand.joint_velocities()).max() > settings.still_rad_s
         still = 0 if moving else still + 1
         if step * settings.physics.dt > 0.2 and still * settings.physics.dt >= 0.1:
             break
-    if not frames or not sim.in_contact():
-        frames.append(frame())  # the static frame is always recorded, even without contact
+    if framed != step:
+        frames.append(frame())  # the final frame is the steady state itself, recorded even without contact
     contact = sim.in_contact()
 
     # Analytic quality from the steady-state contacts.

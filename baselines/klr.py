@@ -67,19 +67,66 @@ def klr_objective(v: np.ndarray, K: np.ndarray, y: np.ndarray, c: float) -> floa
     return float(np.sum(np.logaddexp(0, f) - y * f) + c * v @ K @ v)
 
 
-def newton_klr(K: np.ndarray, y: np.ndarray, c: float, *, tol: float = 1e-10, max_iter: int = 100) -> np.ndarray:
+class _Ops:
+    """The handful of array operations the Newton solvers need, in numpy or torch (float64)."""
+
+    def __init__(self, backend: str):
+        if backend not in ("numpy", "torch"):
+            raise ValueError(f"backend {backend!r}: expected 'numpy' or 'torch'")
+        self.torch = backend == "torch"
+        if self.torch:
+            import torch
+
+            self.t = torch
+
+    def array(self, a):
+        return self.t.as_tensor(a, dtype=self.t.float64) if self.torch else np.asarray(a, float)
+
+    def zeros(self, n):
+        return self.t.zeros(n, dtype=self.t.float64) if self.torch else np.zeros(n)
+
+    def eye(self, n):
+        return self.t.eye(n, dtype=self.t.float64) if self.torch else np.eye(n)
+
+    def sigmoid(self, x):
+        return self.t.sigmoid(x) if self.torch else expit(x)
+
+    def solve(self, A, b):
+        return self.t.linalg.solve(A, b) if self.torch else np.linalg.solve(A, b)
+
+    def softplus_sum(self, f):
+        return float(self.t.nn.functional.softplus(f).sum()) if self.torch else float(np.logaddexp(0, f).sum())
+
+    def absmax(self, x):
+        return float(x.abs().max()) if self.torch else float(np.abs(x).max())
+
+    def numpy(self, x):
+        return x.numpy() if self.torch else x
+
+
+def klr_objective(v: np.ndarray, K: np.ndarray, y: np.ndarray, c: float, ops: _Ops | None = None) -> float:
+    """Eq. 4.3: negative log-likelihood plus c v'Kv (labels y in {0, 1})."""
+    ops = ops or _Ops("numpy")
+    f = K @ v
+    return ops.softplus_sum(f) - float(y @ f) + c * float(v @ K @ v)
+
+
+def newton_klr(K: np.ndarray, y: np.ndarray, c: float, *, backend: str = "numpy", tol: float = 1e-10,
+               max_iter: int = 100) -> np.ndarray:
     """Minimise eq. 4.3 over v by damped Newton steps on the IRLS system (W K + 2c I) dv = p - y + 2c v."""
+    ops = _Ops(backend)
+    K, y = ops.array(K), ops.array(y)
     n = len(y)
-    v = np.zeros(n)
-    obj = klr_objective(v, K, y, c)
+    eye = ops.eye(n)
+    v = ops.zeros(n)
+    obj = klr_objective(v, K, y, c, ops)
     for _ in range(max_iter):
-        p = expit(K @ v)
-        w = p * (1 - p)
-        step = np.linalg.solve(w[:, None] * K + 2 * c * np.eye(n), p - y + 2 * c * v)
+        p = ops.sigmoid(K @ v)
+        step = ops.solve((p * (1 - p))[:, None] * K + 2 * c * eye, p - y + 2 * c * v)
         t = 1.0
         while True:  # backtracking keeps every step a descent step
             new = v - t * step
-            new_obj = klr_objective(new, K, y, c)
+            new_obj = klr_objective(new, K, y, c, ops)
             if new_obj <= obj + 1e-12 or t < 1e-8:
                 break
             t /= 2
@@ -87,72 +134,25 @@ def newton_klr(K: np.ndarray, y: np.ndarray, c: float, *, tol: float = 1e-10, ma
         obj = new_obj
         if done:
             break
-    return v
+    return ops.numpy(v)
 
 
-def newton_primal(Phi: np.ndarray, y: np.ndarray, c: float, *, tol: float = 1e-10, max_iter: int = 100) -> np.ndarray:
+def newton_primal(Phi: np.ndarray, y: np.ndarray, c: float, *, backend: str = "numpy", tol: float = 1e-10,
+                  max_iter: int = 100) -> np.ndarray:
     """Minimise -loglik(Phi w) + c ||w||^2 by Newton's method (the Nystroem form of eq. 4.3)."""
+    ops = _Ops(backend)
+    Phi, y = ops.array(Phi), ops.array(y)
     m = Phi.shape[1]
-    w = np.zeros(m)
+    eye = ops.eye(m)
+    w = ops.zeros(m)
     for _ in range(max_iter):
-        p = expit(Phi @ w)
+        p = ops.sigmoid(Phi @ w)
         grad = Phi.T @ (p - y) + 2 * c * w
-        H = (Phi * (p * (1 - p))[:, None]).T @ Phi + 2 * c * np.eye(m)
-        step = np.linalg.solve(H, grad)
-        w -= step
-        if np.abs(step).max() < tol:
+        step = ops.solve((Phi * (p * (1 - p))[:, None]).T @ Phi + 2 * c * eye, grad)
+        w = w - step
+        if ops.absmax(step) < tol:
             break
-    return w
-
-
-def newton_primal_torch(Phi: np.ndarray, y: np.ndarray, c: float, *, tol: float = 1e-10, max_iter: int = 100) -> np.ndarray:
-    """:func:`newton_primal` with torch (float64, CPU threads) doing the linear algebra."""
-    import torch
-
-    P, t = torch.as_tensor(Phi, dtype=torch.float64), torch.as_tensor(y, dtype=torch.float64)
-    m = P.shape[1]
-    w = torch.zeros(m, dtype=torch.float64)
-    eye = torch.eye(m, dtype=torch.float64)
-    for _ in range(max_iter):
-        p = torch.sigmoid(P @ w)
-        grad = P.T @ (p - t) + 2 * c * w
-        H = (P * (p * (1 - p))[:, None]).T @ P + 2 * c * eye
-        step = torch.linalg.solve(H, grad)
-        w -= step
-        if step.abs().max() < tol:
-            break
-    return w.numpy()
-
-
-def newton_klr_torch(K: np.ndarray, y: np.ndarray, c: float, *, tol: float = 1e-10, max_iter: int = 100) -> np.ndarray:
-    """:func:`newton_klr` with torch doing the n x n solves."""
-    import torch
-
-    Kt, t = torch.as_tensor(K, dtype=torch.float64), torch.as_tensor(y, dtype=torch.float64)
-    n = len(y)
-    eye = torch.eye(n, dtype=torch.float64)
-
-    def objective(v):
-        f = Kt @ v
-        return float(torch.sum(torch.logaddexp(torch.zeros_like(f), f) - t * f) + c * v @ Kt @ v)
-
-    v = torch.zeros(n, dtype=torch.float64)
-    obj = objective(v)
-    for _ in range(max_iter):
-        p = torch.sigmoid(Kt @ v)
-        step = torch.linalg.solve((p * (1 - p))[:, None] * Kt + 2 * c * eye, p - t + 2 * c * v)
-        s = 1.0
-        while True:
-            new = v - s * step
-            new_obj = objective(new)
-            if new_obj <= obj + 1e-12 or s < 1e-8:
-                break
-            s /= 2
-        v, done = new, abs(obj - new_obj) <= tol * max(1.0, abs(obj))
-        obj = new_obj
-        if done:
-            break
-    return v.numpy()
+    return ops.numpy(w)
 
 
 class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
@@ -189,12 +189,10 @@ class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
             raise ValueError(f"Only binary classification is supported. KLR (eq. 4.2) got {len(self.classes_)} "
                              f"class(es): {self.classes_.tolist()}")
         y01 = y01.astype(float)
-        if self.backend not in ("numpy", "torch"):
-            raise ValueError(f"backend {self.backend!r}: expected 'numpy' or 'torch'")
-        exact, primal = (newton_klr, newton_primal) if self.backend == "numpy" else (newton_klr_torch, newton_primal_torch)
+        _Ops(self.backend)  # refuse an unknown backend before any work
         if len(X) <= self.nystroem_threshold:
             self.X_ = X
-            self.v_ = exact(self._kernel(X, X), y01, self.c)
+            self.v_ = newton_klr(self._kernel(X, X), y01, self.c, backend=self.backend)
             self.landmarks_ = None
         else:
             rng = np.random.default_rng(self.random_state)
@@ -202,7 +200,8 @@ class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
             evals, evecs = np.linalg.eigh(self._kernel(self.landmarks_, self.landmarks_))
             keep = evals > 1e-10 * evals.max()
             self.projection_ = evecs[:, keep] / np.sqrt(evals[keep])  # K_mm^-1/2 on its range
-            self.w_ = primal(self._kernel(X, self.landmarks_) @ self.projection_, y01, self.c)
+            self.w_ = newton_primal(self._kernel(X, self.landmarks_) @ self.projection_, y01, self.c,
+                                    backend=self.backend)
         return self
 
     def decision_function(self, X):

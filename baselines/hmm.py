@@ -12,8 +12,8 @@ separately (fitted on training episodes only). Topologies:
 The score is the log-likelihood ratio log p(O | stable) - log p(O | unstable) plus the log prior
 ratio (equal priors by default); ``predict_proba`` maps the per-frame ratio through a logistic
 calibration fitted on the training sequences (Platt scaling; in-sample, hence optimistic on small
-sets). With ``grid=True`` the number of states (2-6) and mixtures (2-5) is chosen in an inner
-3-fold loop on the training episodes.
+sets). ``param_grid`` (numbers of states and mixtures) is what the harness's inner loop searches;
+:meth:`HMMStability.search_predict` fits the scaler and PCA once per inner fold for all of it.
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.linear_model import LogisticRegression
 from sklearn.mixture import GaussianMixture
-from sklearn.model_selection import GridSearchCV, StratifiedKFold
 from sklearn.utils.validation import check_is_fitted
 
 from graspbench import PredictorCard
@@ -137,12 +136,13 @@ class HMMStability(ClassifierMixin, BaseEstimator):
         description="Stable/unstable GMMHMMs on standardised, PCA-reduced tactile moment and joint sequences.",
     )
 
-    def __init__(self, n_states=3, n_mix=2, topology="left-right", joints=True, grid=False, random_state=0):
+    param_grid = {"n_states": [2, 3, 4, 5], "n_mix": [1, 2, 3]}
+
+    def __init__(self, n_states=3, n_mix=2, topology="left-right", joints=True, random_state=0):
         self.n_states = n_states
         self.n_mix = n_mix
         self.topology = topology
         self.joints = joints
-        self.grid = grid
         self.random_state = random_state
 
     def modalities(self) -> set[str]:
@@ -151,18 +151,21 @@ class HMMStability(ClassifierMixin, BaseEstimator):
     def _sequences(self, X):
         return MomentFeatures(representation="raw", joints=self.joints, frames="sequence").transform(X)
 
+    def _reducers(self, seqs, n_pads):
+        """Scaler and PCA (95 %, moments and joints apart) fitted on training sequences."""
+        n_moments = 6 * n_pads
+        groups = [list(range(n_moments))] + ([list(range(n_moments, seqs[0].shape[1]))] if self.joints else [])
+        scaler = SequenceScaler().fit(seqs)
+        return scaler, SequencePCA(0.95, groups=groups).fit(scaler.transform(seqs))
+
+    def _two_hmm(self, **params):
+        kw = dict(n_states=self.n_states, n_mix=self.n_mix, topology=self.topology, random_state=self.random_state)
+        return TwoHMMClassifier(**{**kw, **params})
+
     def fit(self, X, y):
         seqs = self._sequences(X)
-        n_moments = 6 * len(X.hand.pads)
-        groups = [list(range(n_moments))] + ([list(range(n_moments, seqs[0].shape[1]))] if self.joints else [])
-        self.scaler_ = SequenceScaler().fit(seqs)
-        self.pca_ = SequencePCA(0.95, groups=groups).fit(self.scaler_.transform(seqs))
-        Z = self.pca_.transform(self.scaler_.transform(seqs))
-        model = TwoHMMClassifier(self.n_states, self.n_mix, self.topology, random_state=self.random_state)
-        if self.grid:
-            model = GridSearchCV(model, {"n_states": [2, 3, 4, 5, 6], "n_mix": [2, 3, 4, 5]},
-                                 cv=StratifiedKFold(3, shuffle=True, random_state=self.random_state), scoring="accuracy")
-        self.model_ = model.fit(Z, np.asarray(y))
+        self.scaler_, self.pca_ = self._reducers(seqs, len(X.hand.pads))
+        self.model_ = self._two_hmm().fit(self.pca_.transform(self.scaler_.transform(seqs)), np.asarray(y))
         self.classes_ = self.model_.classes_
         return self
 
@@ -178,3 +181,18 @@ class HMMStability(ClassifierMixin, BaseEstimator):
 
     def predict(self, X):
         return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
+
+    def search_predict(self, X, y, folds, grid, method):
+        """Out-of-fold predictions for every grid point; scaler and PCA fitted once per inner fold."""
+        y = np.asarray(y)
+        seqs = self._sequences(X)
+        out = np.full((len(grid), len(X)), np.nan)
+        for train, test in folds:
+            scaler, pca = self._reducers([seqs[i] for i in train], len(X.hand.pads))
+            Zt = pca.transform(scaler.transform([seqs[i] for i in train]))
+            Zs = pca.transform(scaler.transform([seqs[i] for i in test]))
+            for g, params in enumerate(grid):
+                model = self._two_hmm(**params).fit(Zt, y[train])
+                proba = model.predict_proba(Zs)
+                out[g, test] = model.classes_[np.argmax(proba, axis=1)] if method == "predict" else proba[:, 1]
+        return out

@@ -25,9 +25,10 @@ measures which is faster on the machine at hand.
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import cho_factor, cho_solve
+from scipy.spatial.distance import cdist
 from scipy.special import expit
-from sklearn.base import BaseEstimator, ClassifierMixin
-from sklearn.model_selection import GridSearchCV, StratifiedKFold
+from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.preprocessing import StandardScaler
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
@@ -39,32 +40,45 @@ from graspbench.features import MomentFeatures, PoseFeatures
 POSE_WIDTH = 8
 
 
-def product_kernel(A: np.ndarray, B: np.ndarray, *, n_tactile: int, variant: str, sigma_t: float, sigma_p: float,
-                   sigma_o: float, sigma_a: float) -> np.ndarray:
-    """K(A, B) of eq. 4.4 for feature rows laid out as [tactile | position(3) | quaternion(4) | angle(1)]."""
-    K = np.ones((len(A), len(B)))
-    if variant in ("tactile", "tactile+pose"):
-        K *= _gauss(A[:, :n_tactile], B[:, :n_tactile], sigma_t)
-    if variant in ("pose", "tactile+pose"):
-        p0 = n_tactile
-        K *= _gauss(A[:, p0:p0 + 3], B[:, p0:p0 + 3], sigma_p)
-        dots = A[:, p0 + 3:p0 + 7] @ B[:, p0 + 3:p0 + 7].T
-        K *= np.exp(sigma_o * (np.abs(dots) - 1)) * (1 + np.exp(-2 * sigma_o * np.abs(dots))) / (1 + np.exp(-2 * sigma_o))
-        K *= _gauss(A[:, p0 + 7:p0 + 8], B[:, p0 + 7:p0 + 8], sigma_a)
+def kernel_distances(A: np.ndarray, B: np.ndarray, *, n_tactile: int, variant: str) -> dict[str, np.ndarray]:
+    """The squared distances eq. 4.4's factors are built from, each pair computed on its own (``cdist``).
+
+    A sub-matrix therefore equals the matrix of the subset exactly, which lets a grid search build
+    them once per fold and share them across bandwidths and regularisation values.
+    """
     if variant not in ("tactile", "pose", "tactile+pose"):
         raise ValueError(f"variant {variant!r}: expected 'tactile', 'pose' or 'tactile+pose'")
+    d = {}
+    if variant != "pose":
+        d["tactile"] = cdist(A[:, :n_tactile], B[:, :n_tactile], "sqeuclidean")
+    if variant != "tactile":
+        p0 = n_tactile
+        d["position"] = cdist(A[:, p0:p0 + 3], B[:, p0:p0 + 3], "sqeuclidean")
+        # |q1.q2| for unit quaternions from ||q1 - q2||^2 = 2 - 2 q1.q2.
+        d["quaternion"] = np.abs(1 - cdist(A[:, p0 + 3:p0 + 7], B[:, p0 + 3:p0 + 7], "sqeuclidean") / 2)
+        d["angle"] = cdist(A[:, p0 + 7:p0 + 8], B[:, p0 + 7:p0 + 8], "sqeuclidean")
+    return d
+
+
+def kernel_from_distances(d: dict[str, np.ndarray], *, sigma_t: float, sigma_p: float, sigma_o: float,
+                          sigma_a: float) -> np.ndarray:
+    """K of eq. 4.4 from :func:`kernel_distances`: Gaussians, and the antipodal vMF pair on quaternions."""
+    K = None
+    for name, sigma in (("tactile", sigma_t), ("position", sigma_p), ("angle", sigma_a)):
+        if name in d:
+            factor = np.exp(-d[name] / (2 * sigma**2))
+            K = factor if K is None else K * factor
+    if "quaternion" in d:
+        dots = d["quaternion"]
+        K *= np.exp(sigma_o * (dots - 1)) * (1 + np.exp(-2 * sigma_o * dots)) / (1 + np.exp(-2 * sigma_o))
     return K
 
 
-def _gauss(A, B, sigma):
-    d2 = (A**2).sum(1)[:, None] + (B**2).sum(1)[None, :] - 2 * A @ B.T
-    return np.exp(-np.maximum(d2, 0) / (2 * sigma**2))
-
-
-def klr_objective(v: np.ndarray, K: np.ndarray, y: np.ndarray, c: float) -> float:
-    """Eq. 4.3: negative log-likelihood plus c v'Kv (labels y in {0, 1})."""
-    f = K @ v
-    return float(np.sum(np.logaddexp(0, f) - y * f) + c * v @ K @ v)
+def product_kernel(A: np.ndarray, B: np.ndarray, *, n_tactile: int, variant: str, sigma_t: float, sigma_p: float,
+                   sigma_o: float, sigma_a: float) -> np.ndarray:
+    """K(A, B) of eq. 4.4 for feature rows laid out as [tactile | position(3) | quaternion(4) | angle(1)]."""
+    return kernel_from_distances(kernel_distances(A, B, n_tactile=n_tactile, variant=variant), sigma_t=sigma_t,
+                                 sigma_p=sigma_p, sigma_o=sigma_o, sigma_a=sigma_a)
 
 
 class _Ops:
@@ -94,6 +108,15 @@ class _Ops:
     def solve(self, A, b):
         return self.t.linalg.solve(A, b) if self.torch else np.linalg.solve(A, b)
 
+    def spd_solve(self, A, b):
+        """A^-1 b for symmetric positive definite A, by Cholesky (half the work of LU)."""
+        if self.torch:
+            return self.t.cholesky_solve(b[:, None], self.t.linalg.cholesky(A))[:, 0]
+        return cho_solve(cho_factor(A, lower=True, check_finite=False), b, check_finite=False)
+
+    def sqrt(self, x):
+        return self.t.sqrt(x) if self.torch else np.sqrt(x)
+
     def softplus_sum(self, f):
         return float(self.t.nn.functional.softplus(f).sum()) if self.torch else float(np.logaddexp(0, f).sum())
 
@@ -113,16 +136,23 @@ def klr_objective(v: np.ndarray, K: np.ndarray, y: np.ndarray, c: float, ops: _O
 
 def newton_klr(K: np.ndarray, y: np.ndarray, c: float, *, backend: str = "numpy", tol: float = 1e-10,
                max_iter: int = 100) -> np.ndarray:
-    """Minimise eq. 4.3 over v by damped Newton steps on the IRLS system (W K + 2c I) dv = p - y + 2c v."""
+    """Minimise eq. 4.3 over v by damped Newton steps.
+
+    The Newton step solves (W K + 2c I) dv = p - y + 2c v with W = diag(p(1-p)). With S = W^1/2 the
+    push-through identity gives dv = (r - S M^-1 S K r) / 2c, M = 2c I + S K S: M is symmetric
+    positive definite (eigenvalues >= 2c), so a Cholesky solve replaces LU and no W^-1 appears.
+    """
     ops = _Ops(backend)
     K, y = ops.array(K), ops.array(y)
     n = len(y)
-    eye = ops.eye(n)
+    eye2c = 2 * c * ops.eye(n)
     v = ops.zeros(n)
     obj = klr_objective(v, K, y, c, ops)
     for _ in range(max_iter):
         p = ops.sigmoid(K @ v)
-        step = ops.solve((p * (1 - p))[:, None] * K + 2 * c * eye, p - y + 2 * c * v)
+        s = ops.sqrt(p * (1 - p))
+        r = p - y + 2 * c * v
+        step = (r - s * ops.spd_solve(s[:, None] * K * s[None, :] + eye2c, s * (K @ r))) / (2 * c)
         t = 1.0
         while True:  # backtracking keeps every step a descent step
             new = v - t * step
@@ -249,13 +279,14 @@ class _TouchPose:
 class KLRStability(ClassifierMixin, BaseEstimator):
     """Thesis chapter 4's predictor on episodes: touch, pose, or both.
 
-    sigma_t, sigma_a and c are chosen in an inner loop (stratified 3-fold ``GridSearchCV`` on the
-    training episodes) when ``grid=True``; sigma_p and sigma_o are fixed parameters, as in the thesis.
-    Tactile moments are standardised on the training episodes.
+    ``param_grid`` (searched by the harness's inner loop) is the regularisation c with the tactile
+    bandwidth sigma_t, or with the angle bandwidth sigma_a for the pose-only variant; sigma_p and
+    sigma_o are fixed parameters, as in the thesis. Tactile moments are standardised on the
+    training episodes.
     """
 
     card = PredictorCard(
-        name="klr", version="1.0", modalities=("tactile", "pose"), authors=("graspbench developers",),
+        name="klr", version="1.1", modalities=("tactile", "pose"), authors=("graspbench developers",),
         license="Apache-2.0", reference="Bekiroglu 2012, chapter 4 (eq. 4.2-4.7)",
         description="Kernel logistic regression, product kernel on central tactile moments, object-relative pose "
                     "and approach angle; Newton fit, Nystroem past a size threshold.",
@@ -264,35 +295,31 @@ class KLRStability(ClassifierMixin, BaseEstimator):
     # Bandwidths: sigma_t ~ sqrt(30) for 30 standardised moments (so typical pairs are not all ~0),
     # 5 cm for positions, sigma_o = 4 for quaternions (cosh(4 d)/cosh 4 halves by d = 0.83), 0.5 rad.
     def __init__(self, variant="tactile+pose", c=0.01, sigma_t=5.0, sigma_p=0.05, sigma_o=4.0, sigma_a=0.5,
-                 grid=False, nystroem_threshold=2000, n_landmarks=500, random_state=0):
+                 nystroem_threshold=2000, n_landmarks=500, random_state=0):
         self.variant = variant
         self.c = c
         self.sigma_t = sigma_t
         self.sigma_p = sigma_p
         self.sigma_o = sigma_o
         self.sigma_a = sigma_a
-        self.grid = grid
         self.nystroem_threshold = nystroem_threshold
         self.n_landmarks = n_landmarks
         self.random_state = random_state
 
+    @property
+    def param_grid(self) -> dict:
+        bandwidth = ("sigma_a", [0.1, 0.2, 0.5, 1.0, 2.0]) if self.variant == "pose" else \
+            ("sigma_t", [1.25, 2.5, 5.0, 10.0, 20.0])
+        return {"c": [0.001, 0.003, 0.01, 0.03, 0.1], bandwidth[0]: bandwidth[1]}
+
     def modalities(self) -> set[str]:
         return {"tactile+pose": {"tactile", "pose"}, "tactile": {"tactile"}, "pose": {"pose"}}[self.variant]
 
-    def _model(self, n_tactile):
-        klr = KernelLogisticRegression(
-            variant=self.variant, n_tactile=n_tactile, c=self.c, sigma_t=self.sigma_t, sigma_p=self.sigma_p,
-            sigma_o=self.sigma_o, sigma_a=self.sigma_a, nystroem_threshold=self.nystroem_threshold,
-            n_landmarks=self.n_landmarks, random_state=self.random_state)
-        if not self.grid:
-            return klr
-        grid = {"c": [0.001, 0.01, 0.1]}
-        if self.variant != "pose":
-            grid["sigma_t"] = [1.0, 2.0, 4.0]
-        if self.variant != "tactile":
-            grid["sigma_a"] = [0.1, 0.3, 1.0]
-        return GridSearchCV(klr, grid, cv=StratifiedKFold(3, shuffle=True, random_state=self.random_state),
-                            scoring="neg_log_loss")
+    def _model(self, n_tactile, **params):
+        kw = dict(variant=self.variant, n_tactile=n_tactile, c=self.c, sigma_t=self.sigma_t, sigma_p=self.sigma_p,
+                  sigma_o=self.sigma_o, sigma_a=self.sigma_a, nystroem_threshold=self.nystroem_threshold,
+                  n_landmarks=self.n_landmarks, random_state=self.random_state)
+        return KernelLogisticRegression(**{**kw, **params})
 
     def fit(self, X, y):
         M = _TouchPose(self.variant).matrix(X)
@@ -302,18 +329,59 @@ class KLRStability(ClassifierMixin, BaseEstimator):
         self.classes_ = self.model_.classes_
         return self
 
-    def _scaled(self, M):
+    def _scaled(self, M, scaler=None):
+        scaler = scaler or self.scaler_
         n_tactile = M.shape[1] - POSE_WIDTH
         if not n_tactile:
             return M
         # The fitted scaler's own arithmetic, without its per-call validation (a third of the latency).
-        tactile = (M[:, :n_tactile] - self.scaler_.mean_) / self.scaler_.scale_
+        tactile = (M[:, :n_tactile] - scaler.mean_) / scaler.scale_
         return np.concatenate([tactile, M[:, n_tactile:]], axis=1)
 
     def predict_proba(self, X):
         check_is_fitted(self, "model_")
-        model = getattr(self.model_, "best_estimator_", self.model_)
-        return model._proba(model._decision(self._scaled(_TouchPose(self.variant).matrix(X))))
+        return self.model_._proba(self.model_._decision(self._scaled(_TouchPose(self.variant).matrix(X))))
 
     def predict(self, X):
         return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
+
+    def search_predict(self, X, y, folds, grid, method):
+        """Out-of-fold predictions for every grid point (see :mod:`graspbench.search`).
+
+        Per inner fold the features are standardised once and the kernel's distance matrices
+        computed once; each (bandwidth) Gram matrix is built once and shared by every c. The Newton
+        fits start from zero, exactly as ``fit`` does, so the numbers are ``fit``'s.
+        """
+        y = np.asarray(y)
+        M = _TouchPose(self.variant).matrix(X)
+        n_tactile = M.shape[1] - POSE_WIDTH
+        out = np.full((len(grid), len(X)), np.nan)
+        for train, test in folds:
+            if len(train) > self.nystroem_threshold:  # the Nystroem form has no shared Gram matrix: fit each point
+                for i, g in enumerate(grid):
+                    model = clone(self).set_params(**g).fit(X[train], y[train])
+                    out[i, test] = predict_column(model, X[test], method)
+                continue
+            scaler = StandardScaler().fit(M[train, :n_tactile]) if n_tactile else None
+            Zt, Zs = self._scaled(M[train], scaler), self._scaled(M[test], scaler)
+            d_tt = kernel_distances(Zt, Zt, n_tactile=n_tactile, variant=self.variant)
+            d_st = kernel_distances(Zs, Zt, n_tactile=n_tactile, variant=self.variant)
+            classes, y01 = np.unique(y[train], return_inverse=True)
+            by_bandwidth: dict = {}
+            for i, g in enumerate(grid):
+                model = self._model(n_tactile, **g)
+                key = tuple(sorted((k, v) for k, v in g.items() if k != "c"))
+                if key not in by_bandwidth:
+                    sig = dict(sigma_t=model.sigma_t, sigma_p=model.sigma_p, sigma_o=model.sigma_o,
+                               sigma_a=model.sigma_a)
+                    by_bandwidth[key] = (kernel_from_distances(d_tt, **sig), kernel_from_distances(d_st, **sig))
+                K_tt, K_st = by_bandwidth[key]
+                proba = model._proba(K_st @ newton_klr(K_tt, y01.astype(float), model.c, backend=model.backend))
+                out[i, test] = classes[np.argmax(proba, axis=1)] if method == "predict" else proba[:, 1]
+        return out
+
+
+def predict_column(model, X, method):
+    if method == "predict":
+        return model.predict(X)
+    return model.predict_proba(X)[:, list(model.classes_).index(1)]

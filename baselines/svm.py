@@ -1,7 +1,16 @@
 """RBF SVM with Platt-scaled probabilities over final-frame moments and joints (thesis 3.1.1).
 
-Thesis defaults gamma = 0.03, C = 0.4. With ``grid=True`` both are chosen in an inner loop
-(``GridSearchCV``, stratified 3-fold on the training episodes only).
+Thesis defaults gamma = 0.03, C = 0.4; ``param_grid`` is the 5 x 5 grid the harness's inner loop
+searches (outside the harness: ``GridSearchCV(SVMStability(), SVMStability.param_grid)``). The SVM is libSVM's (``SVC``) on a precomputed RBF Gram matrix of the standardised
+features, with Platt's sigmoid fitted on held-out folds of the training episodes
+(``CalibratedClassifierCV(method="sigmoid", ensemble=False)``, which scikit-learn 1.9 recommends
+over ``SVC(probability=True)``). As in libSVM and ``SVC(probability=True)``, ``predict`` is the
+sign of the SVM decision, not the argmax of the Platt probabilities (they can disagree right at
+the boundary).
+
+The Gram matrix is precomputed (with ``cdist``, exact per pair) so that :meth:`search_predict`
+can build it once per inner fold and bandwidth and reuse it for every C, and skip the Platt fits
+when only labels are scored, while giving exactly the numbers ``fit`` + ``predict`` give.
 
 Examples
 --------
@@ -13,78 +22,109 @@ Examples
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.distance import cdist
 from scipy.special import expit
+from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.calibration import CalibratedClassifierCV
-from sklearn.model_selection import GridSearchCV, StratifiedKFold
-from sklearn.pipeline import make_pipeline
+from sklearn.model_selection import StratifiedKFold
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
+from sklearn.utils.validation import check_is_fitted
 
-from baselines._oneshot import PipelinePredictor
 from graspbench import PredictorCard
 from graspbench.features import MomentFeatures
 
-GRID = {"calibratedclassifiercv__estimator__gamma": [0.003, 0.01, 0.03, 0.1, 0.3],
-        "calibratedclassifiercv__estimator__C": [0.1, 0.4, 1.0, 4.0, 10.0]}
 
-
-class SVMStability(PipelinePredictor):
+class SVMStability(ClassifierMixin, BaseEstimator):
     card = PredictorCard(
-        name="svm", version="1.0", modalities=("tactile", "joints"), authors=("graspbench developers",),
+        name="svm", version="1.1", modalities=("tactile", "joints"), authors=("graspbench developers",),
         license="Apache-2.0", reference="Bekiroglu 2012, sec. 3.1.1 (libSVM, RBF, Platt probabilities)",
         description="RBF SVC (gamma 0.03, C 0.4 by default) with Platt scaling on final-frame moments and joints.",
     )
+    param_grid = {"gamma": [0.003, 0.01, 0.03, 0.1, 0.3], "C": [0.1, 0.4, 1.0, 4.0, 10.0]}
 
-    def __init__(self, gamma=0.03, C=0.4, grid=False, joints=True, random_state=0):
+    def __init__(self, gamma=0.03, C=0.4, joints=True, random_state=0):
         self.gamma = gamma
         self.C = C
-        self.grid = grid
         self.joints = joints
         self.random_state = random_state
-
-    def fit(self, X, y):
-        super().fit(X, y)
-        self.compiled_ = _compile(self.pipeline_)
-        return self
-
-    def predict_proba(self, X):
-        """Same numbers as the fitted scikit-learn pipeline, without its per-call input validation.
-
-        scikit-learn re-validates the input at every step (scaler, calibrator, SVC): about 2 ms per
-        grasp; the compiled RBF expansion plus the Platt sigmoid is a few tens of microseconds.
-        """
-        if not hasattr(self, "compiled_"):
-            return super().predict_proba(X)  # raises NotFittedError
-        features, mean, scale, support, dual, intercept, gamma, a, b = self.compiled_
-        z = (features.transform(X) - mean) / scale
-        d2 = (z**2).sum(1)[:, None] + (support**2).sum(1)[None, :] - 2 * z @ support.T
-        decision = np.exp(-gamma * np.maximum(d2, 0)) @ dual + intercept
-        p = expit(-(a * decision + b))
-        return np.column_stack([1 - p, p])
-
-    def _pipeline(self):
-        pipe = make_pipeline(
-            MomentFeatures(representation="raw", joints=self.joints),
-            StandardScaler(),
-            # Platt scaling (thesis 3.1.1, [85]): a sigmoid on the SVM output fitted on held-out folds of
-            # the training episodes; scikit-learn 1.9 deprecates SVC(probability=True) for exactly this.
-            CalibratedClassifierCV(SVC(kernel="rbf", gamma=self.gamma, C=self.C), method="sigmoid",
-                                   ensemble=False, cv=StratifiedKFold(3, shuffle=True, random_state=self.random_state)),
-        )
-        if not self.grid:
-            return pipe
-        return GridSearchCV(pipe, GRID, cv=StratifiedKFold(3, shuffle=True, random_state=self.random_state),
-                            scoring="neg_log_loss")
 
     def modalities(self) -> set[str]:
         return MomentFeatures(joints=self.joints).modalities()
 
+    def _features(self, X):
+        return MomentFeatures(representation="raw", joints=self.joints).transform(X)
 
-def _compile(fitted):
-    """Scaler, support vectors and Platt sigmoid of a fitted pipeline (or of a grid search's best)."""
-    pipeline = getattr(fitted, "best_estimator_", fitted)
-    features, scaler, calibrated = (step for _, step in pipeline.steps)
-    (inner,) = calibrated.calibrated_classifiers_  # ensemble=False: one SVC fitted on all training episodes
-    svc, (sigmoid,) = inner.estimator, inner.calibrators
-    return (features, scaler.mean_, scaler.scale_, svc.support_vectors_, svc.dual_coef_[0], svc.intercept_[0],
-            svc._gamma, sigmoid.a_, sigmoid.b_)
+    def _calibrated(self, C):
+        # Platt scaling (thesis 3.1.1, [85]): a sigmoid on the SVM output fitted on held-out folds.
+        return CalibratedClassifierCV(SVC(kernel="precomputed", C=C), method="sigmoid", ensemble=False,
+                                      cv=StratifiedKFold(3, shuffle=True, random_state=self.random_state))
+
+    def fit(self, X, y):
+        y = np.asarray(y)
+        F = self._features(X)
+        self.scaler_ = StandardScaler().fit(F)
+        Z = self.scaler_.transform(F)
+        self.calibrated_ = self._calibrated(self.C).fit(_gram(Z, Z, self.gamma), y)
+        self.classes_ = self.calibrated_.classes_
+        self.gamma_ = self.gamma
+        self._compile(Z)
+        return self
+
+    def _compile(self, Z):
+        (inner,) = self.calibrated_.calibrated_classifiers_  # ensemble=False: one SVC on all training episodes
+        svc, (sigmoid,) = inner.estimator, inner.calibrators
+        self.support_vectors_ = Z[svc.support_]
+        self.dual_ = svc.dual_coef_[0].copy()
+        self.intercept_ = float(svc.intercept_[0])
+        self.platt_ = (float(sigmoid.a_), float(sigmoid.b_))
+
+    def decision_function(self, X):
+        """The SVM output: sum_i alpha_i y_i K(x, x_i) + b over the support vectors."""
+        check_is_fitted(self, "support_vectors_")
+        Z = (self._features(X) - self.scaler_.mean_) / self.scaler_.scale_
+        return _gram(Z, self.support_vectors_, self.gamma_) @ self.dual_ + self.intercept_
+
+    def predict_proba(self, X):
+        a, b = self.platt_
+        p = expit(-(a * self.decision_function(X) + b))
+        return np.column_stack([1 - p, p])
+
+    def predict(self, X):
+        return self.classes_[(self.decision_function(X) > 0).astype(int)]
+
+    def search_predict(self, X, y, folds, grid, method):
+        """Out-of-fold predictions for every grid point (see :mod:`graspbench.search`).
+
+        Per inner fold: features standardised once, squared distances once, the Gram matrix once
+        per gamma and shared by every C; labels need one SVC fit per point (no Platt folds).
+        """
+        y = np.asarray(y)
+        F = self._features(X)
+        out = np.full((len(grid), len(X)), np.nan)
+        for train, test in folds:
+            scaler = StandardScaler().fit(F[train])
+            Zt, Zs = scaler.transform(F[train]), scaler.transform(F[test])
+            d_tt, d_st = cdist(Zt, Zt, "sqeuclidean"), cdist(Zs, Zt, "sqeuclidean")
+            for gamma in dict.fromkeys(g.get("gamma", self.gamma) for g in grid):
+                K_tt, K_st = np.exp(-gamma * d_tt), np.exp(-gamma * d_st)
+                for i, g in enumerate(grid):
+                    if g.get("gamma", self.gamma) != gamma:
+                        continue
+                    C = g.get("C", self.C)
+                    if method == "predict":
+                        svc = SVC(kernel="precomputed", C=C).fit(K_tt, y[train])
+                        d = K_st[:, svc.support_] @ svc.dual_coef_[0] + svc.intercept_[0]
+                        out[i, test] = svc.classes_[(d > 0).astype(int)]
+                    else:
+                        cal = self._calibrated(C).fit(K_tt, y[train])
+                        (inner,) = cal.calibrated_classifiers_
+                        svc, (sigmoid,) = inner.estimator, inner.calibrators
+                        d = K_st[:, svc.support_] @ svc.dual_coef_[0] + svc.intercept_[0]
+                        out[i, test] = expit(-(sigmoid.a_ * d + sigmoid.b_))
+        return out
+
+
+def _gram(A, B, gamma):
+    # cdist computes each pair on its own, so a sub-matrix equals the Gram matrix of the subset exactly.
+    return np.exp(-gamma * cdist(A, B, "sqeuclidean"))

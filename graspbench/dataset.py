@@ -92,6 +92,7 @@ class _Store:
         if not self.files:
             raise DatasetError(f"{root / 'data'}: no parquet files (dataset not finalized?)")
         self._columns: dict[str, np.ndarray] = {}
+        self.memo: dict = {}  # per-episode arrays derived from the columns (GraspDataset.memoised)
         episode_index = self.column("episode_index")
         if len(episode_index) == 0:
             raise DatasetError(f"{root}: dataset has no frames")
@@ -221,6 +222,20 @@ class GraspDataset:
             self._require(feature_modality(key), key)
         last = self._store.offsets[self._pos + 1] - 1
         return {k: v[last] for k, v in self._store.columns(keys).items()}
+
+    def memoised(self, key, compute, *, needs: Iterable[str]) -> np.ndarray:
+        """``compute(all episodes)[this view]``, computed once per dataset and kept with its columns.
+
+        For stateless per-episode features (tactile moments, pose features): every fold and every
+        grid point of an evaluation reads the same rows, so the harness extracts them once per
+        dataset. ``needs`` are the modalities ``compute`` reads; this view must allow them.
+        """
+        for modality in needs:
+            self._require(modality, f"feature {key!r}")
+        memo = self._store.memo
+        if key not in memo:
+            memo[key] = np.asarray(compute(GraspDataset(self._store)))
+        return memo[key][self._pos]
 
     def sequence(self, key: str) -> Ragged:
         """Every frame of every episode, as one :class:`Ragged` block."""

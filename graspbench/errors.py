@@ -21,3 +21,7 @@ class ModalityError(GraspbenchError):
 
 class RegistryError(GraspbenchError):
     """A predictor cannot be found, loaded, or its name collides with another."""
+
+
+class TaskError(GraspbenchError):
+    """A benchmark task, its splits or a result record is unknown or does not fit the data."""

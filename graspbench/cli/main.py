@@ -15,7 +15,7 @@ import sys
 
 from graspbench.errors import GraspbenchError
 
-SUBCOMMANDS = ("info", "validate", "record", "check", "predictors", "demo")
+SUBCOMMANDS = ("info", "validate", "record", "check", "predictors", "tasks", "evaluate", "compare", "plot", "demo")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -86,6 +86,15 @@ class MomentFeatures(TransformerMixin, BaseEstimator):
     def transform(self, X):
         keys = [schema.tactile_key(p) for p in X.hand.pad_names]
         if self.frames == "final":
+            needs = {"tactile"} | ({"joints"} if self.joints else set())
+            return X.memoised(("moments", self.representation, self.joints), self._final, needs=needs)
+        return self._transform(X, keys)
+
+    def _final(self, X):
+        return self._transform(X, [schema.tactile_key(p) for p in X.hand.pad_names])
+
+    def _transform(self, X, keys):
+        if self.frames == "final":
             values = X.final_frames(keys + ([schema.STATE] if self.joints else []))
             state = values.pop(schema.STATE) if self.joints else None
             return self._per_frame(values, state)

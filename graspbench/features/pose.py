@@ -63,6 +63,10 @@ class PoseFeatures(TransformerMixin, BaseEstimator):
         return {"pose"}
 
     def transform(self, X):
+        return X.memoised(("pose",), self._transform, needs={"pose"})
+
+    @staticmethod
+    def _transform(X):
         frames = X.final_frames([schema.WRIST_POSE, schema.OBJECT_POSE])
         hand, obj = frames[schema.WRIST_POSE].astype(float), frames[schema.OBJECT_POSE].astype(float)
         return np.concatenate([relative_pose(hand, obj), approach_angle(hand)[:, None]], axis=1)

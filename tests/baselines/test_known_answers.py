@@ -100,11 +100,24 @@ def test_compiled_adaboost_gives_the_pipelines_numbers(synthetic_root):
     np.testing.assert_allclose(est.predict_proba(ds[24:]), est.pipeline_.predict_proba(ds[24:]), atol=1e-12)
 
 
-@pytest.mark.parametrize("grid", [False, True])
-def test_compiled_svm_gives_the_pipelines_numbers(synthetic_root, grid):
+def test_svm_on_its_precomputed_gram_is_sklearns_rbf_svm(synthetic_root):
+    """The precomputed-kernel SVM equals SVC(kernel="rbf") with the same Platt folds on the same features."""
+    from sklearn.calibration import CalibratedClassifierCV
+    from sklearn.model_selection import StratifiedKFold
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import SVC
+
+    from graspbench.features import MomentFeatures
+
     ds = graspbench.load(synthetic_root)
-    est = SVMStability(grid=grid).fit(ds[:24], ds.labels[:24])
-    np.testing.assert_allclose(est.predict_proba(ds[24:]), est.pipeline_.predict_proba(ds[24:]), atol=1e-9)
+    est = SVMStability(gamma=0.05, C=2.0).fit(ds[:24], ds.labels[:24])
+    ref = make_pipeline(MomentFeatures(), StandardScaler(), CalibratedClassifierCV(
+        SVC(kernel="rbf", gamma=0.05, C=2.0), method="sigmoid", ensemble=False,
+        cv=StratifiedKFold(3, shuffle=True, random_state=0))).fit(ds[:24], ds.labels[:24])
+    np.testing.assert_allclose(est.predict_proba(ds[24:]), ref.predict_proba(ds[24:]), atol=1e-7)
+    np.testing.assert_array_equal(est.predict(ds[24:]), ref.steps[-1][1].calibrated_classifiers_[0].estimator.predict(
+        ref[:-1].transform(ds[24:])))
 
 
 @pytest.mark.parametrize("threshold", [10_000, 100])  # exact, then Nystroem

@@ -1,0 +1,42 @@
+"""``graspbench tasks``: the benchmark tasks, or one task's stored splits on a dataset."""
+
+from __future__ import annotations
+
+import json
+
+NAME = "tasks"
+HELP = "list the benchmark tasks (or show one task's splits on a dataset)"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("task", nargs="?", help="show this task (id, or a task .json file)")
+    parser.add_argument("--data", help="with TASK: draw or load its stored splits on this dataset and summarise them")
+    parser.add_argument("--json", action="store_true", help="print the task definitions as JSON")
+
+
+def _protocol(p: dict) -> str:
+    keys = ("repeats", "outer", "inner", "folds", "test_size", "group_by", "sizes_per_class")
+    return p["kind"] + " " + " ".join(f"{k}={p[k]}" for k in keys if k in p)
+
+
+def run(args) -> int:
+    from graspbench.tasks import TASKS, get_task, resolve_data, split_path
+
+    tasks = [get_task(args.task)] if args.task else list(TASKS.values())
+    if args.json:
+        print(json.dumps([{**t.to_dict(), "id": t.id} for t in tasks], indent=1))
+        return 0
+    if args.task and args.data:
+        task = tasks[0]
+        episodes = task.select(resolve_data(task, args.data))
+        splits = task.splits(episodes)
+        print(f"{task.id} on {episodes.root}: {len(episodes)} episodes, {len(splits)} units "
+              f"({splits.repeat.max() + 1} repeats), test fraction {splits.test_fraction():.3f}, "
+              f"digest {splits.digest()}\nstored at {split_path(task, episodes.root)}")
+        return 0
+    for t in tasks:
+        print(f"{t.id:<48} {t.dataset:<18} {t.main_score:<10} {_protocol(t.protocol)}")
+        if args.task:
+            print(f"  selection {t.selection or 'all episodes'}; modalities {', '.join(t.modalities)}\n"
+                  f"  {t.description} (thesis {t.thesis})")
+    return 0

@@ -1,0 +1,236 @@
+"""The evaluation harness: a predictor on a task's stored splits, fold by fold, into a result record.
+
+For every unit of the task's splits (:mod:`graspbench.splits`) the harness
+
+1. chooses hyperparameters from the predictor's ``param_grid`` on the unit's inner folds, inside
+   the training episodes only (:mod:`graspbench.search`);
+2. fits a clone with them on all training episodes;
+3. predicts the test episodes (labels and P(stable)), also under every test-time variant
+   (pose noise, :mod:`graspbench.perturb`), and checks the output is a probability per class.
+
+The predictor sees only the modalities it declares, within those the task allows. Units run in
+parallel through joblib (``loky`` on one machine; ``dask`` on a cluster given by its scheduler
+address, or a local one). Each finished unit is appended to ``<out>.partial.jsonl``, so an
+interrupted run resumes from the units already done. A unit whose predictor raises, returns
+NaN or non-probabilities, or passes the time or memory limit is recorded as failed with its
+message; the other units go on.
+
+Examples
+--------
+>>> from graspbench.tasks import Task
+>>> Task("demo", 1, "mine", protocol={"kind": "kfold", "folds": 5}).id
+'graspbench/demo-v1'
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+from joblib import Parallel, delayed, parallel_config
+from sklearn.base import clone
+
+import graspbench
+from graspbench.errors import DatasetError, ModalityError
+from graspbench.guard import run_limited
+from graspbench.metrics import get_metric
+from graspbench.perturb import with_pose_noise
+from graspbench.predictor import predictor_card, predictor_modalities
+from graspbench.provenance import provenance
+from graspbench.records import FORMAT, rescore, save
+from graspbench.search import declared_grid, predict, select
+from graspbench.splits import Splits
+from graspbench.tasks import Task, fingerprint, resolve_data
+
+BACKENDS = ("loky", "threading", "sequential", "dask")
+
+
+def _params(predictor) -> dict:
+    return {k: v if isinstance(v, (int, float, str, bool, type(None))) else repr(v)
+            for k, v in predictor.get_params(deep=False).items()}
+
+
+def run_key(task: Task, splits: Splits, predictor, units: list[int], variants: list) -> str:
+    """What a partial run must match to be resumed (task, splits, predictor and its parameters)."""
+    blob = json.dumps([task.id, splits.digest(), type(predictor).__qualname__, _params(predictor), units, variants],
+                      sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def _check_proba(p: np.ndarray, n: int) -> str | None:
+    if p.shape != (n, 2):
+        return f"predict_proba returned shape {p.shape}, expected ({n}, 2)"
+    if not np.all(np.isfinite(p)):
+        return "predict_proba returned NaN or inf"
+    if p.min() < -1e-9 or p.max() > 1 + 1e-9 or np.abs(p.sum(1) - 1).max() > 1e-6:
+        return "predict_proba rows are not probabilities (outside [0, 1] or not summing to 1)"
+    return None
+
+
+def _predictions(model, X) -> dict:
+    proba = np.asarray(model.predict_proba(X), float)
+    problem = _check_proba(proba, len(X))
+    if problem:
+        raise ValueError(problem)
+    pred = np.asarray(model.predict(X))
+    if not np.isin(pred, model.classes_).all():
+        raise ValueError(f"predict returned labels outside classes_ {list(model.classes_)}")
+    return {"pred": pred.astype(int).tolist(), "p": proba[:, list(model.classes_).index(1)].tolist()}
+
+
+def _unit_work(predictor, X, y, train, test, folds, metric_name, variants):
+    metric = get_metric(metric_name)
+    t0 = time.perf_counter()
+    chosen, inner_means = select(predictor, X[train], y[train], folds, metric)
+    t1 = time.perf_counter()
+    model = clone(predictor).set_params(**chosen).fit(X[train], y[train])
+    t2 = time.perf_counter()
+    out = _predictions(model, X[test])
+    t3 = time.perf_counter()
+    out["variants"] = {}
+    for name, position_mm, angle_deg in variants:
+        out["variants"][name] = _predictions(model, with_pose_noise(X[test], position_mm, angle_deg))
+    out.update(params=chosen, inner_means=inner_means, select_s=t1 - t0, fit_s=t2 - t1, predict_s=t3 - t2)
+    return out
+
+
+def run_unit(predictor, X, y, splits: Splits, u: int, metric: str, variants, time_limit, memory_limit_mb) -> dict:
+    """One unit's record entry (``status`` ``"ok"`` or ``"failed"`` with ``message``)."""
+    train, test = splits.train(u), splits.test(u)
+    entry = {"unit": int(u), "repeat": int(splits.repeat[u]), "fold": int(splits.fold[u]), "tag": str(splits.tag[u]),
+             "episode_index": splits.episode_index[test].tolist(), "y": y[test].astype(int).tolist()}
+    start = time.perf_counter()
+    ok, result = run_limited(_unit_work, (predictor, X, y, train, test, splits.inner_folds(u), metric, variants),
+                             time_limit=time_limit, memory_limit_mb=memory_limit_mb)
+    entry["wall_s"] = time.perf_counter() - start
+    if ok:
+        entry.update(status="ok", message="", **result)
+    else:
+        entry.update(status="failed", message=str(result))
+    return entry
+
+
+def noise_variants(levels) -> list[tuple[str, float, float]]:
+    """``[("pose_noise_10mm_10deg", 10, 10), ...]`` from ``[(mm, deg), ...]`` or ``[mm, ...]`` (deg = mm)."""
+    out = []
+    for level in levels or ():
+        mm, deg = (level, level) if np.isscalar(level) else level
+        out.append((f"pose_noise_{mm:g}mm_{deg:g}deg", float(mm), float(deg)))
+    return out
+
+
+@contextlib.contextmanager
+def _backend(backend: str, jobs: int, scheduler: str | None):
+    if backend not in BACKENDS:
+        raise ValueError(f"backend {backend!r}: expected one of {', '.join(BACKENDS)}")
+    if backend != "dask":
+        with parallel_config(backend=backend, n_jobs=1 if backend == "sequential" else jobs):
+            yield
+        return
+    from distributed import Client, LocalCluster
+
+    with contextlib.ExitStack() as stack:
+        if scheduler:
+            client = stack.enter_context(Client(scheduler))
+        else:  # a cluster on loopback with one single-threaded worker per job
+            cluster = stack.enter_context(LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                                       host="127.0.0.1", dashboard_address=None))
+            client = stack.enter_context(Client(cluster))
+        with parallel_config(backend="dask", n_jobs=-1, wait_for_workers_timeout=60):
+            yield client
+
+
+def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None, repeats: int | None = None,
+             jobs: int = 1, backend: str = "loky", scheduler: str | None = None, time_limit: float | None = None,
+             memory_limit_mb: float | None = None, pose_noise=None, progress: bool = False,
+             split_store=None) -> dict:
+    """Score ``predictor`` on ``task``; returns the result record (and writes it to ``out``)."""
+    dataset = data if isinstance(data, graspbench.GraspDataset) else resolve_data(task, data)
+    episodes = task.select(dataset)
+    splits = task.splits(episodes, store=split_store)
+    wanted = set(predictor_modalities(predictor))
+    hidden = wanted - set(task.modalities)
+    if hidden:
+        raise ModalityError(f"{predictor_card(predictor).name} reads {sorted(hidden)}, which task {task.id} hides "
+                            f"(it allows {', '.join(task.modalities)})")
+    if pose_noise and "pose" not in wanted:
+        raise ModalityError(f"pose noise changes only the pose, which {predictor_card(predictor).name} does not read")
+    if repeats is not None and not 1 <= repeats <= splits.repeat.max() + 1:
+        raise DatasetError(f"--repeats {repeats}: task {task.id} stores {splits.repeat.max() + 1} repeats")
+    units = [u for u in range(len(splits)) if repeats is None or splits.repeat[u] < repeats]
+    variants = noise_variants(pose_noise)
+    X, y = episodes.restrict(wanted), episodes.labels
+    key = run_key(task, splits, predictor, units, variants)
+    partial = Path(str(out) + ".partial.jsonl") if out else None
+    done = _resume(partial, key)
+    todo = [u for u in units if u not in done]
+    start = time.perf_counter()
+    if todo:
+        with _backend(backend, jobs, scheduler):
+            results = Parallel(return_as="generator_unordered")(
+                delayed(run_unit)(predictor, X, y, splits, u, task.main_score, variants, time_limit, memory_limit_mb)
+                for u in todo)
+            bar = _bar(len(units), len(done), task.id, progress)
+            for entry in results:
+                done[entry["unit"]] = entry
+                if partial:
+                    with open(partial, "a") as f:
+                        f.write(json.dumps(entry) + "\n")
+                bar.update(1)
+            bar.close()
+    record = {
+        "format": FORMAT,
+        "task": {**task.to_dict(), "id": task.id},
+        "dataset": {"path": str(dataset.root), "fingerprint": fingerprint(dataset.root), "episodes": len(episodes)},
+        "splits": {"digest": splits.digest(), "units": len(units), "test_fraction": splits.test_fraction(),
+                   "repeats": int(splits.repeat[units].max() + 1)},
+        "predictor": {"name": predictor_card(predictor).name, "card": predictor_card(predictor).to_dict(),
+                      "class": f"{type(predictor).__module__}:{type(predictor).__qualname__}",
+                      "params": _params(predictor), "grid": declared_grid(predictor)},
+        "run": {"jobs": jobs, "backend": backend, "time_limit": time_limit, "memory_limit_mb": memory_limit_mb,
+                "variants": variants, "wall_s": time.perf_counter() - start, "resumed_units": len(units) - len(todo)},
+        "provenance": provenance(),
+        "units": [done[u] for u in units],
+    }
+    record = rescore(record)
+    if out:
+        save(record, out)
+        partial.unlink(missing_ok=True)
+    return record
+
+
+def _resume(partial: Path | None, key: str) -> dict[int, dict]:
+    if partial is None:
+        return {}
+    if not partial.exists():
+        partial.parent.mkdir(parents=True, exist_ok=True)
+        partial.write_text(json.dumps({"run_key": key}) + "\n")
+        return {}
+    lines = partial.read_text().splitlines()
+    try:
+        header = json.loads(lines[0])
+    except (IndexError, ValueError):
+        raise DatasetError(f"{partial}: not a graspbench partial run; remove it to start afresh") from None
+    if header.get("run_key") != key:
+        raise DatasetError(f"{partial}: a partial run of another task, predictor or parameters; remove it or "
+                           f"choose another --out")
+    done = {}
+    for line in lines[1:]:
+        try:
+            entry = json.loads(line)
+        except ValueError:
+            continue  # the line being written when the run was stopped
+        done[entry["unit"]] = entry
+    # Rewrite what survived, so that a line cut short by the interruption is not appended to.
+    partial.write_text("".join(json.dumps(x) + "\n" for x in [header, *done.values()]))
+    return done
+
+
+def _bar(total: int, initial: int, desc: str, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, desc=desc, unit="fold", disable=not enabled, leave=False)

@@ -1,0 +1,209 @@
+"""Benchmark tasks as data: dataset, episode selection, modalities, protocol, main score, version.
+
+A task id reads ``graspbench/<name>-v<version>``. The task owns its splits: the first time it meets
+a dataset it draws them from its seed (:mod:`graspbench.splits`) and stores them in the split
+store (``$GRASPBENCH_SPLITS``, default ``~/.cache/graspbench/splits``) under the task id and the
+dataset's fingerprint; every later run, with any predictor, is served that file. A stored file
+whose protocol or seed no longer matches the task is an error, not silently redrawn.
+
+:data:`TASKS` ships the thesis' tracks on the PyBullet rig's ``sim-hierarchy-v1`` recipe: the
+information hierarchy (levels 1-3, chapter 3.3.2), unknown objects (leave one object out),
+primitive -> natural transfer, sample-size curves, and pose + touch per object (chapter 4).
+A task file (the JSON of :meth:`Task.to_dict`) given by path works the same way.
+
+Examples
+--------
+>>> get_task("graspbench/sim-hierarchy-L3-cylinder-side-v1").selection
+{'object_class': 'cylinder', 'strategy': 'side'}
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import warnings
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from graspbench.dataset import GraspDataset, load
+from graspbench.errors import DatasetError, TaskError
+from graspbench.modalities import PREDICTOR_MODALITIES
+from graspbench.splits import Splits, draw_splits
+
+SPLIT_STORE_ENV = "GRASPBENCH_SPLITS"
+DATA_ENV = "GRASPBENCH_DATA"
+
+
+@dataclass(frozen=True)
+class Task:
+    name: str
+    version: int
+    dataset: str  # the dataset's name, e.g. the recipe id "sim-hierarchy-v1"
+    selection: dict = field(default_factory=dict)  # episode-field criteria, as GraspDataset.filter takes them
+    modalities: tuple[str, ...] = PREDICTOR_MODALITIES
+    protocol: dict = field(default_factory=lambda: {"kind": "rdcv", "repeats": 100, "outer": 5, "inner": 5})
+    main_score: str = "accuracy"
+    seed: int = 0
+    description: str = ""
+    thesis: str = ""  # where in the thesis this track comes from
+    revision: str | None = None  # dataset fingerprint the task is pinned to (None: any, splits stored per fingerprint)
+    deprecated: str | None = None  # why a newer version replaces this one
+
+    @property
+    def id(self) -> str:
+        return f"graspbench/{self.name}-v{self.version}"
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["modalities"] = list(self.modalities)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Task:
+        d = dict(d)
+        d["modalities"] = tuple(d.get("modalities", cls.modalities))
+        return cls(**d)
+
+    # --- the episodes and splits a run is served -------------------------------------------------
+    def select(self, dataset: GraspDataset) -> GraspDataset:
+        """The task's episodes (all modalities; the harness restricts what the predictor sees)."""
+        if self.deprecated:
+            warnings.warn(f"{self.id} is deprecated: {self.deprecated}", DeprecationWarning, stacklevel=2)
+        if self.revision and fingerprint(dataset.root) != self.revision:
+            raise DatasetError(f"{dataset.root}: fingerprint {fingerprint(dataset.root)} is not the revision "
+                               f"{self.revision} task {self.id} is pinned to")
+        view = dataset
+        if self.protocol.get("kind") == "transfer":
+            view = _union(dataset, self.protocol["train"], self.protocol["test"])
+        picked = view.filter(**self.selection) if self.selection else view
+        if not len(picked):
+            raise DatasetError(f"{dataset.root}: no episode matches task {self.id}'s selection {self.selection}")
+        return picked
+
+    def draw(self, episodes: GraspDataset) -> Splits:
+        groups = {}
+        if self.protocol.get("group_by"):
+            groups[self.protocol["group_by"]] = episodes.episode_field(self.protocol["group_by"])
+        masks = None
+        if self.protocol.get("kind") == "transfer":
+            masks = {side: _matches(episodes, self.protocol[side]) for side in ("train", "test")}
+        s = draw_splits(self.protocol, episodes.labels, groups=groups, seed=self.seed, masks=masks,
+                        episode_index=episodes.episode_index)
+        s.meta.update(task=self.id)
+        return s
+
+    def splits(self, episodes: GraspDataset, *, store: str | Path | None = None) -> Splits:
+        """The stored splits of this task on ``episodes``' dataset, drawn and stored on first use."""
+        path = split_path(self, episodes.root, store)
+        if path.exists():
+            s = Splits.load(path)
+            if s.meta.get("protocol") != self.protocol or s.meta.get("seed") != self.seed:
+                raise DatasetError(f"{path}: stored splits were drawn for another protocol or seed than {self.id}'s")
+            if not np.array_equal(s.episode_index, episodes.episode_index):
+                raise DatasetError(f"{path}: stored splits list other episodes than {self.id} selects now")
+            return s
+        s = self.draw(episodes)
+        s.save(path)
+        return s
+
+
+def _matches(episodes: GraspDataset, criteria: dict) -> np.ndarray:
+    keep = set(episodes.filter(**criteria).episode_index.tolist())
+    return np.isin(episodes.episode_index, list(keep))
+
+
+def _union(dataset: GraspDataset, a: dict, b: dict) -> GraspDataset:
+    return dataset[np.flatnonzero(_matches(dataset, a) | _matches(dataset, b))]
+
+
+def fingerprint(root: str | Path) -> str:
+    """sha256 (first 16 hex digits) of ``meta/info.json`` and every data file, in path order."""
+    root = Path(root)
+    h = hashlib.sha256()
+    for path in [root / "meta" / "info.json", *sorted((root / "data").rglob("*.parquet"))]:
+        h.update(str(path.relative_to(root)).encode())
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+    return h.hexdigest()[:16]
+
+
+def split_path(task: Task, dataset_root: str | Path, store: str | Path | None = None) -> Path:
+    store = Path(store or os.environ.get(SPLIT_STORE_ENV) or Path.home() / ".cache" / "graspbench" / "splits")
+    return store / f"{task.name}-v{task.version}" / f"{fingerprint(dataset_root)}.npz"
+
+
+def resolve_data(task: Task, data: str | Path | None) -> GraspDataset:
+    """The dataset a run uses: ``data`` if given, else ``$GRASPBENCH_DATA/<task.dataset>``."""
+    if data is None:
+        base = os.environ.get(DATA_ENV)
+        if not base:
+            raise DatasetError(f"task {task.id} needs dataset {task.dataset!r}: pass --data PATH "
+                               f"or set {DATA_ENV} to a folder holding {task.dataset}/")
+        data = Path(base) / task.dataset
+    return load(data)
+
+
+# --- the shipped tracks ----------------------------------------------------------------------------
+_RDCV = {"kind": "rdcv", "repeats": 100, "outer": 5, "inner": 5}
+_OBJECTS = ("box", "cylinder", "sphere", "bottle", "sauce_bottle")
+_LEVEL3 = {"box": ("side",), "cylinder": ("side", "top"), "sphere": ("side",), "bottle": ("side", "top"),
+           "sauce_bottle": ("side", "top")}
+_ONE_SHOT = ("tactile", "joints", "sequence")  # what the thesis' chapter 3 classifiers see
+
+
+def _catalogue() -> list[Task]:
+    ds = "sim-hierarchy-v1"
+    tasks = [Task("sim-hierarchy-L1", 1, ds, {"strategy": "spherical"}, _ONE_SHOT, _RDCV,
+                  description="Level 1: spherical grasps on every object and scale; touch and joints only.",
+                  thesis="3.3.1-3.3.2, table 3.4 (root)")]
+    for o in _OBJECTS:
+        tasks.append(Task(f"sim-hierarchy-L2-{o}", 1, ds, {"object_class": o, "strategy": "spherical"}, _ONE_SHOT,
+                          _RDCV, description=f"Level 2: spherical grasps on the {o} (shape known).",
+                          thesis="3.3.2, table 3.4 (level 2)"))
+        for st in _LEVEL3[o]:
+            tasks.append(Task(f"sim-hierarchy-L3-{o}-{st}", 1, ds, {"object_class": o, "strategy": st}, _ONE_SHOT,
+                              _RDCV, description=f"Level 3: {st} grasps on the {o} (shape and grasp known).",
+                              thesis="3.3.2, table 3.4 (level 3)"))
+    for o in _OBJECTS:
+        tasks.append(Task(f"sim-pose-touch-{o}", 1, ds, {"object_class": o}, ("tactile", "pose", "joints", "sequence"), _RDCV,
+                          description=f"Touch and object-relative hand pose on the {o}, every strategy (chapter 4).",
+                          thesis="4.3.2-4.3.3, figures 4.11-4.12"))
+    tasks += [
+        Task("sim-unknown-object", 1, ds, {}, _ONE_SHOT, {"kind": "logo", "group_by": "object_class", "inner": 5},
+             description="Known vs unknown objects: leave one object class out; inner folds grouped by object too.",
+             thesis="3.3.2 (known/unknown objects)"),
+        Task("sim-primitive-to-natural", 1, ds, {}, _ONE_SHOT,
+             {"kind": "transfer", "train": {"object_class": ["box", "cylinder", "sphere"]},
+              "test": {"object_class": ["bottle", "sauce_bottle"]}, "inner": 5},
+             description="Train on the primitive shapes, test on the bottles.", thesis="3.3.2, table 3.5"),
+        Task("sim-sample-size", 1, ds, {}, _ONE_SHOT,
+             {"kind": "learning_curve", "sizes_per_class": [50, 100, 150, 200], "repeats": 20, "test_size": 0.2,
+              "inner": 5},
+             description="Learning curve: 50-200 training grasps per class, fixed 20% hold-outs.",
+             thesis="3.3.2 (sample-size curves)"),
+    ]
+    return tasks
+
+
+TASKS: dict[str, Task] = {t.id: t for t in _catalogue()}
+
+
+def get_task(name_or_path: str) -> Task:
+    """A shipped task by id (``graspbench/`` and ``-vN`` may be left off), or a task JSON file."""
+    if name_or_path.endswith(".json"):
+        path = Path(name_or_path)
+        try:
+            return Task.from_dict(json.loads(path.read_text()))
+        except (OSError, ValueError, TypeError) as exc:
+            raise TaskError(f"{path}: not a task file ({exc})") from None
+    key = name_or_path if name_or_path.startswith("graspbench/") else f"graspbench/{name_or_path}"
+    if key in TASKS:
+        return TASKS[key]
+    latest = sorted((t for t in TASKS.values() if f"graspbench/{t.name}" == key), key=lambda t: t.version)
+    if latest:
+        return latest[-1]
+    raise TaskError(f"unknown task {name_or_path!r}; `graspbench tasks` lists them")

@@ -2,7 +2,9 @@
 
 Without limits the work runs in the calling process (no fork cost). With limits, the child does
 the work and sends back its result; the parent polls the child's resident memory
-(``/proc/<pid>/status``) and the clock, and kills it when either limit is passed. The parent then
+(``/proc/<pid>/status``) and the clock, and kills it when either limit is passed. The memory limit
+is what the fold may *add* to the resident memory its process had when the fold started (the
+loaded dataset and libraries are shared with the parent and not the fold's doing). The parent then
 reports a one-line reason instead of a result, so a runaway fold fails alone.
 
 Examples
@@ -22,11 +24,11 @@ import time
 import traceback
 
 
-def _rss_mb(pid: int) -> float:
+def _rss_mb(pid: int, field: str = "VmRSS") -> float:
     try:
         with open(f"/proc/{pid}/status") as f:
             for line in f:
-                if line.startswith("VmRSS:"):
+                if line.startswith(field + ":"):
                     return int(line.split()[1]) / 1024
     except OSError:
         pass
@@ -34,10 +36,15 @@ def _rss_mb(pid: int) -> float:
 
 
 def _child(conn, fn, args):
+    # The child's own starting point: after fork, file-backed pages are not yet mapped in the child,
+    # so the parent's resident size would overstate where the fold starts.
+    conn.send(_rss_mb(os.getpid()))
     try:
-        conn.send((True, fn(*args)))
+        result = fn(*args)
+        # The high-water mark catches a spike shorter than the parent's polling interval.
+        conn.send((True, result, _rss_mb(os.getpid(), "VmHWM")))
     except BaseException as exc:  # noqa: BLE001 - everything the work raises is the fold's failure
-        conn.send((False, describe(exc)))
+        conn.send((False, describe(exc), _rss_mb(os.getpid(), "VmHWM")))
     finally:
         conn.close()
 
@@ -48,6 +55,10 @@ def describe(exc: BaseException) -> str:
     where = f" ({os.path.basename(tb[-1].filename)}:{tb[-1].lineno})" if tb else ""
     first = (str(exc).strip().splitlines() or [""])[0]
     return f"{type(exc).__name__}: {first}{where}"
+
+
+def _over_memory(limit: float, grew: float) -> str:
+    return f"exceeded the memory limit of {limit:g} MB (grew by {grew:.0f} MB)"
 
 
 def run_limited(fn, args=(), *, time_limit: float | None = None, memory_limit_mb: float | None = None,
@@ -66,18 +77,23 @@ def run_limited(fn, args=(), *, time_limit: float | None = None, memory_limit_mb
     child.close()
     peak = 0.0
     try:
+        base = parent.recv() if parent.poll(60) else _rss_mb(proc.pid)
         while True:
             if parent.poll(poll):
                 try:
-                    return parent.recv()
+                    ok, result, hwm = parent.recv()
                 except EOFError:
                     break
+                peak = max(peak, hwm)
+                if memory_limit_mb is not None and peak - base > memory_limit_mb:
+                    return False, _over_memory(memory_limit_mb, peak - base)
+                return ok, result
             if not proc.is_alive() and not parent.poll(0):
                 break
             peak = max(peak, _rss_mb(proc.pid))
-            if memory_limit_mb is not None and peak > memory_limit_mb:
+            if memory_limit_mb is not None and peak - base > memory_limit_mb:
                 proc.kill()
-                return False, f"exceeded the memory limit of {memory_limit_mb:g} MB (resident {peak:.0f} MB)"
+                return False, _over_memory(memory_limit_mb, peak - base)
             if time_limit is not None and time.perf_counter() - start > time_limit:
                 proc.kill()
                 return False, f"exceeded the time limit of {time_limit:g} s"

@@ -11,8 +11,8 @@ Examples
 >>> y = np.array([0, 0, 1, 1]); p = np.array([0.1, 0.6, 0.7, 0.9])
 >>> round(fold_scores(y, (p > 0.5).astype(int), p)["accuracy"], 2)
 0.75
->>> corrected_ttest([0.8, 0.7, 0.9], [0.6, 0.6, 0.7], test_fraction=0.2)["t"].round(3)
-np.float64(2.309)
+>>> round(float(corrected_ttest([0.8, 0.7, 0.9], [0.6, 0.6, 0.7], test_fraction=0.2)["t"]), 2)
+3.78
 """
 
 from __future__ import annotations
@@ -122,4 +122,4 @@ def corrected_ttest(a, b, *, test_fraction: float) -> dict[str, float]:
     else:
         t = d.mean() / np.sqrt((1 / J + ratio) * var)
     p = float(2 * stats.t.sf(abs(t), df=J - 1)) if np.isfinite(t) else 0.0
-    return {"t": np.float64(t), "p": p, "mean_diff": float(d.mean()), "n": J}
+    return {"t": float(t), "p": p, "mean_diff": float(d.mean()), "n": J}

@@ -66,6 +66,11 @@ def _load_file_class(spec: str) -> type:
     except Exception as exc:  # the file is someone else's code: report, don't crash
         del sys.modules[module_name]
         raise RegistryError(f"{path}: importing failed ({type(exc).__name__}: {exc})") from exc
+    # Worker processes (loky, dask) cannot import this module by its made-up name: send its
+    # classes by value instead.
+    import cloudpickle
+
+    cloudpickle.register_pickle_by_value(module)
     try:
         return getattr(module, class_name)
     except AttributeError:

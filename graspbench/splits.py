@@ -22,7 +22,7 @@ Examples
 >>> import numpy as np
 >>> y = np.array([0, 1] * 10)
 >>> s = draw_splits({"kind": "rdcv", "repeats": 2, "outer": 5, "inner": 3}, y, groups={}, seed=0)
->>> s.outer.shape, sorted(set(s.inner[0]) - {-1})
+>>> s.outer.shape, sorted(set(s.inner[0].tolist()) - {-1})
 ((10, 20), [0, 1, 2])
 """
 

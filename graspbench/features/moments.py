@@ -85,7 +85,7 @@ class MomentFeatures(TransformerMixin, BaseEstimator):
 
     def transform(self, X):
         keys = [schema.tactile_key(p) for p in X.hand.pad_names]
-        if self.frames == "final":
+        if self.frames == "final" and hasattr(X, "memoised"):  # duck-typed views are computed uncached
             needs = {"tactile"} | ({"joints"} if self.joints else set())
             return X.memoised(("moments", self.representation, self.joints), self._final, needs=needs)
         return self._transform(X, keys)

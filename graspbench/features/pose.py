@@ -63,6 +63,8 @@ class PoseFeatures(TransformerMixin, BaseEstimator):
         return {"pose"}
 
     def transform(self, X):
+        if not hasattr(X, "memoised"):  # any object with final_frames() works, uncached
+            return self._transform(X)
         return X.memoised(("pose",), self._transform, needs={"pose"})
 
     @staticmethod

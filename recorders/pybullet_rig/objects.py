@@ -9,7 +9,7 @@ meshes on free bodies.
 Examples
 --------
 >>> spec = thesis_object("cylinder", scale=1.25)
->>> round(spec.extents()[2], 3)
+>>> round(float(spec.extents()[2]), 3)
 0.2
 """
 

@@ -51,7 +51,7 @@ def test_no_statistic_of_a_held_out_fold_reaches_the_fitted_transformers(synthet
     train, test = np.arange(0, 24), np.arange(24, 36)
     features = MomentFeatures().fit_transform(ds)
     svm = SVMStability().fit(ds[train], ds.labels[train])
-    scaler = svm.pipeline_.named_steps["standardscaler"]
+    scaler = svm.scaler_
     np.testing.assert_allclose(scaler.mean_, features[train].mean(axis=0))
     assert not np.allclose(scaler.mean_, features.mean(axis=0))  # the whole set would have differed
 

@@ -18,6 +18,8 @@ sets). ``param_grid`` (numbers of states and mixtures) is what the harness's inn
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.linear_model import LogisticRegression
@@ -26,6 +28,19 @@ from sklearn.utils.validation import check_is_fitted
 
 from graspbench import PredictorCard
 from graspbench.features import MomentFeatures, SequencePCA, SequenceScaler
+
+
+class _DropWeightlessComponentNotice(logging.Filter):
+    """hmmlearn logs "Degenerate mixture covariance" on every score() once a mixture component's
+    variance is zero in some dimension: a weightless padding component (fewer frames in a segment
+    than mixtures, see _left_right_hmm) or a feature constant within a state. The likelihood stays
+    finite (the component carries no weight, or the floor applies); the notice floods Dask logs."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return record.getMessage() != "Degenerate mixture covariance"
+
+
+logging.getLogger("hmmlearn.hmm").addFilter(_DropWeightlessComponentNotice())
 
 
 def _left_right_hmm(sequences, n_states, n_mix, random_state, n_iter, tol):
@@ -48,8 +63,9 @@ def _left_right_hmm(sequences, n_states, n_mix, random_state, n_iter, tol):
             segments[k].append(part if len(part) else s[-1:])
     for k in range(n_states):
         frames = np.concatenate(segments[k])
+        # k-means++ seeding without Lloyd iterations: EM refines the mixture anyway, and Baum-Welch after it.
         gmm = GaussianMixture(min(n_mix, len(frames)), covariance_type="diag", random_state=random_state,
-                              reg_covar=1e-3).fit(frames)
+                              reg_covar=1e-3, init_params="k-means++").fit(frames)
         m = gmm.n_components
         means[k, :m], covars[k, :m], weights[k, :m] = gmm.means_, gmm.covariances_, gmm.weights_
         if m < n_mix:  # too few frames for every component: duplicate the fitted ones, weightless
@@ -136,7 +152,9 @@ class HMMStability(ClassifierMixin, BaseEstimator):
         description="Stable/unstable GMMHMMs on standardised, PCA-reduced tactile moment and joint sequences.",
     )
 
-    param_grid = {"n_states": [2, 3, 4, 5], "n_mix": [1, 2, 3]}
+    # Smaller than the thesis' search (2-6 states, 2-5 mixtures): every point costs two Baum-Welch
+    # fits per inner fold, about a second each on a few hundred sequences with hmmlearn.
+    param_grid = {"n_states": [2, 3, 4], "n_mix": [1, 2]}
 
     def __init__(self, n_states=3, n_mix=2, topology="left-right", joints=True, random_state=0):
         self.n_states = n_states

@@ -114,6 +114,9 @@ class _Ops:
             return self.t.cholesky_solve(b[:, None], self.t.linalg.cholesky(A))[:, 0]
         return cho_solve(cho_factor(A, lower=True, check_finite=False), b, check_finite=False)
 
+    def outer(self, a, b):
+        return self.t.outer(a, b) if self.torch else np.outer(a, b)
+
     def sqrt(self, x):
         return self.t.sqrt(x) if self.torch else np.sqrt(x)
 
@@ -131,28 +134,32 @@ def klr_objective(v: np.ndarray, K: np.ndarray, y: np.ndarray, c: float, ops: _O
     """Eq. 4.3: negative log-likelihood plus c v'Kv (labels y in {0, 1})."""
     ops = ops or _Ops("numpy")
     f = K @ v
-    return ops.softplus_sum(f) - float(y @ f) + c * float(v @ K @ v)
+    return ops.softplus_sum(f) - float(y @ f) + c * float(v @ f)
 
 
 def newton_klr(K: np.ndarray, y: np.ndarray, c: float, *, backend: str = "numpy", tol: float = 1e-10,
-               max_iter: int = 100) -> np.ndarray:
+               max_iter: int = 100, v0: np.ndarray | None = None) -> np.ndarray:
     """Minimise eq. 4.3 over v by damped Newton steps.
 
     The Newton step solves (W K + 2c I) dv = p - y + 2c v with W = diag(p(1-p)). With S = W^1/2 the
     push-through identity gives dv = (r - S M^-1 S K r) / 2c, M = 2c I + S K S: M is symmetric
     positive definite (eigenvalues >= 2c), so a Cholesky solve replaces LU and no W^-1 appears.
+    ``v0`` starts from another solution (a neighbouring c on a regularisation path) instead of 0;
+    the optimum is the same, reached in fewer steps.
     """
     ops = _Ops(backend)
     K, y = ops.array(K), ops.array(y)
     n = len(y)
-    eye2c = 2 * c * ops.eye(n)
-    v = ops.zeros(n)
+    diagonal = ops.eye(n) > 0
+    v = ops.zeros(n) if v0 is None else ops.array(v0)
     obj = klr_objective(v, K, y, c, ops)
     for _ in range(max_iter):
         p = ops.sigmoid(K @ v)
         s = ops.sqrt(p * (1 - p))
         r = p - y + 2 * c * v
-        step = (r - s * ops.spd_solve(s[:, None] * K * s[None, :] + eye2c, s * (K @ r))) / (2 * c)
+        M = K * ops.outer(s, s)
+        M[diagonal] += 2 * c
+        step = (r - s * ops.spd_solve(M, s * (K @ r))) / (2 * c)
         t = 1.0
         while True:  # backtracking keeps every step a descent step
             new = v - t * step
@@ -349,8 +356,10 @@ class KLRStability(ClassifierMixin, BaseEstimator):
         """Out-of-fold predictions for every grid point (see :mod:`graspbench.search`).
 
         Per inner fold the features are standardised once and the kernel's distance matrices
-        computed once; each (bandwidth) Gram matrix is built once and shared by every c. The Newton
-        fits start from zero, exactly as ``fit`` does, so the numbers are ``fit``'s.
+        computed once; each (bandwidth) Gram matrix is built once and shared by every c, and the
+        Newton fits run down the regularisation path, each warm-started from the last. The optimum
+        of eq. 4.3 is unique (strictly convex), so this is ``fit``'s solution to Newton's tolerance:
+        the same labels, P(stable) within about 1e-8 (tests hold it to 1e-6).
         """
         y = np.asarray(y)
         M = _TouchPose(self.variant).matrix(X)
@@ -369,15 +378,19 @@ class KLRStability(ClassifierMixin, BaseEstimator):
             classes, y01 = np.unique(y[train], return_inverse=True)
             by_bandwidth: dict = {}
             for i, g in enumerate(grid):
-                model = self._model(n_tactile, **g)
                 key = tuple(sorted((k, v) for k, v in g.items() if k != "c"))
-                if key not in by_bandwidth:
-                    sig = dict(sigma_t=model.sigma_t, sigma_p=model.sigma_p, sigma_o=model.sigma_o,
-                               sigma_a=model.sigma_a)
-                    by_bandwidth[key] = (kernel_from_distances(d_tt, **sig), kernel_from_distances(d_st, **sig))
-                K_tt, K_st = by_bandwidth[key]
-                proba = model._proba(K_st @ newton_klr(K_tt, y01.astype(float), model.c, backend=model.backend))
-                out[i, test] = classes[np.argmax(proba, axis=1)] if method == "predict" else proba[:, 1]
+                by_bandwidth.setdefault(key, []).append(i)
+            for members in by_bandwidth.values():
+                first = self._model(n_tactile, **grid[members[0]])
+                sig = dict(sigma_t=first.sigma_t, sigma_p=first.sigma_p, sigma_o=first.sigma_o, sigma_a=first.sigma_a)
+                K_tt, K_st = kernel_from_distances(d_tt, **sig), kernel_from_distances(d_st, **sig)
+                v = None
+                # Strongest regularisation first, each fit warm-started from the previous one's optimum.
+                for i in sorted(members, key=lambda i: -self._model(n_tactile, **grid[i]).c):
+                    model = self._model(n_tactile, **grid[i])
+                    v = newton_klr(K_tt, y01.astype(float), model.c, backend=model.backend, v0=v)
+                    proba = model._proba(K_st @ v)
+                    out[i, test] = classes[np.argmax(proba, axis=1)] if method == "predict" else proba[:, 1]
         return out
 
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.distance import cdist
 from scipy.special import expit
+from sklearn import config_context
 from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.calibration import CalibratedClassifierCV
 from sklearn.model_selection import StratifiedKFold
@@ -102,27 +103,33 @@ class SVMStability(ClassifierMixin, BaseEstimator):
         y = np.asarray(y)
         F = self._features(X)
         out = np.full((len(grid), len(X)), np.nan)
-        for train, test in folds:
-            scaler = StandardScaler().fit(F[train])
-            Zt, Zs = scaler.transform(F[train]), scaler.transform(F[test])
-            d_tt, d_st = cdist(Zt, Zt, "sqeuclidean"), cdist(Zs, Zt, "sqeuclidean")
-            for gamma in dict.fromkeys(g.get("gamma", self.gamma) for g in grid):
-                K_tt, K_st = np.exp(-gamma * d_tt), np.exp(-gamma * d_st)
-                for i, g in enumerate(grid):
-                    if g.get("gamma", self.gamma) != gamma:
-                        continue
-                    C = g.get("C", self.C)
-                    if method == "predict":
-                        svc = SVC(kernel="precomputed", C=C).fit(K_tt, y[train])
-                        d = K_st[:, svc.support_] @ svc.dual_coef_[0] + svc.intercept_[0]
-                        out[i, test] = svc.classes_[(d > 0).astype(int)]
-                    else:
-                        cal = self._calibrated(C).fit(K_tt, y[train])
-                        (inner,) = cal.calibrated_classifiers_
-                        svc, (sigmoid,) = inner.estimator, inner.calibrators
-                        d = K_st[:, svc.support_] @ svc.dual_coef_[0] + svc.intercept_[0]
-                        out[i, test] = expit(-(sigmoid.a_ * d + sigmoid.b_))
+        # Per-call parameter validation and finiteness checks (the inputs are finite Gram matrices
+        # built here) would otherwise be most of the time of these small fits.
+        with config_context(assume_finite=True, skip_parameter_validation=True):
+            for train, test in folds:
+                self._search_fold(F, y, train, test, grid, method, out)
         return out
+
+    def _search_fold(self, F, y, train, test, grid, method, out):
+        scaler = StandardScaler().fit(F[train])
+        Zt, Zs = scaler.transform(F[train]), scaler.transform(F[test])
+        d_tt, d_st = cdist(Zt, Zt, "sqeuclidean"), cdist(Zs, Zt, "sqeuclidean")
+        for gamma in dict.fromkeys(g.get("gamma", self.gamma) for g in grid):
+            K_tt, K_st = np.exp(-gamma * d_tt), np.exp(-gamma * d_st)
+            for i, g in enumerate(grid):
+                if g.get("gamma", self.gamma) != gamma:
+                    continue
+                C = g.get("C", self.C)
+                if method == "predict":
+                    svc = SVC(kernel="precomputed", C=C).fit(K_tt, y[train])
+                    d = K_st[:, svc.support_] @ svc.dual_coef_[0] + svc.intercept_[0]
+                    out[i, test] = svc.classes_[(d > 0).astype(int)]
+                else:
+                    cal = self._calibrated(C).fit(K_tt, y[train])
+                    (inner,) = cal.calibrated_classifiers_
+                    svc, (sigmoid,) = inner.estimator, inner.calibrators
+                    d = K_st[:, svc.support_] @ svc.dual_coef_[0] + svc.intercept_[0]
+                    out[i, test] = expit(-(sigmoid.a_ * d + sigmoid.b_))
 
 
 def _gram(A, B, gamma):

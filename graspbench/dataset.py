@@ -74,8 +74,36 @@ def arrow_to_numpy(column: pa.ChunkedArray | pa.Array, shape: tuple[int, ...], *
     return arr.to_numpy(zero_copy_only=False)
 
 
+_OPEN_STORES: dict[tuple, "_Store"] = {}  # per process: the stores unpickled in a worker, by on-disk state
+
+
+def _disk_state(root: Path) -> tuple:
+    files = [root / "meta" / "info.json", *sorted((root / "data").glob("chunk-*/file-*.parquet"))]
+    return (str(root.resolve()), *((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files))
+
+
+def _reopen(state: tuple) -> "_Store":
+    """A worker's store for a dataset: opened once per process and kept, with its columns and memo."""
+    if state not in _OPEN_STORES:
+        _OPEN_STORES.clear()  # one dataset at a time per worker is the harness's pattern; free the last
+        _OPEN_STORES[state] = _Store(Path(state[0]))
+    return _OPEN_STORES[state]
+
+
 class _Store:
-    """The column cache shared by all views of one dataset on disk."""
+    """The column cache shared by all views of one dataset on disk.
+
+    Pickled (to a joblib or Dask worker) it travels as the dataset's path and on-disk state; the
+    worker opens it once and keeps it, so its columns are read and its features extracted once
+    per worker rather than once per task. A derived store (test-time pose noise) travels whole.
+    """
+
+    derived = False
+
+    def __reduce__(self):
+        if self.derived:
+            return object.__reduce__(self)
+        return _reopen, (_disk_state(self.root),)
 
     def __init__(self, root: Path):
         self.root = root

@@ -159,6 +159,8 @@ def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None,
                             f"(it allows {', '.join(task.modalities)})")
     if pose_noise and "pose" not in wanted:
         raise ModalityError(f"pose noise changes only the pose, which {predictor_card(predictor).name} does not read")
+    if repeats is None:  # the task may state fewer repeats for an expensive predictor (its card name)
+        repeats = task.protocol.get("repeats_for", {}).get(predictor_card(predictor).name)
     if repeats is not None and not 1 <= repeats <= splits.repeat.max() + 1:
         raise DatasetError(f"--repeats {repeats}: task {task.id} stores {splits.repeat.max() + 1} repeats")
     units = [u for u in range(len(splits)) if repeats is None or splits.repeat[u] < repeats]

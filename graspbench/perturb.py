@@ -54,4 +54,5 @@ def with_pose_noise(view: GraspDataset, position_mm: float, angle_deg: float, *,
     noisy = copy.copy(store)
     noisy._columns = {**store._columns, schema.OBJECT_POSE: pose.astype(np.float32)}
     noisy.memo = {}  # features derived from the clean poses do not hold here
+    noisy.derived = True  # not the dataset on disk: pickled whole
     return GraspDataset(noisy, view._pos, view.modalities)

@@ -34,10 +34,9 @@ def unit_scores(unit: dict, variant: str | None = None) -> dict[str, float] | No
     return fold_scores(np.asarray(unit["y"]), np.asarray(pred["pred"]), np.asarray(pred["p"]))
 
 
-def _by_repeat(units: list[dict], metric: str, variant: str | None) -> list[float]:
+def _by_repeat(units: list[dict], scores: list[dict | None], metric: str) -> list[float]:
     per_repeat = defaultdict(list)
-    for u in units:
-        s = unit_scores(u, variant)
+    for u, s in zip(units, scores):
         if s is not None:
             per_repeat[u["repeat"]].append(s[metric])
     if len(per_repeat) > 1:
@@ -51,7 +50,8 @@ def summary(record: dict, variant: str | None = None) -> dict:
     out = {}
     for tag in tags:
         units = [u for u in record["units"] if u["tag"] == tag]
-        out[tag] = {m: summarise(_by_repeat(units, m, variant)) for m in METRICS}
+        scores = [unit_scores(u, variant) for u in units]
+        out[tag] = {m: summarise(_by_repeat(units, scores, m)) for m in METRICS}
     return out
 
 

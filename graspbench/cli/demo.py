@@ -1,9 +1,12 @@
 """``graspbench demo``: the package end to end on the embedded default, the PyBullet rig.
 
 Records a small balanced dataset with a rig (``--rig pybullet --recipe sim-hierarchy``), validates
-it, summarises it, runs the predictor contract on ``--predictor`` and scores it and every installed
-predictor (the baselines) by stratified 5-fold cross-validation with scikit-learn. With ``--rig synthetic`` it writes synthetic episodes
-instead (no physics; see :mod:`graspbench.synthetic`), which shows the plumbing only.
+it, summarises it, runs the predictor contract on ``--predictor``, then scores it and every
+installed predictor (the baselines) with the evaluation harness: repeated double cross-validation
+(``--repeats`` x 5 outer x 3 inner folds, each predictor's grid searched in the inner loop) on
+splits stored once for all of them, a comparison table with corrected resampled t-tests, and the
+figures. With ``--rig synthetic`` it writes synthetic episodes instead (no physics; see
+:mod:`graspbench.synthetic`), which shows the plumbing only.
 """
 
 from __future__ import annotations
@@ -11,7 +14,7 @@ from __future__ import annotations
 from pathlib import Path
 
 NAME = "demo"
-HELP = "record a small dataset (PyBullet rig by default), validate it, check a predictor, cross-validate it and the baselines"
+HELP = "record a small dataset (PyBullet rig by default), validate it, check a predictor, evaluate it and the baselines"
 
 
 def add_arguments(parser) -> None:
@@ -22,6 +25,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--episodes", type=int, default=60, help="episodes to keep (default 60)")
     parser.add_argument("--workers", type=int, default=2, help="parallel simulation workers (default 2)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=2, help="repeats of the double cross-validation (default 2)")
+    parser.add_argument("--jobs", type=int, default=2, help="parallel folds (default 2)")
     parser.add_argument("--no-baselines", dest="baselines", action="store_false",
                         help="score only --predictor, not the installed predictors too")
 
@@ -44,7 +49,6 @@ def _make(args, out: Path):
 
 def run(args) -> int:
     import numpy as np
-    from sklearn.model_selection import StratifiedKFold, cross_val_score
 
     from graspbench.check import check_predictor
     from graspbench.cli.info import run as info_run
@@ -54,7 +58,7 @@ def run(args) -> int:
     from graspbench.validate import validate
 
     if args.episodes < 30:
-        raise DatasetError(f"--episodes {args.episodes}: the demo's 5-fold cross-validation needs at least 30")
+        raise DatasetError(f"--episodes {args.episodes}: the demo's 5 x 3-fold cross-validation needs at least 30")
     cls = resolve_predictor(args.predictor)  # fail before recording anything
     out = args.out or Path("demo-output") / args.rig
     if out.exists():
@@ -76,24 +80,34 @@ def run(args) -> int:
     if not report.ok:
         return 1
     y = ds.labels
-    if np.bincount(y, minlength=2).min() < 5:
-        raise DatasetError(f"{out}: fewer than 5 episodes of one class; 5-fold cross-validation needs more")
+    if np.bincount(y, minlength=2).min() < 8:
+        raise DatasetError(f"{out}: fewer than 8 episodes of one class; 5 x 3-fold cross-validation needs more")
+    from graspbench.evaluate import evaluate
+    from graspbench.plots import plot_records
+    from graspbench.records import compare_table, main_score
     from graspbench.registry import available_predictors
+    from graspbench.tasks import Task
 
-    cv = StratifiedKFold(n_splits=5, shuffle=True, random_state=args.seed)
-    print(f"[4/4] stratified 5-fold accuracy on {len(ds)} episodes (majority class {max(y.mean(), 1 - y.mean()):.3f})")
+    task = Task(f"demo-{out.name}", 1, out.name, protocol={"kind": "rdcv", "repeats": args.repeats, "outer": 5,
+                                                          "inner": 3}, seed=args.seed,
+                description="the demo: repeated double cross-validation on the demo recording")
+    results = out.parent / f"{out.name}-results"
+    print(f"[4/4] {task.id}: {args.repeats} x 5 outer x 3 inner folds on {len(ds)} episodes "
+          f"(majority class {max(y.mean(), 1 - y.mean()):.3f}); records in {results}")
     rows = [(cls.card.name, cls)] + ([(name, resolve_predictor(name)) for name in available_predictors()]
                                      if args.baselines else [])
-    ok = True
+    records = []
     for name, predictor in rows:
-        est = predictor()
-        scores = cross_val_score(est, ds.restrict(est.modalities() if hasattr(est, "modalities") else predictor.card.modalities),
-                                 y, cv=cv, scoring="accuracy")
-        ok &= bool(np.isfinite(scores).all())
-        print(f"      {name:24s} {scores.mean():.3f} +- {scores.std():.3f}  (folds {', '.join(f'{v:.2f}' for v in scores)})")
+        record = evaluate(predictor(), task, ds, out=results / f"{name}.json", jobs=args.jobs,
+                          split_store=results / "splits", progress=True)
+        s = main_score(record)
+        grid = f", grid of {len(record['predictor']['grid'])}" if len(record["predictor"]["grid"]) > 1 else ""
+        print(f"      {name:24s} accuracy {s['mean']:.3f} +- {s['std']:.3f} over {s['n']} repeats "
+              f"({record['run']['wall_s']:.0f} s{grid}, {len(record['failed'])} failed folds)")
+        records.append(record)
+    print(compare_table(records))
+    figures = plot_records(records, results / "figures")
+    print(f"      figures: {', '.join(str(f) for f in figures)}")
     if args.rig == "synthetic":
         print("      synthetic data: this shows the pipeline runs, not how well anything predicts stability")
-    else:
-        print("      plain 5-fold CV on one small recording; the standard harness (repeated double "
-              "cross-validation on versioned tasks) is not built yet")
-    return 0 if ok else 1
+    return 0 if all(r["summary"] for r in records) else 1

@@ -55,12 +55,16 @@ def test_predictors_lists_without_crashing():
 
 def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
     out = tmp_path / "demo"
-    first = graspbench("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE)
+    first = graspbench("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE,
+                       "--repeats", 1)
     assert first.returncode == 0, first.stderr[-2000:]
-    assert "[4/4] stratified 5-fold accuracy on 30 episodes" in first.stdout
+    assert "[4/4] graspbench/demo-demo-v1: 1 x 5 outer x 3 inner folds on 30 episodes" in first.stdout
     assert "example-total-pressure" in first.stdout and "adaboost" in first.stdout
+    assert "corrected resampled t-test" in first.stdout  # the comparison table
+    results = tmp_path / "demo-results"
+    assert (results / "adaboost.json").exists() and (results / "figures" / "demo-demo-roc.png").exists()
     second = graspbench("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE,
-                        "--no-baselines")
+                        "--no-baselines", "--repeats", 1)
     assert second.returncode == 0 and "reusing the dataset" in second.stdout
 
 

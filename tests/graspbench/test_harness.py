@@ -152,7 +152,9 @@ def test_search_predict_equals_fitting_each_grid_point(cls, ds):
     grid = declared_grid(est)[:: 4 if cls != "hmm" else 6]
     folds = list(StratifiedKFold(3, shuffle=True, random_state=0).split(np.zeros(len(ds)), ds.labels))
     for method in ("predict", "predict_proba"):
-        assert check_search_predict(est, ds, ds.labels, folds, grid, method) <= 1e-12
+        # KLR warm-starts Newton down the regularisation path: the same optimum to Newton's tolerance.
+        tolerance = 1e-6 if (cls, method) == ("klr", "predict_proba") else 1e-12
+        assert check_search_predict(est, ds, ds.labels, folds, grid, method) <= tolerance
 
 
 def test_pose_noise_moves_the_object_pose_by_the_stated_amount(ds):

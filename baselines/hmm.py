@@ -153,8 +153,8 @@ class HMMStability(ClassifierMixin, BaseEstimator):
     )
 
     # Smaller than the thesis' search (2-6 states, 2-5 mixtures): every point costs two Baum-Welch
-    # fits per inner fold, about a second each on a few hundred sequences with hmmlearn.
-    param_grid = {"n_states": [2, 3, 4], "n_mix": [1, 2]}
+    # fits per inner fold, 1-4 s on 50-150 sequences with hmmlearn here.
+    param_grid = {"n_states": [2, 3, 4]}
 
     def __init__(self, n_states=3, n_mix=2, topology="left-right", joints=True, random_state=0):
         self.n_states = n_states

@@ -12,7 +12,8 @@ Measured side by side in one run, on a 600-grasp ``sim-hierarchy`` recording of 
   (what ``cross_val_score(GridSearchCV(...), n_jobs=2)`` does, with the task's inner splits);
 - the default benchmark: every baseline on every shipped task with the task's stated repeats for it
   (``--default`` to run it; it takes most of an hour);
-- cluster: the two-HMM baseline's standard protocol on a Dask cluster on loopback, 1 worker vs 2.
+- cluster: the two-HMM baseline's protocol (``--cluster-repeats`` of 5 x 5 folds with its grid) on
+  a level-2 task on a Dask cluster on loopback, 1 worker vs 2.
 
     python benchmarks/harness_speed.py [--repeats 20] [--jobs 2] [--default]
 
@@ -100,7 +101,7 @@ def default_benchmark(ds, jobs, store):
 
 
 def cluster_speedup(ds, store, repeats):
-    task = TASKS["graspbench/sim-hierarchy-L1-v1"]
+    task = TASKS["graspbench/sim-hierarchy-L2-cylinder-v1"]
     times = {}
     for workers in (1, 2):
         start = time.perf_counter()
@@ -116,20 +117,25 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=20)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--default", action="store_true", help="also run the whole default benchmark")
-    parser.add_argument("--cluster-repeats", type=int, default=1)
+    parser.add_argument("--cluster-repeats", type=int, default=4)
+    parser.add_argument("--skip-naive", action="store_true", help="skip the harness-vs-naive comparison")
+    parser.add_argument("--skip-cluster", action="store_true", help="skip the Dask 1-vs-2-worker comparison")
     args = parser.parse_args()
     ds = dataset()
     store = Path(tempfile.mkdtemp(prefix="graspbench-harness-speed-"))
     task = Task("bench-600", 1, "sim-hierarchy-600", protocol={"kind": "rdcv", "repeats": args.repeats,
                                                                 "outer": 5, "inner": 5})
     print(f"{len(ds)} grasps, R={args.repeats}, 5 outer x 5 inner, 5 x 5 grids, {args.jobs} cores", flush=True)
-    results = [harness_vs_naive(name, ds, task, args.jobs, store) for name in ("svm", "klr")]
-    speedup = sum(r[1] for r in results) / sum(r[0] for r in results)
-    identical = all(r[2] for r in results)
-    cluster = cluster_speedup(ds, store, args.cluster_repeats)
+    speedup = identical = cluster = "not-run"
+    if not args.skip_naive:
+        results = [harness_vs_naive(name, ds, task, args.jobs, store) for name in ("svm", "klr")]
+        speedup = f"{sum(r[1] for r in results) / sum(r[0] for r in results):.2f}"
+        identical = str(all(r[2] for r in results)).lower()
+    if not args.skip_cluster:
+        cluster = f"{cluster_speedup(ds, store, args.cluster_repeats):.2f}"
     minutes = f"{default_benchmark(ds, args.jobs, store) / 60:.1f}" if args.default else "not-run"
-    print(f"speedup_vs_naive={speedup:.2f} scores_identical={str(identical).lower()} "
-          f"default_benchmark_min={minutes} cluster_speedup={cluster:.2f}")
+    print(f"speedup_vs_naive={speedup} scores_identical={identical} "
+          f"default_benchmark_min={minutes} cluster_speedup={cluster}")
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ A task file (the JSON of :meth:`Task.to_dict`) given by path works the same way.
 Examples
 --------
 >>> get_task("graspbench/sim-hierarchy-L3-cylinder-side-v1").selection
-{'object_class': 'cylinder', 'strategy': 'side'}
+{'object_id': ['cylinder@0.75', 'cylinder@1.00', 'cylinder@1.25'], 'strategy': 'side'}
 """
 
 from __future__ import annotations
@@ -100,7 +100,7 @@ class Task:
         path = split_path(self, episodes.root, store)
         if path.exists():
             s = Splits.load(path)
-            if s.meta.get("protocol") != self.protocol or s.meta.get("seed") != self.seed:
+            if _drawn(s.meta.get("protocol", {})) != _drawn(self.protocol) or s.meta.get("seed") != self.seed:
                 raise DatasetError(f"{path}: stored splits were drawn for another protocol or seed than {self.id}'s")
             if not np.array_equal(s.episode_index, episodes.episode_index):
                 raise DatasetError(f"{path}: stored splits list other episodes than {self.id} selects now")
@@ -108,6 +108,11 @@ class Task:
         s = self.draw(episodes)
         s.save(path)
         return s
+
+
+def _drawn(protocol: dict) -> dict:
+    """The protocol fields the splits depend on (``repeats_for`` only picks a prefix of them)."""
+    return {k: v for k, v in protocol.items() if k != "repeats_for"}
 
 
 def _matches(episodes: GraspDataset, criteria: dict) -> np.ndarray:
@@ -148,8 +153,18 @@ def resolve_data(task: Task, data: str | Path | None) -> GraspDataset:
 
 
 # --- the shipped tracks ----------------------------------------------------------------------------
-_RDCV = {"kind": "rdcv", "repeats": 100, "outer": 5, "inner": 5}
+# Repeats the default benchmark gives the baselines whose fits are slow (measured on 2 cores: AdaBoost
+# 0.5-1 s per fit, the two-HMM 1-4 s per grid point and fold, the GRU 1-8 s): the splits are the
+# same R = 100, these predictors are scored on the first R of them.
+_FEWER = {"adaboost": 10, "svm": 20, "klr": 50, "hmm": 1, "gru": 1}
+_RDCV = {"kind": "rdcv", "repeats": 100, "outer": 5, "inner": 5, "repeats_for": _FEWER}
 _OBJECTS = ("box", "cylinder", "sphere", "bottle", "sauce_bottle")
+_SCALES = (0.75, 1.0, 1.25)
+
+
+def _instances(name: str) -> list[str]:
+    """The recipe's object ids of one object at every scale (``object_class`` lumps both bottles)."""
+    return [f"{name}@{scale:.2f}" for scale in _SCALES]
 _LEVEL3 = {"box": ("side",), "cylinder": ("side", "top"), "sphere": ("side",), "bottle": ("side", "top"),
            "sauce_bottle": ("side", "top")}
 _ONE_SHOT = ("tactile", "joints", "sequence")  # what the thesis' chapter 3 classifiers see
@@ -161,15 +176,15 @@ def _catalogue() -> list[Task]:
                   description="Level 1: spherical grasps on every object and scale; touch and joints only.",
                   thesis="3.3.1-3.3.2, table 3.4 (root)")]
     for o in _OBJECTS:
-        tasks.append(Task(f"sim-hierarchy-L2-{o}", 1, ds, {"object_class": o, "strategy": "spherical"}, _ONE_SHOT,
+        tasks.append(Task(f"sim-hierarchy-L2-{o}", 1, ds, {"object_id": _instances(o), "strategy": "spherical"}, _ONE_SHOT,
                           _RDCV, description=f"Level 2: spherical grasps on the {o} (shape known).",
                           thesis="3.3.2, table 3.4 (level 2)"))
         for st in _LEVEL3[o]:
-            tasks.append(Task(f"sim-hierarchy-L3-{o}-{st}", 1, ds, {"object_class": o, "strategy": st}, _ONE_SHOT,
+            tasks.append(Task(f"sim-hierarchy-L3-{o}-{st}", 1, ds, {"object_id": _instances(o), "strategy": st}, _ONE_SHOT,
                               _RDCV, description=f"Level 3: {st} grasps on the {o} (shape and grasp known).",
                               thesis="3.3.2, table 3.4 (level 3)"))
     for o in _OBJECTS:
-        tasks.append(Task(f"sim-pose-touch-{o}", 1, ds, {"object_class": o}, ("tactile", "pose", "joints", "sequence"), _RDCV,
+        tasks.append(Task(f"sim-pose-touch-{o}", 1, ds, {"object_id": _instances(o)}, ("tactile", "pose", "joints", "sequence"), _RDCV,
                           description=f"Touch and object-relative hand pose on the {o}, every strategy (chapter 4).",
                           thesis="4.3.2-4.3.3, figures 4.11-4.12"))
     tasks += [
@@ -182,7 +197,7 @@ def _catalogue() -> list[Task]:
              description="Train on the primitive shapes, test on the bottles.", thesis="3.3.2, table 3.5"),
         Task("sim-sample-size", 1, ds, {}, _ONE_SHOT,
              {"kind": "learning_curve", "sizes_per_class": [50, 100, 150, 200], "repeats": 20, "test_size": 0.2,
-              "inner": 5},
+              "inner": 5, "repeats_for": {"adaboost": 5, "svm": 10, "hmm": 1, "gru": 1}},
              description="Learning curve: 50-200 training grasps per class, fixed 20% hold-outs.",
              thesis="3.3.2 (sample-size curves)"),
     ]

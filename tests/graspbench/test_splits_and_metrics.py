@@ -91,6 +91,7 @@ def test_shipped_tasks_are_versioned_and_select_episodes(synthetic_root):
     ds = graspbench.load(synthetic_root)
     l3 = get_task("sim-hierarchy-L3-cylinder-side-v1").select(ds)
     assert set(l3.episode_field("object_class")) == {"cylinder"} and set(l3.episode_field("strategy")) == {"side"}
+    assert len(l3) == ((ds.episode_field("object_class") == "cylinder") & (ds.episode_field("strategy") == "side")).sum()
     with pytest.raises(graspbench.GraspbenchError, match="unknown task"):
         get_task("no-such-task")
 

@@ -106,9 +106,10 @@ def _learning(ax, records):
 
 def _noise(ax, records):
     for r in records:
-        levels = [(0.0, summary(r)[""]["accuracy"])]
+        tag = next(iter(summary(r)))  # "" (all folds), or the smallest training size of a learning curve
+        levels = [(0.0, summary(r)[tag]["accuracy"])]
         for name, mm, _deg in r["run"]["variants"]:
-            levels.append((mm, r["variant_summary"][name][""]["accuracy"]))
+            levels.append((mm, r["variant_summary"][name][tag]["accuracy"]))
         x = np.array([mm for mm, _ in levels])
         mean = np.array([s["mean"] for _, s in levels])
         sd = np.array([s["std"] for _, s in levels])
@@ -132,7 +133,7 @@ def plot_records(records: list[dict], out: str | Path, *, fmt: str = "png") -> l
                                     ax.set_title("log-likelihood ratio of test grasps")),
         "reliability": _reliability,
     }
-    if any(u["tag"] for u in records[0]["units"]):
+    if records[0]["task"]["protocol"].get("kind") == "learning_curve":
         figures["learning_curve"] = _learning
     if any(r["run"]["variants"] for r in records):
         figures["pose_noise"] = lambda ax, rs: _noise(ax, [r for r in rs if r["run"]["variants"]])

@@ -45,13 +45,20 @@ def _by_repeat(units: list[dict], scores: list[dict | None], metric: str) -> lis
 
 
 def summary(record: dict, variant: str | None = None) -> dict:
-    """``{tag: {metric: {mean, std, low, high, n}}}`` from the stored predictions."""
-    tags = sorted({u["tag"] for u in record["units"]}, key=lambda t: (len(t), t))
+    """``{tag: {metric: {mean, std, low, high, n}}}`` from the stored predictions.
+
+    Learning curves are summarised per training size (their tags); every other protocol over all
+    its units under ``""``, and, where units carry a tag (the object a LOGO fold leaves out), per tag too.
+    """
+    units = record["units"]
+    scores = [unit_scores(u, variant) for u in units]
+    tags = sorted({u["tag"] for u in units if u["tag"]}, key=lambda t: (len(t), t))
+    groups = {} if record["task"]["protocol"].get("kind") == "learning_curve" else {"": list(range(len(units)))}
+    groups.update({tag: [i for i, u in enumerate(units) if u["tag"] == tag] for tag in tags})
     out = {}
-    for tag in tags:
-        units = [u for u in record["units"] if u["tag"] == tag]
-        scores = [unit_scores(u, variant) for u in units]
-        out[tag] = {m: summarise(_by_repeat(units, scores, m)) for m in METRICS}
+    for tag, members in groups.items():
+        chosen = [units[i] for i in members]
+        out[tag] = {m: summarise(_by_repeat(chosen, [scores[i] for i in members], m)) for m in METRICS}
     return out
 
 

@@ -56,6 +56,14 @@ def test_a_memoriser_scores_at_chance_on_held_out_folds(ds):
     assert (Memoriser().fit(ds, ds.labels).predict(ds) == ds.labels).all()  # it does know its training set
 
 
+def test_a_leave_one_object_out_record_is_summarised_overall_and_per_object(ds):
+    record = evaluate(Pressure(), task_for("logo"), ds)
+    s = summary(record)
+    assert set(s) == {"", "box", "cylinder", "sphere"}
+    per_object = [s[o]["accuracy"]["mean"] for o in ("box", "cylinder", "sphere")]
+    assert s[""]["accuracy"]["n"] == 3 and s[""]["accuracy"]["mean"] == pytest.approx(np.mean(per_object))
+
+
 def test_splits_are_identical_across_predictors(ds):
     task = task_for("rdcv")
     a, b = evaluate(Pressure(), task, ds), evaluate(Memoriser(), task, ds)

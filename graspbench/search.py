@@ -41,15 +41,26 @@ def declared_grid(predictor) -> list[dict]:
 
 
 def out_of_fold(predictor, X, y, folds, grid: list[dict], method: str) -> np.ndarray:
-    """``(len(grid), len(X))`` out-of-fold predictions; the predictor's ``search_predict`` if it has one."""
+    """``(len(grid), len(X))`` out-of-fold predictions; the predictor's ``search_predict`` if it has one.
+
+    As ``GridSearchCV(error_score=np.nan)``: a grid point whose fit or prediction raises on an inner
+    fold gets NaN there (and so ranks last) instead of failing the whole unit. When the shared
+    ``search_predict`` raises, the points are fitted one by one so that only the failing ones are lost.
+    """
     hook = getattr(predictor, "search_predict", None)
     if hook is not None:
-        return np.asarray(hook(X, y, folds, grid, method), float)
+        try:
+            return np.asarray(hook(X, y, folds, grid, method), float)
+        except Exception:  # noqa: BLE001 - one bad grid point must not sink the others
+            pass
     out = np.full((len(grid), len(X)), np.nan)
     for g, params in enumerate(grid):
         for train, test in folds:
-            model = clone(predictor).set_params(**params).fit(X[train], y[train])
-            out[g, test] = predict(model, X[test], method)
+            try:
+                model = clone(predictor).set_params(**params).fit(X[train], y[train])
+                out[g, test] = predict(model, X[test], method)
+            except Exception:  # noqa: BLE001
+                out[g, test] = np.nan
     return out
 
 
@@ -63,7 +74,8 @@ def predict(model, X, method: str) -> np.ndarray:
 
 def inner_scores(oof: np.ndarray, y: np.ndarray, folds, metric: Metric) -> np.ndarray:
     """Mean inner-fold score per grid point (``GridSearchCV``'s ``mean_test_score``)."""
-    scores = np.array([[metric.fn(y[test], row[test]) for _, test in folds] for row in oof])
+    scores = np.array([[metric.fn(y[test], row[test]) if np.isfinite(row[test]).all() else np.nan
+                        for _, test in folds] for row in oof])
     return scores.mean(axis=1)
 
 

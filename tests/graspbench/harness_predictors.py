@@ -114,3 +114,14 @@ class Interrupts(Pressure):
         if os.environ.get("STOP") and type(self).fits > 3:
             raise KeyboardInterrupt
         return super().fit(X, y)
+
+
+class FailsForLargeC(Pressure):
+    """Raises whenever C > 10: the inner loop must skip those grid points, not fail the fold."""
+
+    card = PredictorCard(name="fails-large-c", version="1", modalities=("tactile",))
+
+    def fit(self, X, y):
+        if self.C > 10:
+            raise ValueError("C too large for this predictor")
+        return super().fit(X, y)

@@ -13,7 +13,7 @@ from graspbench.records import load as load_record
 from graspbench.records import rescore, summary
 from graspbench.search import check_search_predict, declared_grid
 from graspbench.tasks import Task
-from tests.graspbench.harness_predictors import FailsOn, Interrupts, Memoriser, Pressure, Spy
+from tests.graspbench.harness_predictors import FailsForLargeC, FailsOn, Interrupts, Memoriser, Pressure, Spy
 from tests.graspbench.test_splits_and_metrics import PROTOCOLS, task_for
 
 
@@ -90,6 +90,13 @@ def test_a_fold_that_fails_is_recorded_and_the_others_complete(how, limits, mess
     assert record["failed"][0]["message"] == failed[0]["message"]
     assert summary(record)[""]["accuracy"]["n"] == 2
     assert load_record(out)["failed"] == record["failed"]
+
+
+def test_a_grid_point_that_fails_ranks_last_and_the_fold_goes_on(ds):
+    record = evaluate(FailsForLargeC(), task_for("kfold"), ds)
+    assert all(u["status"] == "ok" for u in record["units"])
+    for u in record["units"]:
+        assert np.isnan(u["inner_means"][2]) and u["params"]["C"] in (0.01, 1.0)  # C = 100 failed
 
 
 def test_an_interrupted_run_resumes_from_the_folds_done(ds, tmp_path, monkeypatch):

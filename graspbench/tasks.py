@@ -24,11 +24,12 @@ import json
 import os
 import warnings
 from dataclasses import asdict, dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from graspbench.dataset import GraspDataset, load
+from graspbench.dataset import GraspDataset, _disk_state, load
 from graspbench.errors import DatasetError, TaskError
 from graspbench.modalities import PREDICTOR_MODALITIES
 from graspbench.splits import Splits, draw_splits
@@ -72,7 +73,7 @@ class Task:
         """The task's episodes (all modalities; the harness restricts what the predictor sees)."""
         if self.deprecated:
             warnings.warn(f"{self.id} is deprecated: {self.deprecated}", DeprecationWarning, stacklevel=2)
-        if self.revision and fingerprint(dataset.root) != self.revision:
+        if self.revision and fingerprint(dataset.root) != self.revision:  # cached: hashed once
             raise DatasetError(f"{dataset.root}: fingerprint {fingerprint(dataset.root)} is not the revision "
                                f"{self.revision} task {self.id} is pinned to")
         view = dataset
@@ -125,8 +126,16 @@ def _union(dataset: GraspDataset, a: dict, b: dict) -> GraspDataset:
 
 
 def fingerprint(root: str | Path) -> str:
-    """sha256 (first 16 hex digits) of ``meta/info.json`` and every data file, in path order."""
-    root = Path(root)
+    """sha256 (first 16 hex digits) of ``meta/info.json`` and every data file, in path order.
+
+    Hashed once per on-disk state (paths, sizes, mtimes): a run asks for it several times.
+    """
+    return _fingerprint(_disk_state(Path(root)))
+
+
+@lru_cache(maxsize=8)
+def _fingerprint(state: tuple) -> str:
+    root = Path(state[0])
     h = hashlib.sha256()
     for path in [root / "meta" / "info.json", *sorted((root / "data").rglob("*.parquet"))]:
         h.update(str(path.relative_to(root)).encode())

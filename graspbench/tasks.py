@@ -163,20 +163,20 @@ def resolve_data(task: Task, data: str | Path | None) -> GraspDataset:
 
 # --- the shipped tracks ----------------------------------------------------------------------------
 # Repeats the default benchmark gives the baselines whose fits are slow (measured on 2 cores: AdaBoost
-# 0.5-1 s per fit, the two-HMM 1-4 s per grid point and fold, the GRU 1-8 s): the splits are the
+# 0.5-1 s per fit, the SVM's 25-point grid, the two-HMM 1-4 s per grid point and fold, the GRU 1-8 s): the splits are the
 # same R = 100, these predictors are scored on the first R of them.
-_FEWER = {"adaboost": 10, "svm": 20, "klr": 50, "hmm": 1, "gru": 1}
+_FEWER = {"adaboost": 10, "svm": 50, "klr": 100, "hmm": 1, "gru": 1}
 _RDCV = {"kind": "rdcv", "repeats": 100, "outer": 5, "inner": 5, "repeats_for": _FEWER}
 _OBJECTS = ("box", "cylinder", "sphere", "bottle", "sauce_bottle")
 _SCALES = (0.75, 1.0, 1.25)
+_LEVEL3 = {"box": ("side",), "cylinder": ("side", "top"), "sphere": ("side",), "bottle": ("side", "top"),
+           "sauce_bottle": ("side", "top")}
+_ONE_SHOT = ("tactile", "joints", "sequence")  # what the thesis' chapter 3 classifiers see
 
 
 def _instances(name: str) -> list[str]:
     """The recipe's object ids of one object at every scale (``object_class`` lumps both bottles)."""
     return [f"{name}@{scale:.2f}" for scale in _SCALES]
-_LEVEL3 = {"box": ("side",), "cylinder": ("side", "top"), "sphere": ("side",), "bottle": ("side", "top"),
-           "sauce_bottle": ("side", "top")}
-_ONE_SHOT = ("tactile", "joints", "sequence")  # what the thesis' chapter 3 classifiers see
 
 
 def _catalogue() -> list[Task]:

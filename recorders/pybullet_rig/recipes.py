@@ -17,9 +17,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from recorders.pybullet_rig.objects import SCALES, THESIS_SIMULATED, ObjectSpec, file_object, thesis_object
+from recorders.pybullet_rig.trial import OutcomeTest, TrialSettings
 
 FILE_SUFFIXES = (".urdf", ".obj", ".stl", ".ply", ".off", ".glb")
-from recorders.pybullet_rig.trial import OutcomeTest, TrialSettings
 
 
 @dataclass(frozen=True)

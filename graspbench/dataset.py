@@ -334,18 +334,24 @@ class GraspDataset:
 
 
 def load(name_or_path: str | Path, *, modalities: Iterable[str] | None = None) -> GraspDataset:
-    """Open a graspbench dataset from a local directory.
+    """Open a graspbench dataset: a local folder, or a catalogued name / URL / ``hf://`` repo it downloads.
 
     Parameters
     ----------
     name_or_path : str or Path
-        The dataset root (the folder holding ``meta/`` and ``data/``).
+        The dataset root (the folder holding ``meta/`` and ``data/``); or a name from
+        ``graspbench datasets``, an archive URL or ``hf://owner/name``, fetched on first use by
+        :func:`graspbench.download.download` and read from the cache afterwards.
     modalities : iterable of str, optional
         Restrict what the returned view can read.
     """
     path = Path(name_or_path).expanduser()
     if not path.is_dir():
-        raise DatasetError(
-            f"{path}: no dataset directory here (named datasets from the catalogue are not available yet)"
-        )
+        from graspbench.catalogue import find_entry
+        from graspbench.download import download, is_url
+
+        spec = str(name_or_path)
+        if not (find_entry(spec) or is_url(spec) or spec.startswith("hf://")):
+            raise DatasetError(f"{path}: no dataset directory here, and not a catalogued name (`graspbench datasets`)")
+        path = download(spec, progress=False)
     return GraspDataset(_Store(path), modalities=modalities)

@@ -96,7 +96,8 @@ def write_synthetic_dataset(root: str | Path, n_episodes: int = 24, seed: int = 
         from tqdm import tqdm
 
         episodes = tqdm(episodes, total=n_episodes, desc="writing episodes", unit="ep")
-    with GraspDatasetWriter.create(root, hand, repo_id=f"local/{Path(root).name}") as writer:
+    recorded = {"rig": "synthetic (graspbench.synthetic, no physics)", "seed": seed, "episodes": n_episodes}
+    with GraspDatasetWriter.create(root, hand, repo_id=f"local/{Path(root).name}", recorded=recorded) as writer:
         for frames_, meta in episodes:
             for frame in frames_:
                 writer.add_frame(**frame)

@@ -19,18 +19,17 @@ Examples
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import warnings
 from dataclasses import asdict, dataclass, field
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from graspbench.dataset import GraspDataset, _disk_state, load
+from graspbench.dataset import GraspDataset, load
 from graspbench.errors import DatasetError, TaskError
+from graspbench.fingerprint import fingerprint
 from graspbench.modalities import PREDICTOR_MODALITIES
 from graspbench.splits import Splits, draw_splits
 
@@ -125,39 +124,23 @@ def _union(dataset: GraspDataset, a: dict, b: dict) -> GraspDataset:
     return dataset[np.flatnonzero(_matches(dataset, a) | _matches(dataset, b))]
 
 
-def fingerprint(root: str | Path) -> str:
-    """sha256 (first 16 hex digits) of ``meta/info.json`` and every data file, in path order.
-
-    Hashed once per on-disk state (paths, sizes, mtimes): a run asks for it several times.
-    """
-    return _fingerprint(_disk_state(Path(root)))
-
-
-@lru_cache(maxsize=8)
-def _fingerprint(state: tuple) -> str:
-    root = Path(state[0])
-    h = hashlib.sha256()
-    for path in [root / "meta" / "info.json", *sorted((root / "data").rglob("*.parquet"))]:
-        h.update(str(path.relative_to(root)).encode())
-        with open(path, "rb") as f:
-            for block in iter(lambda: f.read(1 << 20), b""):
-                h.update(block)
-    return h.hexdigest()[:16]
-
-
 def split_path(task: Task, dataset_root: str | Path, store: str | Path | None = None) -> Path:
     store = Path(store or os.environ.get(SPLIT_STORE_ENV) or Path.home() / ".cache" / "graspbench" / "splits")
     return store / f"{task.name}-v{task.version}" / f"{fingerprint(dataset_root)}.npz"
 
 
 def resolve_data(task: Task, data: str | Path | None) -> GraspDataset:
-    """The dataset a run uses: ``data`` if given, else ``$GRASPBENCH_DATA/<task.dataset>``."""
+    """The dataset a run uses: ``data`` if given, else ``$GRASPBENCH_DATA/<task.dataset>``, else the
+    downloaded or regenerated copy of ``task.dataset`` in the cache (``graspbench download``)."""
     if data is None:
+        from graspbench.download import cached_copy
+
         base = os.environ.get(DATA_ENV)
-        if not base:
-            raise DatasetError(f"task {task.id} needs dataset {task.dataset!r}: pass --data PATH "
-                               f"or set {DATA_ENV} to a folder holding {task.dataset}/")
-        data = Path(base) / task.dataset
+        data = Path(base) / task.dataset if base else cached_copy(task.dataset)
+        if data is None:
+            raise DatasetError(f"task {task.id} needs dataset {task.dataset!r}: `graspbench download {task.dataset}` "
+                               f"(--regenerate to record it), pass --data PATH, or set {DATA_ENV} to a folder "
+                               f"holding {task.dataset}/")
     return load(data)
 
 

@@ -69,13 +69,18 @@ class GraspDatasetWriter:
         self._fields = schema.episode_fields(hand)
         self._frames: list[dict[str, np.ndarray]] = []
         self._finalized = False
+        self._recorded: dict | None = None
+        self._saved = 0
 
     @classmethod
     def create(
         cls, root: str | Path, hand: HandDescription, *, repo_id: str = "local/graspbench", fps: int = 30,
-        robot_type: str | None = None,
+        robot_type: str | None = None, recorded: dict | None = None,
     ) -> GraspDatasetWriter:
-        """Start a new dataset at ``root`` (which must not exist yet)."""
+        """Start a new dataset at ``root`` (which must not exist yet).
+
+        ``recorded`` (rig, recipe, seed, ...) goes into the dataset card :meth:`finalize` writes.
+        """
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
         root = Path(root)
@@ -89,7 +94,9 @@ class GraspDatasetWriter:
             features=schema.lerobot_features(hand),
             use_videos=False,
         )
-        return cls(dataset, hand)
+        writer = cls(dataset, hand)
+        writer._recorded = recorded
+        return writer
 
     @property
     def root(self) -> Path:
@@ -154,6 +161,7 @@ class GraspDatasetWriter:
             # numpy >= 1.25 deprecates (harmless: exactly one element).
             warnings.filterwarnings("ignore", "Conversion of an array with ndim > 0", DeprecationWarning)
             self._dataset.save_episode()
+            self._saved += 1
         self._frames = []
         return self._dataset.meta.total_episodes - 1
 
@@ -162,10 +170,16 @@ class GraspDatasetWriter:
         self._frames = []
 
     def finalize(self) -> None:
-        """Close the parquet writers; the dataset is readable only after this."""
+        """Close the parquet writers and write the dataset card; the dataset is readable only after this."""
         if not self._finalized:
             self._dataset.finalize()
             self._finalized = True
+            if self._saved:
+                from graspbench.card import note_source, write_card
+
+                if self._recorded:
+                    note_source(self.root, recorded=self._recorded)
+                write_card(self.root)
 
     def __enter__(self) -> GraspDatasetWriter:
         return self

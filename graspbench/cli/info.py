@@ -1,4 +1,4 @@
-"""``graspbench info PATH``: what a dataset holds."""
+"""``graspbench info PATH|NAME``: what a dataset holds; for a catalogue name, its entry too (downloaded or not)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ HELP = "summarise a dataset: episodes, frames, objects, label balance, hand"
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("path", help="dataset root (folder with meta/ and data/)")
+    parser.add_argument("path", help="dataset root (folder with meta/ and data/), or a catalogue name")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
 
 
@@ -37,9 +37,32 @@ def summarise(ds) -> dict:
     }
 
 
+def _entry(args) -> int | None:
+    """Describe a catalogued dataset that is not (yet) here; None when ``path`` is a folder or cached."""
+    from pathlib import Path
+
+    from graspbench.catalogue import find_entry
+    from graspbench.cli.datasets import source_text
+    from graspbench.download import cached_copy
+
+    entry = None if Path(args.path).is_dir() else find_entry(args.path)
+    if entry is None or cached_copy(entry.id):
+        return None
+    if args.json:
+        print(json.dumps({**entry.to_dict(), "id": entry.id, "cached": ""}, indent=2))
+        return 0
+    print(f"dataset   {entry.id} (not downloaded; `graspbench download {entry.id}`)\n"
+          f"source    {source_text(entry)}\nepisodes  {entry.episodes or '?'}\nlicence   {entry.license}\n"
+          f"recipe    {entry.recipe or 'none'}\n\n{entry.description}")
+    return 0
+
+
 def run(args) -> int:
     from graspbench.dataset import load
 
+    described = _entry(args)
+    if described is not None:
+        return described
     summary = summarise(load(args.path))
     if args.json:
         print(json.dumps(summary, indent=2))

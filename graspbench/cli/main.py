@@ -15,7 +15,8 @@ import sys
 
 from graspbench.errors import GraspbenchError
 
-SUBCOMMANDS = ("info", "validate", "record", "check", "predictors", "tasks", "evaluate", "compare", "plot", "demo")
+SUBCOMMANDS = ("info", "datasets", "download", "show", "validate", "record", "publish", "check", "predictors", "tasks",
+               "evaluate", "compare", "plot", "demo")
 
 
 def build_parser() -> argparse.ArgumentParser:

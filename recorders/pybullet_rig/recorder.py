@@ -296,7 +296,13 @@ def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: Re
     shutil.rmtree(tmp, ignore_errors=True)  # a write cut short: the checkpoints are still there
     from tqdm import tqdm
 
-    with GraspDatasetWriter.create(tmp, hand_description(), repo_id=f"local/{out.name}",
+    from graspbench import __version__
+
+    recorded = {"rig": "pybullet", "recipe": recipe.id, "seed": request.seed, "episodes": len(kept),
+                "balanced": recipe.balanced if request.balanced is None else request.balanced,
+                "trials_run": len(_scan(trials)), "graspbench": __version__,
+                "outcome_test": recipe.settings.outcome.kind, "about": recipe.description}
+    with GraspDatasetWriter.create(tmp, hand_description(), repo_id=f"local/{out.name}", recorded=recorded,
                                    fps=recipe.settings.physics.fps, robot_type="graspbench_sdh_pybullet") as writer:
         for index in tqdm(kept, desc="writing episodes", unit="ep", disable=not request.progress):
             frames, meta, _ = load_trial(trials / f"{index:07d}.npz")

@@ -62,3 +62,19 @@ def test_merge_datasets(lerobot_dataset, synthetic_root, tmp_path):
     before, merged = graspbench.load(synthetic_root), graspbench.load(tmp_path / "merged")
     _same_episodes(before, merged, list(range(36)))
     assert graspbench.validate(tmp_path / "merged") == []
+
+
+def test_lerobots_dataset_viewer_opens_a_graspbench_dataset(synthetic_root, tmp_path):
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    viz = shutil.which("lerobot-dataset-viz", path=str(Path(sys.executable).parent))
+    assert viz, "lerobot installs lerobot-dataset-viz next to python"
+    done = subprocess.run([viz, "--repo-id", "local/synthetic", "--root", str(synthetic_root), "--episode-index", "2",
+                           "--save", "1", "--output-dir", str(tmp_path), "--num-workers", "0"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    (recording,) = tmp_path.glob("*.rrd")
+    assert recording.stat().st_size > 10_000  # rerun's recording of every frame's tactile, state and action

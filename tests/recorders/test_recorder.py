@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -111,3 +112,43 @@ def test_a_users_mesh_file_can_be_recorded(tmp_path):
     problems = [str(p) for p in graspbench.validate(out)]
     assert problems in ([], ["data: field episode.label: only one class ('stable'); a stability dataset needs both"],
                         ["data: field episode.label: only one class ('unstable'); a stability dataset needs both"])
+
+
+def _card_balance(card: str) -> dict[tuple[str, str], tuple[int, int, int]]:
+    section = card.split("## Label balance per object and strategy", 1)[1].split("\n## ", 1)[0]
+    rows = [line.strip("| ").split(" | ") for line in section.strip().splitlines()[2:]]
+    return {(r[0], r[1]): (int(r[2]), int(r[3]), int(r[4])) for r in rows}
+
+
+def test_the_card_of_a_fresh_recording_counts_what_is_in_it(reference):
+    card = (reference / "README.md").read_text()
+    header = card.split("---", 2)[1]
+    for tag in ("- LeRobot", "- tactile", "- robotics", "license: cc-by-4.0", "data_files: data/*/*.parquet"):
+        assert tag in header
+    eps = graspbench.load(reference).episodes
+    expected = {}
+    for (obj, strategy), group in eps.groupby(["object_id", "strategy"]):
+        stable = int((group.label == "stable").sum())
+        expected[(obj, strategy)] = (stable, len(group) - stable, len(group))
+    assert _card_balance(card) == expected and sum(v[2] for v in expected.values()) == EPISODES
+    assert f"- episodes: {EPISODES} ({EPISODES // 2} stable, {EPISODES // 2} unstable)" in card
+    assert "- recipe: `sim-hierarchy-v1`" in card and f"- seed: `{SEED}`" in card
+
+
+def test_regenerating_a_catalogued_dataset_records_it_from_its_recipe(reference, tmp_path, monkeypatch):
+    from graspbench.download import download
+    from graspbench.fingerprint import fingerprint
+
+    catalogue = tmp_path / "catalogue.json"
+    catalogue.write_text(json.dumps([{"name": "tiny-hierarchy", "version": 1, "description": "eight trials",
+                                      "recipe": {"rig": "pybullet", "recipe": "sim-hierarchy", "episodes": EPISODES,
+                                                 "seed": SEED}}]))
+    monkeypatch.setenv("GRASPBENCH_CATALOGUE", str(catalogue))
+    monkeypatch.setenv("GRASPBENCH_CACHE", str(tmp_path / "cache"))
+    path = download("tiny-hierarchy", regenerate=True, workers=1, progress=False)
+    assert path == tmp_path / "cache" / "datasets" / "tiny-hierarchy-v1"
+    _assert_same(reference, path)  # the recipe and seed give the same trials
+    card = (path / "README.md").read_text()
+    assert "# tiny-hierarchy-v1" in card and "- kind: `regenerated`" in card
+    assert f"- fingerprint: `{fingerprint(path)}`" in card
+    assert download("tiny-hierarchy", progress=False) == path  # now cached: no recording, no network

@@ -6,7 +6,8 @@ For every unit of the task's splits (:mod:`graspbench.splits`) the harness
    the training episodes only (:mod:`graspbench.search`);
 2. fits a clone with them on all training episodes;
 3. predicts the test episodes (labels and P(stable)), also under every test-time variant
-   (pose noise, :mod:`graspbench.perturb`), and checks the output is a probability per class.
+   (pose noise, :mod:`graspbench.perturb`; partial observation, see :func:`_partial_modalities`),
+   and checks the output is a probability per class.
 
 The predictor sees only the modalities it declares, within those the task allows. Units run in
 parallel through joblib (``loky`` on one machine; ``dask`` on a cluster given by its scheduler
@@ -47,6 +48,7 @@ from graspbench.splits import Splits
 from graspbench.tasks import Task, fingerprint, resolve_data
 
 BACKENDS = ("loky", "threading", "sequential", "dask")
+PARTIAL = "partial_observation"
 
 
 def _params(predictor) -> dict:
@@ -71,18 +73,18 @@ def _check_proba(p: np.ndarray, n: int) -> str | None:
     return None
 
 
-def _predictions(model, X) -> dict:
-    proba = np.asarray(model.predict_proba(X), float)
+def _predictions(model, X, *, partial: bool = False) -> dict:
+    proba = np.asarray(model.predict_proba_partial(X) if partial else model.predict_proba(X), float)
     problem = _check_proba(proba, len(X))
     if problem:
         raise ValueError(problem)
-    pred = np.asarray(model.predict(X))
+    pred = np.asarray(model.classes_)[proba.argmax(axis=1)] if partial else np.asarray(model.predict(X))
     if not np.isin(pred, model.classes_).all():
         raise ValueError(f"predict returned labels outside classes_ {list(model.classes_)}")
     return {"pred": pred.astype(int).tolist(), "p": proba[:, list(model.classes_).index(1)].tolist()}
 
 
-def _unit_work(predictor, X, y, train, test, folds, metric_name, variants):
+def _unit_work(predictor, X, y, train, test, folds, metric_name, variants, partial=None):
     metric = get_metric(metric_name)
     t0 = time.perf_counter()
     chosen, inner_means = select(predictor, X[train], y[train], folds, metric)
@@ -94,17 +96,20 @@ def _unit_work(predictor, X, y, train, test, folds, metric_name, variants):
     out["variants"] = {}
     for name, position_mm, angle_deg in variants:
         out["variants"][name] = _predictions(model, with_pose_noise(X[test], position_mm, angle_deg))
+    if partial is not None:  # the same fitted model, shown only what is known before the grasp is executed
+        out["variants"][PARTIAL] = _predictions(model, X[test].restrict(partial), partial=True)
     out.update(params=chosen, inner_means=inner_means, select_s=t1 - t0, fit_s=t2 - t1, predict_s=t3 - t2)
     return out
 
 
-def run_unit(predictor, X, y, splits: Splits, u: int, metric: str, variants, time_limit, memory_limit_mb) -> dict:
+def run_unit(predictor, X, y, splits: Splits, u: int, metric: str, variants, time_limit, memory_limit_mb,
+             partial=None) -> dict:
     """One unit's record entry (``status`` ``"ok"`` or ``"failed"`` with ``message``)."""
     train, test = splits.train(u), splits.test(u)
     entry = {"unit": int(u), "repeat": int(splits.repeat[u]), "fold": int(splits.fold[u]), "tag": str(splits.tag[u]),
              "episode_index": splits.episode_index[test].tolist(), "y": y[test].astype(int).tolist()}
     start = time.perf_counter()
-    ok, result = run_limited(_unit_work, (predictor, X, y, train, test, splits.inner_folds(u), metric, variants),
+    ok, result = run_limited(_unit_work, (predictor, X, y, train, test, splits.inner_folds(u), metric, variants, partial),
                              time_limit=time_limit, memory_limit_mb=memory_limit_mb)
     entry["wall_s"] = time.perf_counter() - start
     if ok:
@@ -112,6 +117,23 @@ def run_unit(predictor, X, y, splits: Splits, u: int, metric: str, variants, tim
     else:
         entry.update(status="failed", message=str(result))
     return entry
+
+
+def _partial_modalities(task: Task, predictor, wanted: set[str]) -> list[str] | None:
+    """What a partial-observation predictor is shown at test time, when the task asks for it.
+
+    A task's ``protocol["partial_modalities"]`` lists what is known before a grasp is executed
+    (thesis 5.4.2: object and planned action, no touch). A predictor that implements
+    ``predict_proba_partial(X)`` is then scored twice per fold from one fitted model: on full
+    observation (the main score) and, as the variant ``"partial_observation"``, on a view of the
+    test episodes restricted to those modalities. Predictors without the method are scored on
+    full observation only (a discriminative model needs a separate fit for partial observation:
+    submit it as its own predictor on a task whose modalities are the partial ones).
+    """
+    partial = task.protocol.get("partial_modalities")
+    if not partial or not callable(getattr(predictor, "predict_proba_partial", None)):
+        return None
+    return sorted(set(partial) & wanted)
 
 
 def noise_variants(levels) -> list[tuple[str, float, float]]:
@@ -165,8 +187,9 @@ def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None,
         raise DatasetError(f"--repeats {repeats}: task {task.id} stores {splits.repeat.max() + 1} repeats")
     units = [u for u in range(len(splits)) if repeats is None or splits.repeat[u] < repeats]
     variants = noise_variants(pose_noise)
+    shown_partially = _partial_modalities(task, predictor, wanted)
     X, y = episodes.restrict(wanted), episodes.labels
-    key = run_key(task, splits, predictor, units, variants)
+    key = run_key(task, splits, predictor, units, variants + [shown_partially])
     partial = Path(str(out) + ".partial.jsonl") if out else None
     done = _resume(partial, key)
     todo = [u for u in units if u not in done]
@@ -174,7 +197,8 @@ def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None,
     if todo:
         with _backend(backend, jobs, scheduler):
             results = Parallel(return_as="generator_unordered")(
-                delayed(run_unit)(predictor, X, y, splits, u, task.main_score, variants, time_limit, memory_limit_mb)
+                delayed(run_unit)(predictor, X, y, splits, u, task.main_score, variants, time_limit, memory_limit_mb,
+                                  shown_partially)
                 for u in todo)
             bar = _bar(len(units), len(done), task.id, progress)
             for entry in results:
@@ -194,7 +218,8 @@ def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None,
                       "class": f"{type(predictor).__module__}:{type(predictor).__qualname__}",
                       "params": _params(predictor), "grid": declared_grid(predictor)},
         "run": {"jobs": jobs, "backend": backend, "time_limit": time_limit, "memory_limit_mb": memory_limit_mb,
-                "variants": variants, "wall_s": time.perf_counter() - start, "resumed_units": len(units) - len(todo)},
+                "variants": variants, "partial_modalities": shown_partially, "wall_s": time.perf_counter() - start,
+                "resumed_units": len(units) - len(todo)},
         "provenance": provenance(),
         "units": [done[u] for u in units],
     }

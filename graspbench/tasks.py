@@ -111,8 +111,9 @@ class Task:
 
 
 def _drawn(protocol: dict) -> dict:
-    """The protocol fields the splits depend on (``repeats_for`` only picks a prefix of them)."""
-    return {k: v for k, v in protocol.items() if k != "repeats_for"}
+    """The protocol fields the splits depend on (``repeats_for`` only picks a prefix of them;
+    ``partial_modalities`` only changes what a predictor is shown)."""
+    return {k: v for k, v in protocol.items() if k not in ("repeats_for", "partial_modalities")}
 
 
 def _matches(episodes: GraspDataset, criteria: dict) -> np.ndarray:

@@ -125,3 +125,22 @@ class FailsForLargeC(Pressure):
         if self.C > 10:
             raise ValueError("C too large for this predictor")
         return super().fit(X, y)
+
+
+class PartiallyObserving(Pressure):
+    """Pressure and joints on full observation; the joints alone (its partial model) when shown less."""
+
+    card = PredictorCard(name="partially-observing", version="1", modalities=("tactile", "joints"))
+    param_grid = {}
+
+    def _x(self, X):
+        return np.column_stack([super()._x(X), X.final_frame("observation.state")])
+
+    def fit(self, X, y):
+        super().fit(X, y)
+        self.joints_only_ = LogisticRegression(max_iter=2000).fit(X.final_frame("observation.state"), y)
+        return self
+
+    def predict_proba_partial(self, X):
+        assert "tactile" not in X.modalities, "the harness showed touch to a partial-observation query"
+        return self.joints_only_.predict_proba(X.final_frame("observation.state"))

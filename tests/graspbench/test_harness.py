@@ -220,3 +220,20 @@ def test_evaluate_compare_and_plot_commands(synthetic_root, tmp_path):
     assert all((tmp_path / "fig" / f).stat().st_size > 5000 for f in figures)
     assert main(["evaluate", "adaboost", "--task", "no-such-task", "--out", str(tmp_path / "x.json")]) == 2
     assert main(["tasks"]) == 0
+
+
+def test_partial_observation_is_scored_from_the_same_fitted_model(ds):
+    from tests.graspbench.harness_predictors import PartiallyObserving
+
+    task = Task("partial", 1, "synthetic", protocol={"kind": "rdcv", "repeats": 2, "outer": 3, "inner": 2,
+                                                     "partial_modalities": ["joints", "object"]})
+    record = evaluate(PartiallyObserving(), task, ds)
+    assert record["failed"] == [] and set(record["variant_summary"]) == {"partial_observation"}
+    unit = record["units"][0]
+    assert unit["variants"]["partial_observation"]["p"] != unit["p"]  # joints alone, not touch + joints
+    assert 0 <= record["variant_summary"]["partial_observation"][""]["accuracy"]["mean"] <= 1
+    plain = evaluate(Pressure(), task, ds)  # no predict_proba_partial: full observation only
+    assert plain["variant_summary"] == {}
+    # The splits do not depend on what is shown at test time.
+    no_partial = Task("partial", 1, "synthetic", protocol={"kind": "rdcv", "repeats": 2, "outer": 3, "inner": 2})
+    assert evaluate(Pressure(), no_partial, ds)["splits"]["digest"] == plain["splits"]["digest"]

@@ -25,3 +25,7 @@ class RegistryError(GraspbenchError):
 
 class TaskError(GraspbenchError):
     """A benchmark task, its splits or a result record is unknown or does not fit the data."""
+
+
+class SubmissionError(GraspbenchError):
+    """A submission failed its checks, passed a sandbox limit, or left a fold failed; nothing was written."""

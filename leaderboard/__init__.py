@@ -1,4 +1,10 @@
-"""Scored result records (one file per submission and task) and the static site rendered from them.
+"""The leaderboard: signed result records, one file per submission and task, and the site built from them.
 
-Not built yet: submissions and the leaderboard land with issue 9.
+Layout (written by ``graspbench submit``, read by ``graspbench leaderboard build|verify``)::
+
+    leaderboard/records/<task name>-v<version>/<predictor name>-<predictor version>.json
+    leaderboard/tasks/<task name>-v<version>.json    # definitions of tasks that graspbench does not ship
+
+The code that files, verifies and renders them lives in ``graspbench.submit``, ``graspbench.verify``
+and ``graspbench.site``; this folder holds data only.
 """

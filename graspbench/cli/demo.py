@@ -2,10 +2,11 @@
 
 Records a small balanced dataset with a rig (``--rig pybullet --recipe sim-hierarchy``), validates
 it, summarises it, runs the predictor contract on ``--predictor``, then scores it and every
-installed predictor (the baselines) with the evaluation harness: repeated double cross-validation
+installed predictor (the baselines), each submitted through ``graspbench submit`` (sandboxed; signed
+records in ``<out>-leaderboard``), with the harness's repeated double cross-validation
 (``--repeats`` x 5 outer x 3 inner folds, each predictor's grid searched in the inner loop) on
-splits stored once for all of them, a comparison table with corrected resampled t-tests, and the
-figures. With ``--rig synthetic`` it writes synthetic episodes instead (no physics; see
+splits stored once for all of them; then a comparison table with corrected resampled t-tests, the
+figures, and the leaderboard page built from the records (``<out>-results/site/index.html``). With ``--rig synthetic`` it writes synthetic episodes instead (no physics; see
 :mod:`graspbench.synthetic`), which shows the plumbing only.
 """
 
@@ -14,7 +15,8 @@ from __future__ import annotations
 from pathlib import Path
 
 NAME = "demo"
-HELP = "record a small dataset (PyBullet rig by default), validate it, check a predictor, evaluate it and the baselines"
+HELP = ("record a small dataset (PyBullet rig by default), validate it, check a predictor, submit it and the "
+        "baselines, and build the leaderboard page")
 
 
 def add_arguments(parser) -> None:
@@ -82,24 +84,27 @@ def run(args) -> int:
     y = ds.labels
     if np.bincount(y, minlength=2).min() < 8:
         raise DatasetError(f"{out}: fewer than 8 episodes of one class; 5 x 3-fold cross-validation needs more")
-    from graspbench.evaluate import evaluate
     from graspbench.plots import plot_records
-    from graspbench.records import compare_table, main_score
+    from graspbench.records import compare_table, load, main_score
     from graspbench.registry import available_predictors
+    from graspbench.site import build_site, records_in
+    from graspbench.submit import submit
     from graspbench.tasks import Task
 
     task = Task(f"demo-{out.name}", 1, out.name, protocol={"kind": "rdcv", "repeats": args.repeats, "outer": 5,
                                                           "inner": 3}, seed=args.seed,
                 description="the demo: repeated double cross-validation on the demo recording")
     results = out.parent / f"{out.name}-results"
+    board = out.parent / f"{out.name}-leaderboard"
     print(f"[4/4] {task.id}: {args.repeats} x 5 outer x 3 inner folds on {len(ds)} episodes "
-          f"(majority class {max(y.mean(), 1 - y.mean()):.3f}); records in {results}")
-    rows = [(cls.card.name, cls)] + ([(name, resolve_predictor(name)) for name in available_predictors()]
-                                     if args.baselines else [])
+          f"(majority class {max(y.mean(), 1 - y.mean()):.3f}); each predictor submitted to {board} (sandboxed)")
+    rows = [(cls.card.name, args.predictor)] + ([(name, name) for name in available_predictors()]
+                                                if args.baselines else [])
     records = []
-    for name, predictor in rows:
-        record = evaluate(predictor(), task, ds, out=results / f"{name}.json", jobs=args.jobs,
-                          split_store=results / "splits", progress=True)
+    for name, spec in rows:
+        (path,) = submit(spec, [task], data=out, leaderboard=board, jobs=args.jobs, split_store=results / "splits",
+                         progress=True)
+        record = load(path)
         s = main_score(record)
         grid = f", grid of {len(record['predictor']['grid'])}" if len(record["predictor"]["grid"]) > 1 else ""
         print(f"      {name:24s} accuracy {s['mean']:.3f} +- {s['std']:.3f} over {s['n']} repeats "
@@ -108,6 +113,8 @@ def run(args) -> int:
     print(compare_table(records))
     figures = plot_records(records, results / "figures")
     print(f"      figures: {', '.join(str(f) for f in figures)}")
+    index = build_site(records_in(board / "records"), results / "site")
+    print(f"      leaderboard: open {index.resolve().as_uri()}")
     if args.rig == "synthetic":
         print("      synthetic data: this shows the pipeline runs, not how well anything predicts stability")
     return 0 if all(r["summary"] for r in records) else 1

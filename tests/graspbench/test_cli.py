@@ -62,7 +62,10 @@ def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
     assert "example-total-pressure" in first.stdout and "adaboost" in first.stdout
     assert "corrected resampled t-test" in first.stdout  # the comparison table
     results = tmp_path / "demo-results"
-    assert (results / "adaboost.json").exists() and (results / "figures" / "demo-demo-roc.png").exists()
+    assert (tmp_path / "demo-leaderboard" / "records" / "demo-demo-v1" / "adaboost-1.0.json").exists()
+    assert (results / "figures" / "demo-demo-roc.png").exists()
+    index = results / "site" / "index.html"
+    assert f"leaderboard: open {index.resolve().as_uri()}" in first.stdout and "adaboost 1.0" in index.read_text()
     second = graspbench("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE,
                         "--no-baselines", "--repeats", 1)
     assert second.returncode == 0 and "reusing the dataset" in second.stdout

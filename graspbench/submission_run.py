@@ -36,12 +36,14 @@ def main(argv: list[str]) -> int:
     scratch = Path(request["scratch"])
     try:
         cls = resolve_predictor(request["predictor"])
-        problems = predictor_card(cls).problems()
+        card = predictor_card(cls)
+        problems = card.problems() + [f"card.{k} is empty" for k in ("authors", "license") if not getattr(card, k)]
         if problems:
             raise GraspbenchError(f"{request['predictor']}: incomplete card: {'; '.join(problems)}")
         (scratch / "code.json").write_text(json.dumps({"class": f"{cls.__module__}:{cls.__qualname__}",
                                                        "files": _code_files(cls)}))
-        report = check_predictor(cls(), raise_on_failure=False)
+        check_data = load(request["check_data"]) if request.get("check_data") else None
+        report = check_predictor(cls(), check_data, raise_on_failure=False)
         if not report.ok:
             first = next(r for r in report.results if r.status == "failed")
             raise GraspbenchError(f"{request['predictor']}: check_predictor failed: {first.name}: {first.detail}")

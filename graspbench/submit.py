@@ -26,6 +26,7 @@ import tempfile
 from pathlib import Path
 
 from graspbench import sandbox
+from graspbench.check import small_dataset
 from graspbench.errors import SubmissionError
 from graspbench.records import load as load_record
 from graspbench.records import save
@@ -74,16 +75,17 @@ def submit(spec: str, tasks: list, *, data=None, leaderboard: str | Path = "lead
     for task in tasks:  # drawn here, by graspbench, before the submission can see the store
         task.splits(task.select(dataset), store=split_store)
     store = split_path(tasks[0], root, split_store).parent.parent
+    check_data = small_dataset().root  # check_predictor's data, written once per process by graspbench
     scratch = Path(tempfile.mkdtemp(prefix="graspbench-submission-"))
     try:
         request = {"predictor": spec, "tasks": [t.to_dict() for t in tasks], "data": str(root), "scratch": str(scratch),
                    "split_store": str(store), "repeats": repeats, "jobs": jobs, "fold_time_limit": fold_time_limit,
-                   "fold_memory_limit_mb": fold_memory_limit_mb, "progress": progress}
+                   "fold_memory_limit_mb": fold_memory_limit_mb, "progress": progress, "check_data": str(check_data)}
         (scratch / "request.json").write_text(json.dumps(request))
         leaderboard.mkdir(parents=True, exist_ok=True)
         env = {**os.environ, "HF_HUB_OFFLINE": "1", "PYTHONPATH": os.pathsep.join(sys.path)}
         outcome = sandbox.run([sys.executable, "-m", "graspbench.submission_run", str(scratch / "request.json")],
-                              read_only=[root, store, leaderboard.resolve()], time_limit=time_limit,
+                              read_only=[root, store, leaderboard.resolve(), check_data], time_limit=time_limit,
                               memory_limit_mb=memory_limit_mb, env=env, echo_stderr=sys.stderr if progress else None)
         if not outcome.ok:
             why = outcome.reason or (outcome.stderr.strip().splitlines() or [f"exit code {outcome.returncode}"])[-1]

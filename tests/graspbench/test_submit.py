@@ -43,7 +43,8 @@ def _faulty(tmp_path: Path, kind: str, body: str) -> str:
         from graspbench import PredictorCard
 
         class Faulty(TotalPressure):
-            card = PredictorCard(name="faulty-{kind}", version="1.0", modalities=("tactile", "joints"), license="MIT")
+            card = PredictorCard(name="faulty-{kind}", version="1.0", modalities=("tactile", "joints"),
+                                 authors=("a tester",), license="MIT")
 
             def fit(self, X, y):
                 if "graspbench-check" not in str(X.root):
@@ -178,3 +179,12 @@ def test_a_newcomer_writes_a_predictor_from_the_readme_and_it_is_ranked(syntheti
     rows = re.findall(r"<tr><td class=name data-sort='([^']+)'>", index)
     assert sorted(rows) == ["adaboost 1.0", "my-mean-pressure 0.1"]
     assert json.loads((board / "tasks" / "tiny-submission-v1.json").read_text())["name"] == "tiny-submission"
+
+
+def test_a_submission_without_authors_or_licence_is_refused(synthetic_root, store, tmp_path):
+    path = tmp_path / "anonymous.py"
+    path.write_text((ROOT / "examples" / "total_pressure.py").read_text()
+                    .replace('authors=("graspbench developers",),', "").replace('license="Apache-2.0",', ""))
+    with pytest.raises(SubmissionError, match="incomplete card: card.authors is empty; card.license is empty"):
+        submit(f"{path}:TotalPressure", [TINY], data=synthetic_root, leaderboard=tmp_path / "board", split_store=store)
+    assert not (tmp_path / "board" / "records").exists()

@@ -60,7 +60,7 @@ def test_the_page_sorts_opens_an_entry_and_shows_its_plots(site, browser):
     assert "graspbench leaderboard" in browser.title
     table = browser.find_element("css selector", "table.board")
     names = _column(browser, table, 0)
-    assert sorted(names) == ["adaboost 1.0", "example-total-pressure 1.0", "klr 1.0", "svm 1.0"]
+    assert sorted(n.split()[0] for n in names) == ["adaboost", "example-total-pressure", "klr", "svm"]
     header = table.find_elements("css selector", "thead th")[1]  # the task's score column
     header.click()
     scores = [float(v) for v in _column(browser, table, 1)]

@@ -54,7 +54,7 @@ def _faulty(tmp_path: Path, kind: str, body: str) -> str:
 
 FAULTS = {
     "raise": ('raise RuntimeError("the submission broke")\n', "folds failed .*RuntimeError: the submission broke", {}),
-    "hang": ("import time; time.sleep(3600)\n", "exceeded the wall-clock limit of 60 s", {"time_limit": 60}),
+    "hang": ("import time; time.sleep(3600)\n", "exceeded the wall-clock limit of 25 s", {"time_limit": 25}),
     "memory": ("import numpy as np; hog = [np.ones(50_000_000) for _ in range(20)]\n",
                "exceeded the memory limit of 3000 MB", {"memory_limit_mb": 3000}),
     "fork": ("import subprocess; kids = [subprocess.Popen(['sleep', '60']) for _ in range(80)]; import time; time.sleep(60)\n",

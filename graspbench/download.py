@@ -60,7 +60,18 @@ def cached_copy(name: str) -> Path | None:
     if entry is None:
         return None
     path = cache_root() / "datasets" / entry.id
-    return path if _complete(path) else None
+    if _complete(path):
+        return path
+    if "hub" in entry.source:  # a Hub dataset lives in the Hub's own cache
+        from huggingface_hub import snapshot_download
+
+        try:
+            path = Path(snapshot_download(entry.source["hub"], repo_type="dataset", revision=entry.source.get("revision"),
+                                          local_files_only=True))
+        except Exception:  # noqa: BLE001 - not in the Hub cache, whatever the reason
+            return None
+        return path if _complete(path) else None
+    return None
 
 
 def _complete(path: Path) -> bool:

@@ -6,6 +6,7 @@ import hashlib
 import io
 import json
 import os
+import re
 import subprocess
 import sys
 import tarfile
@@ -218,6 +219,12 @@ def test_the_hub_path_runs_from_huggingface_hubs_offline_cache(synthetic_root, t
     assert copied.returncode == 0, copied.stderr
     assert fingerprint(tmp_path / "copy") == fingerprint(synthetic_root)
     assert "hf://lab/grasps" in (tmp_path / "copy" / "meta" / "graspbench_source.json").read_text()
+
+    catalogue = tmp_path / "catalogue.json"
+    catalogue.write_text(json.dumps([{"name": "lab-hub", "version": 1, "description": "on the Hub",
+                                      "source": {"hub": "lab/grasps", "revision": "main"}}]))
+    listed = _cli("datasets", env={**env, "GRASPBENCH_CATALOGUE": str(catalogue)})
+    assert listed.returncode == 0 and re.search(r"lab-hub-v1 .* cached\n  hf://lab/grasps@main", listed.stdout), listed.stdout
 
     missing = _cli("download", "lab/elsewhere", env=env)
     assert missing.returncode == 2 and "not in the local Hub cache" in missing.stderr

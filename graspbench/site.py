@@ -90,6 +90,9 @@ def _marks(records: list[dict]) -> dict[int, str]:
     best = ranked[0]
     out = {id(best): "best"}
     for r in ranked[1:]:
+        if r["splits"]["digest"] != best["splits"]["digest"]:  # another dataset version: no paired test
+            out[id(r)] = "other splits"
+            continue
         p = paired(best, r)["p"]
         out[id(r)] = "*" if np.isfinite(p) and p < 0.05 else ""
     return out
@@ -117,7 +120,8 @@ def _board(track: str, records: list[dict]) -> str:
                 continue
             s = main_score(r)
             mark = marks[id(r)]
-            sig = "<span class=sig>*</span>" if mark == "*" else ""
+            sig = {"*": "<span class=sig>*</span>",
+                   "other splits": " <small>(other splits: not compared)</small>"}.get(mark, "")
             cells.append(f"<td class='{'best' if mark == 'best' else ''}' data-sort='{s['mean']:.6f}'>"
                          f"<a href='{_entry_file(r)}'>{s['mean']:.3f}</a>{sig}<br>"
                          f"<small>[{s['low']:.3f}, {s['high']:.3f}]</small></td>")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import shutil
@@ -188,3 +189,15 @@ def test_a_submission_without_authors_or_licence_is_refused(synthetic_root, stor
     with pytest.raises(SubmissionError, match="incomplete card: card.authors is empty; card.license is empty"):
         submit(f"{path}:TotalPressure", [TINY], data=synthetic_root, leaderboard=tmp_path / "board", split_store=store)
     assert not (tmp_path / "board" / "records").exists()
+
+
+def test_the_site_does_not_compare_records_drawn_on_other_splits(board, tmp_path):
+    from graspbench.site import build_site
+
+    record = load(board[1])
+    other = copy.deepcopy(record)
+    other["predictor"]["card"]["name"] = "on-another-dataset"
+    other["splits"]["digest"] = "0" * 16
+    other["summary"][""]["accuracy"]["mean"] = -1.0  # ranked below the original
+    index = build_site([record, other], tmp_path / "site").read_text()
+    assert "other splits: not compared" in index and "example-total-pressure 1.0" in index

@@ -7,7 +7,8 @@ Measured side by side in one run on the same trials (sim-hierarchy, seed 0, tria
 - physics only: the trials without tactile sensing, tracker or frames, in this process;
 - recorded: the recorder's own path in this process: trials with 50 Hz tactile frames,
   checkpointed to disk, then written into a LeRobot dataset (lerobot's ``save_episode``) and
-  validated; ``trials_per_s`` = N / (trial time + write time);
+  validated; ``trials_per_s`` = N / (trial time + write time); importing lerobot (several
+  seconds, once per recording) happens before the clock and is printed on its own;
 - two workers: the same checkpointed trials on a pool of two processes (spawned and warmed up
   before timing), against the one-process trial time.
 
@@ -42,6 +43,10 @@ def main() -> None:
     work = Path(tempfile.mkdtemp(prefix="graspbench-record-speed-"))
     try:
         simulate(recipe, 0, 0)  # load pybullet and build meshes before any clock starts
+        start = time.perf_counter()
+        import lerobot.datasets.lerobot_dataset  # noqa: F401  (once per recording, not per trial)
+
+        t_import = time.perf_counter() - start
 
         start = time.perf_counter()
         for i in range(n):
@@ -76,8 +81,10 @@ def main() -> None:
     print(f"trials with tactile + checkpoint: {t_trials:7.2f} s  {n / t_trials:.2f} trials/s")
     print(f"lerobot dataset write + validate: {t_write:7.2f} s  {n / t_write:.2f} episodes/s")
     print(f"two workers, trials + checkpoint: {t_two:7.2f} s  {n / t_two:.2f} trials/s")
+    print(f"importing lerobot (once per run, not counted above): {t_import:.2f} s")
     print(f"trials_per_s={recorded_rate:.3f} physics_ratio={recorded_rate / physics_rate:.3f} "
-          f"two_worker_speedup={t_trials / t_two:.3f} sensing_ratio={t_physics / t_trials:.3f} "
+          f"two_worker_speedup={t_trials / t_two:.3f} trial_phase_per_s={n / t_trials:.3f} "
+          f"sensing_ratio={t_physics / t_trials:.3f} "
           f"physics_trials_per_s={physics_rate:.3f} write_episodes_per_s={n / t_write:.3f} trials={n}")
 
 

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import logging
 import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -160,7 +161,8 @@ class GraspDatasetWriter:
             # (1,)-shaped arrays lerobot requires for scalar features with float(array), which
             # numpy >= 1.25 deprecates (harmless: exactly one element).
             warnings.filterwarnings("ignore", "Conversion of an array with ndim > 0", DeprecationWarning)
-            self._dataset.save_episode()
+            with _no_image_embedding(self._dataset):
+                self._dataset.save_episode()
             self._saved += 1
         self._frames = []
         return self._dataset.meta.total_episodes - 1
@@ -188,3 +190,26 @@ class GraspDatasetWriter:
         if self._frames:
             log.warning("discarding %d buffered frames of an unsaved episode", len(self._frames))
         self.finalize()
+
+
+@contextmanager
+def _no_image_embedding(dataset):
+    """Skip lerobot 0.4.4's ``embed_images`` in ``save_episode`` when the dataset has no images.
+
+    ``embed_images`` maps every frame through datasets' ``embed_table_storage`` one row at a time,
+    rebuilding the features from the Arrow schema per row: about 40% of ``save_episode`` for a
+    graspbench episode, and an identity when no feature is an image (nothing to embed). lerobot's
+    own ``dataset_tools`` and ``aggregate`` skip it in that case; ``save_episode`` does not.
+    Writes are sequential within a process, so swapping the module attribute is safe here.
+    """
+    import lerobot.datasets.lerobot_dataset as module
+
+    original = getattr(module, "embed_images", None)
+    if original is None or dataset.meta.image_keys:
+        yield
+        return
+    module.embed_images = lambda ds: ds
+    try:
+        yield
+    finally:
+        module.embed_images = original

@@ -77,16 +77,14 @@ def _save(path: Path, result) -> None:
 def load_trial(path: Path) -> tuple[list[dict], EpisodeMeta, dict]:
     with np.load(path) as z:
         meta = json.loads(str(z["meta"]))
-        pads = [k[len("tactile."):] for k in z.files if k.startswith("tactile.")]
-        n = len(z["state"])
-        frames = [
-            {
-                "tactile": {pad: z[f"tactile.{pad}"][t] for pad in pads},
-                **{key: z[key][t] for key in ("state", "wrist_pose", "object_pose", "action")},
-            }
-            for t in range(n)
-        ]
+        # each z[key] inflates the whole array from the zip again: read every array once
+        tactile = {k[len("tactile."):]: z[k] for k in z.files if k.startswith("tactile.")}
+        series = {key: z[key] for key in ("state", "wrist_pose", "object_pose", "action")}
         extra = {"analytic_stable": bool(z["analytic_stable"]), "contact": bool(z["contact"])}
+    frames = [
+        {"tactile": {pad: arr[t] for pad, arr in tactile.items()}, **{key: arr[t] for key, arr in series.items()}}
+        for t in range(len(series["state"]))
+    ]
     return frames, EpisodeMeta(**meta), extra
 
 

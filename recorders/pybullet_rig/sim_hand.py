@@ -13,6 +13,7 @@ import numpy as np
 
 from graspbench.hand import HandDescription, sdh_hand
 from recorders.pybullet_rig import quat
+from recorders.pybullet_rig.ray_bounds import RayBound
 from recorders.pybullet_rig.tactile import TactileModel, indentation, share_force, texel_grid
 
 ASSET = Path(__file__).parent / "assets" / "sdh.urdf"
@@ -52,6 +53,8 @@ class SimHand:
             p.changeDynamics(self.id, link, lateralFriction=1.0, physicsClientId=client)
         self._pad_links = [self.links[pad.link] for pad in self.description.pads]
         self._grids = [texel_grid(pad).reshape(-1, 3) for pad in self.description.pads]
+        # pad placement on its link: constant, so built once rather than at every frame
+        self._pad_offsets = [(np.asarray(pad.position), quat.matrix(np.asarray(pad.quaternion))) for pad in self.description.pads]
         self.torques = np.zeros(6)
 
     # --- commands --------------------------------------------------------------------------------
@@ -111,23 +114,28 @@ class SimHand:
         """World pose of every pad: origin and rotation matrix (columns = pad axes)."""
         out = []
         states = self.p.getLinkStates(self.id, self._pad_links, computeForwardKinematics=True, physicsClientId=self.client)
-        for pad, state in zip(self.description.pads, states):
+        for (position, pad_rot), state in zip(self._pad_offsets, states):
             link_pos, link_rot = np.asarray(state[4]), quat.matrix(np.asarray(state[5]))
-            rot = link_rot @ quat.matrix(np.asarray(pad.quaternion))
-            out.append((link_pos + link_rot @ np.asarray(pad.position), rot))
+            out.append((link_pos + link_rot @ position, link_rot @ pad_rot))
         return out
 
-    def sense(self, obj: int, model: TactileModel, rng: np.random.Generator | None, *, object_mask: int) -> dict[str, np.ndarray]:
-        """Pressure images (kPa) of every pad touching ``obj``; untouched pads read noise only."""
+    def sense(self, obj: int, model: TactileModel, rng: np.random.Generator | None, *, object_mask: int,
+              bound: RayBound | None = None) -> dict[str, np.ndarray]:
+        """Pressure images (kPa) of every pad touching ``obj``; untouched pads read noise only.
+
+        ``bound`` (:func:`~recorders.pybullet_rig.ray_bounds.object_bound` of ``obj``) skips the rays
+        that cannot reach it; the images are the same without it, only slower.
+        """
         p, c = self.p, self.client
         pads = self.description.pads
         frames = self.pad_frames()
         forces = np.zeros(len(pads))
         points: list[list[tuple[np.ndarray, float]]] = [[] for _ in pads]
         for contact in p.getContactPoints(self.id, obj, physicsClientId=c):
-            link, pos_on_hand, normal_on_obj, force = contact[3], np.asarray(contact[5]), np.asarray(contact[7]), contact[9]
-            if link not in self._pad_links or force <= 0:
+            link, force = contact[3], contact[9]
+            if force <= 0 or link not in self._pad_links:
                 continue
+            pos_on_hand, normal_on_obj = np.asarray(contact[5]), np.asarray(contact[7])
             k = self._pad_links.index(link)
             origin, rot = frames[k]
             local = rot.T @ (pos_on_hand - origin)
@@ -150,9 +158,16 @@ class SimHand:
                 normal = rot[:, 2]
                 starts.append(centres - back * normal)
                 ends.append(centres + front * normal)
-            hits = p.rayTestBatch(np.concatenate(starts).tolist(), np.concatenate(ends).tolist(),
-                                  collisionFilterMask=object_mask, physicsClientId=c)
-            fractions = np.array([h[2] if h[0] == obj else np.nan for h in hits])
+            starts, ends = np.concatenate(starts), np.concatenate(ends)
+            if bound is None:
+                cast = np.arange(len(starts))
+            else:
+                cast = np.flatnonzero(bound.candidates(starts, ends, *p.getBasePositionAndOrientation(obj, physicsClientId=c)))
+            fractions = np.full(len(starts), np.nan)
+            if len(cast):
+                hits = p.rayTestBatch(starts[cast].tolist(), ends[cast].tolist(),
+                                      collisionFilterMask=object_mask, physicsClientId=c)
+                fractions[cast] = [h[2] if h[0] == obj else np.nan for h in hits]
             offset = 0
             for k in touched:
                 n = pads[k].size

@@ -47,11 +47,10 @@ class TactileModel:
         flat = np.concatenate([q.ravel() for q in pressures])
         if rng is not None and self.noise_kpa > 0:
             flat = flat + rng.normal(0.0, self.noise_kpa, flat.shape)
-        tops = np.concatenate([np.full(pad.size, self.saturation_kpa or pad.range_kpa) for pad in pads])
+        tops, step, bounds = _ranges(tuple(pads), self.saturation_kpa, self.bits)
         flat = np.minimum(np.maximum(flat, 0.0), tops)
-        step = tops / (2**self.bits - 1)
         flat = (np.round(flat / step) * step).astype(np.float32)
-        return [part.reshape(pad.shape) for pad, part in zip(pads, np.split(flat, np.cumsum([p.size for p in pads])[:-1]))]
+        return [flat[a:b].reshape(pad.shape) for pad, (a, b) in zip(pads, bounds)]
 
     def _spread(self, pad: PadSpec, texel_forces: np.ndarray) -> np.ndarray:
         if not texel_forces.any():  # most pads touch nothing most of the time: skip the convolution
@@ -68,6 +67,14 @@ class TactileModel:
         pressure = np.clip(pressure, 0.0, top)
         step = top / (2**self.bits - 1)
         return (np.round(pressure / step) * step).astype(np.float32)
+
+
+@lru_cache(maxsize=32)
+def _ranges(pads: tuple[PadSpec, ...], saturation_kpa: float | None, bits: int):
+    """Per-texel saturation and quantisation step of a hand's pads side by side, and each pad's slice."""
+    tops = np.concatenate([np.full(pad.size, saturation_kpa or pad.range_kpa) for pad in pads])
+    ends = np.cumsum([pad.size for pad in pads])
+    return tops, tops / (2**bits - 1), list(zip(ends - [pad.size for pad in pads], ends))
 
 
 @lru_cache(maxsize=32)

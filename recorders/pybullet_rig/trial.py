@@ -24,6 +24,7 @@ from graspbench.writer import EpisodeMeta
 from recorders.pybullet_rig import quat
 from recorders.pybullet_rig.objects import ObjectSpec, create_body
 from recorders.pybullet_rig.quality import QualityThresholds, grasp_quality
+from recorders.pybullet_rig.ray_bounds import object_bound
 from recorders.pybullet_rig.sim_hand import PALM_COM, SimHand
 from recorders.pybullet_rig.strategies import GraspPlan
 from recorders.pybullet_rig.tactile import TactileModel
@@ -104,6 +105,7 @@ class _Sim:
                                           childFrameOrientation=list(object_orientation), physicsClientId=client)
         p.changeConstraint(self.fixture, maxForce=settings.fixture_force_factor * mass * 9.81 + 1.0, physicsClientId=client)
         self.mass = mass
+        self.ray_bound = object_bound(p, client, self.obj)
         self.hand = SimHand(p, client, plan.wrist_position, plan.wrist_quaternion)
         self.hand.set_preshape(plan.preshape)
         self.steps_per_frame = max(1, round(1 / (ph.fps * ph.dt)))
@@ -155,7 +157,8 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
             wobble = rng.normal(0, np.deg2rad(settings.tracker_noise_deg), 3)
             orn = quat.mul(quat.from_axis_angle(wobble, np.linalg.norm(wobble)), np.asarray(orn)) if wobble.any() else orn
         return {
-            "tactile": sim.hand.sense(sim.obj, settings.tactile, sensor_rng, object_mask=OBJECT_GROUP),
+            "tactile": sim.hand.sense(sim.obj, settings.tactile, sensor_rng, object_mask=OBJECT_GROUP,
+                                      bound=sim.ray_bound),
             "state": sim.hand.joint_angles(),
             "wrist_pose": sim.hand.wrist_pose(),
             "object_pose": np.concatenate([pos, orn]),

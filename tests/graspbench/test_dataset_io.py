@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import json
+
 import numpy as np
 import pytest
 
@@ -184,3 +187,59 @@ def test_load_errors_name_the_path(tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(DatasetError, match="info.json: missing"):
         graspbench.load(tmp_path / "empty")
+
+
+def test_skipping_lerobots_image_embedding_writes_the_same_parquet(tmp_path, seed):
+    """The writer skips ``embed_images`` (nothing to embed without image features): same files as lerobot's own path."""
+    import lerobot.datasets.lerobot_dataset as lerobot_module
+    import pyarrow.parquet as pq
+
+    from graspbench import writer as writer_module
+
+    hand = graspbench.sdh_hand()
+    episodes = list(synthetic_episodes(4, seed, hand))
+    calls = []
+    real_embed = lerobot_module.embed_images
+
+    def counting_embed(ds):
+        calls.append(len(ds))
+        return real_embed(ds)
+
+    def write(root, skip):
+        with GraspDatasetWriter.create(root, hand, repo_id="local/embed") as writer:
+            for frames, meta in episodes:
+                for frame in frames:
+                    writer.add_frame(**frame)
+                if skip:
+                    writer.save_episode(meta)
+                else:  # lerobot's unmodified path, embedding included
+                    real_skip = writer_module._no_image_embedding
+                    writer_module._no_image_embedding = lambda dataset: contextlib.nullcontext()
+                    try:
+                        writer.save_episode(meta)
+                    finally:
+                        writer_module._no_image_embedding = real_skip
+
+    lerobot_module.embed_images = counting_embed
+    try:
+        write(tmp_path / "lerobot", skip=False)
+        assert len(calls) == 4
+        write(tmp_path / "skipped", skip=True)
+        assert len(calls) == 4  # not called again
+    finally:
+        lerobot_module.embed_images = real_embed
+    assert lerobot_module.embed_images is real_embed
+    files = sorted(p.relative_to(tmp_path / "lerobot") for p in (tmp_path / "lerobot/data").rglob("*.parquet"))
+    assert files
+    for rel in files:
+        want, got = pq.read_table(tmp_path / "lerobot" / rel), pq.read_table(tmp_path / "skipped" / rel)
+        assert got.schema.equals(want.schema)
+        for name in want.column_names:  # cell for cell; NaN (an unknown quality) equals NaN
+            a, b = want[name].to_pylist(), got[name].to_pylist()
+            if a != b:
+                np.testing.assert_array_equal(np.asarray(b, dtype=float), np.asarray(a, dtype=float), err_msg=name)
+        # the features stored for datasets are the same; only the in-memory fingerprint that
+        # datasets' map() leaves in the schema metadata is missing
+        hf_want, hf_got = (json.loads(t.schema.metadata[b"huggingface"]) for t in (want, got))
+        assert hf_got == {k: v for k, v in hf_want.items() if k != "fingerprint"}
+    assert (tmp_path / "skipped/meta/stats.json").read_text() == (tmp_path / "lerobot/meta/stats.json").read_text()

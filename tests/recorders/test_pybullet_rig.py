@@ -137,3 +137,66 @@ def test_rendering_all_pads_at_once_equals_rendering_each():
     for pad, f, image in zip(hand.pads, forces, together):
         np.testing.assert_array_equal(image, model.render(pad, f, None))
         assert image.max() <= pad.range_kpa
+
+
+def _frames_equal(a, b):
+    assert len(a.frames) == len(b.frames) and a.meta.label == b.meta.label and a.meta.drift_m == b.meta.drift_m
+    for fa, fb in zip(a.frames, b.frames):
+        for pad in fa["tactile"]:
+            np.testing.assert_array_equal(fa["tactile"][pad], fb["tactile"][pad])
+
+
+def test_skipping_rays_that_cannot_reach_the_object_changes_no_reading(monkeypatch):
+    """The ray bound is an optimisation only: every object of the recipe feels the same without it."""
+    import recorders.pybullet_rig.trial as trial_module
+
+    recipe = get_recipe("sim-hierarchy")
+    cast = []
+    real_batch = pybullet.rayTestBatch
+
+    def counting_batch(starts, ends, **kw):
+        cast.append(len(starts))
+        return real_batch(starts, ends, **kw)
+
+    monkeypatch.setattr(pybullet, "rayTestBatch", counting_batch)
+    shapes = set()
+    for index in range(5):  # box, cylinder, sphere, bottle, sauce bottle at scale 0.75
+        shapes.add(recipe.trial(index, 0)[0].shape)
+        cast.clear()
+        bounded = simulate(recipe, 0, index)
+        with_bound = sum(cast)
+        with monkeypatch.context() as m:
+            m.setattr(trial_module, "object_bound", lambda *args: None)
+            cast.clear()
+            unbounded = simulate(recipe, 0, index)
+        _frames_equal(bounded, unbounded)
+        assert with_bound <= sum(cast)
+    assert len(shapes) == 5
+    assert with_bound < sum(cast)
+
+
+def test_the_ray_bound_keeps_every_segment_that_meets_the_shape():
+    from recorders.pybullet_rig import quat
+    from recorders.pybullet_rig.ray_bounds import RayBound
+
+    rng = np.random.default_rng(3)
+    half = np.array([0.02, 0.03, 0.05])
+    box = RayBound(np.array([0.01, 0, 0]), np.eye(3), -half, half)
+    sphere = RayBound(np.zeros(3), np.eye(3), -np.full(3, 0.03), np.full(3, 0.03), radius=0.03)
+    cylinder = RayBound(np.zeros(3), np.eye(3), -np.array([0.02, 0.02, 0.05]), np.array([0.02, 0.02, 0.05]), radial=0.02)
+    inside = {
+        "box": lambda x: (np.abs(x - [0.01, 0, 0]) <= half).all(-1),
+        "sphere": lambda x: np.linalg.norm(x, axis=-1) <= 0.03,
+        "cylinder": lambda x: (np.linalg.norm(x[..., :2], axis=-1) <= 0.02) & (np.abs(x[..., 2]) <= 0.05),
+    }
+    base_pos, base_orn = np.array([0.3, -0.1, 0.2]), quat.from_axis_angle([1, 2, 3], 0.7)
+    rot = quat.matrix(base_orn)
+    for name, bound in (("box", box), ("sphere", sphere), ("cylinder", cylinder)):
+        local_starts = rng.uniform(-0.07, 0.07, (4000, 3))
+        local_ends = local_starts + rng.normal(0, 0.01, (4000, 3))
+        t = np.linspace(0, 1, 200)[None, :, None]
+        meets = inside[name](local_starts[:, None] + t * (local_ends - local_starts)[:, None]).any(1)
+        world = [base_pos + x @ rot.T for x in (local_starts, local_ends)]
+        mask = bound.candidates(*world, base_pos, base_orn)
+        assert meets.any() and (~mask).any()
+        assert mask[meets].all(), name  # conservative: no segment that meets the shape is dropped

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from graspbench.atomic import write_text_atomic
 from graspbench.catalogue import THESIS
 
 SOURCE_FILE = Path("meta") / "graspbench_source.json"
@@ -40,9 +41,7 @@ def note_source(root: str | Path, **parts) -> None:
     """Merge ``recorded=...`` and/or ``origin=...`` into the dataset's source file."""
     path = Path(root) / SOURCE_FILE
     source = {**read_source(root), **parts}
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(source, indent=2, default=str) + "\n")
-    tmp.replace(path)
+    write_text_atomic(path, json.dumps(source, indent=2, default=str) + "\n")
 
 
 def _table(frame: pd.DataFrame) -> str:
@@ -119,7 +118,4 @@ def write_card(root: str | Path, **kw) -> Path:
 
     root = Path(root)
     text = card_text(load(root), **kw)
-    tmp = root / "README.md.tmp"
-    tmp.write_text(text)
-    tmp.replace(root / "README.md")
-    return root / "README.md"
+    return write_text_atomic(root / "README.md", text)

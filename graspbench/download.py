@@ -79,8 +79,8 @@ def _complete(path: Path) -> bool:
 
 
 def _check_fingerprint(path: Path, want: str | None, what: str) -> None:
-    if want is not None and fingerprint(path) != want:
-        raise DatasetError(f"{what}: content fingerprint {fingerprint(path)} does not match the catalogue's {want}")
+    if want is not None and (got := fingerprint(path)) != want:
+        raise DatasetError(f"{what}: content fingerprint {got} does not match the catalogue's {want}")
 
 
 def download(spec: str, *, revision: str | None = None, to: str | Path | None = None, regenerate: bool = False,

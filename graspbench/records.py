@@ -14,12 +14,12 @@ training size (``tag``).
 from __future__ import annotations
 
 import json
-import os
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 
+from graspbench.atomic import write_text_atomic
 from graspbench.errors import DatasetError
 from graspbench.metrics import METRICS, corrected_ttest, fold_scores, summarise
 
@@ -81,10 +81,7 @@ def main_score(record: dict, tag: str | None = None) -> dict:
 def save(record: dict, path: str | Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(record, indent=1, allow_nan=True))
-    os.replace(tmp, path)
-    return path
+    return write_text_atomic(path, json.dumps(record, indent=1, allow_nan=True))
 
 
 def load(path: str | Path) -> dict:

@@ -17,7 +17,6 @@ The built-in baselines are submitted the same way (``graspbench submit svm --tas
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import shutil
@@ -28,6 +27,7 @@ from pathlib import Path
 from graspbench import sandbox
 from graspbench.check import small_dataset
 from graspbench.errors import SubmissionError
+from graspbench.fetch import sha256_of
 from graspbench.records import load as load_record
 from graspbench.records import save
 from graspbench.tasks import TASKS, Task, get_task, resolve_data, split_path
@@ -50,10 +50,6 @@ def task_definitions(leaderboard: str | Path) -> dict[str, dict]:
     return out
 
 
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
 def submit(spec: str, tasks: list, *, data=None, leaderboard: str | Path = "leaderboard", repeats: int | None = None,
            jobs: int = 1, time_limit: float = DEFAULT_TIME_LIMIT, memory_limit_mb: float = DEFAULT_MEMORY_MB,
            fold_time_limit: float | None = None, fold_memory_limit_mb: float | None = None,
@@ -64,14 +60,14 @@ def submit(spec: str, tasks: list, *, data=None, leaderboard: str | Path = "lead
         path, _, cls = spec.rpartition(":")
         spec = f"{Path(path).resolve()}:{cls}"
     tasks = [t if isinstance(t, Task) else get_task(t) for t in tasks]
-    datasets = {resolve_data(t, data).root.resolve() for t in tasks}
-    if len(datasets) != 1:
-        raise SubmissionError(f"{spec}: the tasks name different datasets ({', '.join(map(str, datasets))}); "
+    opened = {}
+    for task in tasks:
+        dataset = resolve_data(task, data)
+        opened.setdefault(dataset.root.resolve(), dataset)
+    if len(opened) != 1:
+        raise SubmissionError(f"{spec}: the tasks name different datasets ({', '.join(map(str, opened))}); "
                               f"submit them separately")
-    root = datasets.pop()
-    from graspbench.dataset import load
-
-    dataset = load(root)
+    (root, dataset), = opened.items()
     for task in tasks:  # drawn here, by graspbench, before the submission can see the store
         task.splits(task.select(dataset), store=split_store)
     store = split_path(tasks[0], root, split_store).parent.parent
@@ -91,7 +87,7 @@ def submit(spec: str, tasks: list, *, data=None, leaderboard: str | Path = "lead
             why = outcome.reason or (outcome.stderr.strip().splitlines() or [f"exit code {outcome.returncode}"])[-1]
             raise SubmissionError(f"{spec}: submission ended: {why}; nothing was written to {leaderboard}")
         code = json.loads((scratch / "code.json").read_text())
-        files = {f: _sha256(Path(f)) for f in code["files"] if Path(f).is_file()}
+        files = {f: sha256_of(Path(f)) for f in code["files"] if Path(f).is_file()}
         records = [load_record(scratch / f"{i}.json") for i in range(len(tasks))]
         for task, record in zip(tasks, records):
             if record["failed"]:

@@ -193,6 +193,14 @@ def _catalogue() -> list[Task]:
               "inner": 5, "repeats_for": {"adaboost": 5, "svm": 10, "hmm": 1, "gru": 1}},
              description="Learning curve: 50-200 training grasps per class, fixed 20% hold-outs.",
              thesis="3.3.2 (sample-size curves)"),
+        # Chapter 5's protocol (50 hold-outs of 20%, AUC) on the stability label: a predictor with
+        # predict_proba_partial (the BN) is also scored knowing only the object and the hand pose.
+        Task("sim-partial-observation", 1, ds, {}, ("object", "pose", "joints", "tactile"),
+             {"kind": "holdout", "repeats": 50, "test_size": 0.2, "inner": 5, "partial_modalities": ["object", "pose"],
+              "repeats_for": {"adaboost": 10, "svm": 10, "hmm": 1, "gru": 1}},
+             main_score="roc_auc",
+             description="Stability from object, hand pose, joints and touch; partial observation: object and pose only.",
+             thesis="5.4.2 (full vs partial observation), on the stability label"),
     ]
     return tasks
 

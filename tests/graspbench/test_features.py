@@ -76,3 +76,53 @@ def test_sequence_transforms_equal_scikit_learns(synthetic_root):
               for s in scaled]
     for a, b in zip(ours, theirs):
         np.testing.assert_allclose(a, b, atol=1e-10)
+
+
+def test_grasp_variables_of_table_5_1(synthetic_root):
+    from graspbench.features.grasp_variables import VARIABLES, grasp_variables
+
+    ds = graspbench.load(synthetic_root)
+    names = ["obcl", "size", "dir", "npos", "rad", "fcon", "iG", "iC"]
+    v = grasp_variables(ds, names)
+    assert {k: a.shape[1:] for k, a in v.items() if k != "obcl"} == {
+        "size": (1,), "dir": (4,), "npos": (3,), "rad": (1,), "fcon": (7,), "iG": (30,), "iC": (12,)}
+    assert set(v["obcl"]) == set(ds.episodes["object_class"])
+    np.testing.assert_allclose(np.linalg.norm(v["dir"], axis=1), 1) and np.testing.assert_allclose(np.linalg.norm(v["npos"], axis=1), 1)
+    assert {n for n, var in VARIABLES.items() if var.before_execution} == {"obcl", "size", "dir", "npos", "rad"}
+    # computed once per dataset, sliced per view: a view reads the same rows as the whole
+    half = grasp_variables(ds[10:20], names)
+    for name in names:
+        np.testing.assert_array_equal(half[name], v[name][10:20])
+    # a view without touch cannot read the haptic variables
+    with pytest.raises(graspbench.ModalityError):
+        grasp_variables(ds.restrict(["object", "pose"]), ["iC"])
+    with pytest.raises(graspbench.DatasetError, match="names no URDF"):  # the synthetic hand has no kinematics
+        grasp_variables(ds, ["pC"])
+
+
+def test_spatial_pressure_of_one_pressed_texel():
+    """Pressure on a single texel: pC is that texel's centre, aNV its normal, pG zero."""
+    from graspbench import schema
+    from graspbench.features.grasp_variables import spatial_pressure
+    from graspbench.hand import sdh_hand
+    from graspbench.kinematics import texel_geometry
+
+    hand = sdh_hand(urdf="package://recorders/pybullet_rig/assets/sdh.urdf")
+    joints = np.deg2rad([[-40, 20, -30, 10, -60, 30, 60]])
+
+    class OneFrame:  # any object with the reading methods works
+        def __init__(self):
+            self.hand = hand
+
+        def final_frames(self, keys):
+            out = {schema.tactile_key(p.name): np.zeros((1, p.size), np.float32) for p in hand.pads}
+            out[schema.tactile_key("finger2_distal")][0, 40] = 120.0
+            out[schema.STATE] = joints
+            return {k: out[k] for k in keys}
+
+    parts = spatial_pressure(OneFrame())
+    centres, normals = texel_geometry(hand, joints)
+    texel = sum(p.size for p in hand.pads[:3]) + 40  # finger2_distal is the fourth pad
+    np.testing.assert_allclose(parts["pC"][0], centres[0, texel], atol=1e-12)
+    np.testing.assert_allclose(parts["aNV"][0], normals[0, texel], atol=1e-12)
+    np.testing.assert_allclose(parts["pG"][0], 0, atol=1e-15)

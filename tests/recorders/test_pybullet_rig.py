@@ -200,3 +200,20 @@ def test_the_ray_bound_keeps_every_segment_that_meets_the_shape():
         mask = bound.candidates(*world, base_pos, base_orn)
         assert meets.any() and (~mask).any()
         assert mask[meets].all(), name  # conservative: no segment that meets the shape is dropped
+
+
+def test_dataset_kinematics_put_the_pads_where_pybullet_has_them(client):
+    """graspbench.kinematics (yourdfpy on the stored hand description) agrees with the simulation's pads."""
+    from graspbench.kinematics import pad_transforms
+    from recorders.pybullet_rig import quat
+
+    hand = SimHand(pybullet, client, [0.1, -0.2, 0.3], quat.from_axis_angle([1, 1, 0], 0.8))
+    hand.set_preshape(np.deg2rad([-50, 20, -30, 10, -70, 35, 45]))
+    pybullet.stepSimulation(physicsClientId=client)
+    wrist = hand.wrist_pose()
+    to_world = np.eye(4)
+    to_world[:3, :3], to_world[:3, 3] = quat.matrix(wrist[3:]), wrist[:3]
+    predicted = to_world @ pad_transforms(hand.description, hand.joint_angles()[None])[0]
+    for T, (origin, rot) in zip(predicted, hand.pad_frames()):
+        np.testing.assert_allclose(T[:3, 3], origin, atol=5e-4)
+        np.testing.assert_allclose(T[:3, :3], rot, atol=5e-3)

@@ -5,6 +5,7 @@ submission would be, and registered through the same entry points (``graspbench.
 - :mod:`.svm`: RBF support vector machine with Platt probabilities, one-shot (chapter 3).
 - :mod:`.hmm`: two-HMM classifier over the moment sequence, temporal (chapter 3).
 - :mod:`.klr`: kernel logistic regression on touch and pose (chapter 4).
-
-The Bayesian network of chapter 5 is not built yet (issue 8); nor is a neural baseline.
+- :mod:`.bayesnet`: a discrete Bayesian network over table 5.1's variables (chapter 5), answering
+  full and partial observation from one fitted network.
+- :mod:`.neural`: beyond the thesis, a GRU over the moment sequence.
 """

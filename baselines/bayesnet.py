@@ -14,9 +14,10 @@ One fitted network answers P(S | O, A, H) (:meth:`predict_proba`) and P(S | O, A
 (:meth:`predict_proba_partial`, the variables known before execution: the rest are marginalised),
 and any class-conditional query such as P(npos | S, obcl) (:meth:`query`). The number of states
 is chosen by the harness's inner loop (``param_grid``), as the thesis chose it by cross-validated
-classification. Not built (yet): the thesis' HITON variable selection; the variable set is a
-parameter, defaulting to variables every graspbench dataset has (the 3-D tactile variables pG,
-pC and aNV need the hand's URDF and can be asked for by name).
+classification. ``select=True`` runs the thesis' HITON-style variable selection
+(:func:`select_variables`) inside ``fit``, on the training episodes only; by default the variable
+set is the parameter as given, variables every graspbench dataset has (the 3-D tactile variables
+pG, pC and aNV need the hand's URDF and can be asked for by name).
 
 Examples
 --------
@@ -56,12 +57,13 @@ class BayesNetStability(ClassifierMixin, BaseEstimator):
     param_grid = {"n_states": [3, 5, 8]}
 
     def __init__(self, variables=("obcl", "npos", "rad", "fcon", "iC"), n_states=5, n_components=3,
-                 max_indegree=3, equivalent_sample_size=5.0, random_state=0):
+                 max_indegree=3, equivalent_sample_size=5.0, select=False, random_state=0):
         self.variables = variables
         self.n_states = n_states
         self.n_components = n_components
         self.max_indegree = max_indegree
         self.equivalent_sample_size = equivalent_sample_size
+        self.select = select
         self.random_state = random_state
 
     def modalities(self) -> set[str]:
@@ -73,7 +75,8 @@ class BayesNetStability(ClassifierMixin, BaseEstimator):
         self.classes_ = np.unique(y)
         if len(self.classes_) != 2:
             raise ValueError(f"BayesNetStability needs two classes, got {list(self.classes_)}")
-        values = grasp_variables(X, list(self.variables))
+        self.variables_ = tuple(select_variables(self, X, y) if self.select else self.variables)
+        values = grasp_variables(X, list(self.variables_))
         self.discretisers_ = {}
         states = {TARGET: y}
         for name, block in values.items():
@@ -93,11 +96,11 @@ class BayesNetStability(ClassifierMixin, BaseEstimator):
     # --- inference -------------------------------------------------------------------------------
     def predict_proba(self, X):
         """P(S | every variable) per episode, columns in ``classes_`` order."""
-        return self._posterior(X, list(self.variables))
+        return self._posterior(X, list(self.variables_))
 
     def predict_proba_partial(self, X):
         """P(S | the variables known before execution): object and planned action, no touch, no fcon."""
-        return self._posterior(X, [v for v in self.variables if VARIABLES[v].before_execution])
+        return self._posterior(X, [v for v in self.variables_ if VARIABLES[v].before_execution])
 
     def predict(self, X):
         return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
@@ -124,6 +127,54 @@ class BayesNetStability(ClassifierMixin, BaseEstimator):
                 cache[key] = self.network_.posterior(ev)
             out[i] = cache[key]
         return out
+
+
+def select_variables(bn: BayesNetStability, X, y, *, keep=("obcl", "npos"), per_group: int = 2,
+                     threshold: float = 0.95) -> list[str]:
+    """The thesis' HITON-style selection (5.3.2), on the training episodes it is given.
+
+    The Markov blanket of S in a network learned on all of ``bn.variables`` (plus ``keep``), then
+    greedy backward removal scored by 3-fold cross-validated accuracy of an RBF SVM on the
+    variables' values; at most ``per_group`` variables per group (O, A, H); it stops once a removal
+    would fall below ``threshold`` of the blanket's accuracy and returns the best subset seen.
+    """
+    from sklearn.base import clone
+    from sklearn.model_selection import StratifiedKFold, cross_val_score
+    from sklearn.pipeline import make_pipeline
+    from sklearn.svm import SVC
+
+    candidates = list(bn.variables)
+    keep = [v for v in keep if v in candidates]
+    full = clone(bn).set_params(select=False).fit(X, y)
+    blanket = set(full.network_.model.get_markov_blanket(TARGET)) | set(keep)
+    current = [v for v in candidates if v in blanket]
+    values = grasp_variables(X, current)
+    cv = StratifiedKFold(3, shuffle=True, random_state=bn.random_state)
+
+    def columns(name):
+        block = values[name]
+        if VARIABLES[name].categorical:
+            return (np.asarray(block)[:, None] == np.unique(block)[None, :]).astype(float)
+        return np.asarray(block, float).reshape(len(block), -1)
+
+    def score(names):
+        Z = np.concatenate([columns(n) for n in names], axis=1)
+        return float(cross_val_score(make_pipeline(StandardScaler(), SVC()), Z, y, cv=cv).mean())
+
+    def capped(names):
+        return all(sum(VARIABLES[n].group == g for n in names) <= per_group for g in "OAH")
+
+    base = score(current)
+    best = (base, list(current)) if capped(current) else (-np.inf, None)
+    while [v for v in current if v not in keep]:
+        trials = [(score([u for u in current if u != v]), v) for v in current if v not in keep]
+        s, drop = max(trials, key=lambda t: t[0])
+        if s < threshold * base and capped(current):
+            break
+        current.remove(drop)
+        if capped(current) and s > best[0]:
+            best = (s, list(current))
+    return best[1] if best[1] is not None else list(current)
 
 
 class _Discretiser:

@@ -111,3 +111,16 @@ def test_the_harness_scores_the_bn_on_full_and_partial_observation(synthetic):
     assert record["failed"] == [] and record["run"]["partial_modalities"] == ["object", "pose"]
     partial = record["variant_summary"]["partial_observation"][""]["roc_auc"]["mean"]
     assert 0 <= partial <= 1 and 0 <= main_score(record)["mean"] <= 1
+
+
+def test_variable_selection_keeps_obcl_and_npos_and_two_per_group_from_training_episodes(synthetic):
+    from graspbench.features.grasp_variables import VARIABLES
+
+    sixty, forty = synthetic
+    variables = ("obcl", "size", "npos", "rad", "dir", "fcon", "iC", "iG")
+    a = BayesNetStability(variables=variables, n_states=3, select=True).fit(sixty[:40], sixty.labels[:40])
+    assert {"obcl", "npos"} <= set(a.variables_) <= set(variables)
+    assert all(sum(VARIABLES[v].group == g for v in a.variables_) <= 2 for g in "OAH")
+    b = BayesNetStability(variables=variables, n_states=3, select=True).fit(forty, forty.labels)
+    assert a.variables_ == b.variables_  # chosen from the 40 training episodes alone
+    assert a.predict_proba(sixty[40:]).shape == (20, 2)

@@ -82,8 +82,9 @@ def object_bound(p, client: int, body: int) -> RayBound | None:
         vertices = np.asarray(p.getMeshData(body, -1, physicsClientId=client)[1], float)
         if not len(vertices):
             return None
-        return RayBound(np.asarray(local_position, float), quat.matrix(np.asarray(local_orientation, float)),
-                        vertices.min(axis=0), vertices.max(axis=0),
+        # getMeshData gives the vertices in the base (inertial) frame, collision offset applied
+        # (checked with an offset centre of mass in tests/recorders): no further placement
+        return RayBound(np.zeros(3), np.eye(3), vertices.min(axis=0), vertices.max(axis=0),
                         radial=float(np.linalg.norm(vertices[:, :2], axis=1).max()))
     else:
         return None

@@ -217,3 +217,23 @@ def test_dataset_kinematics_put_the_pads_where_pybullet_has_them(client):
     for T, (origin, rot) in zip(predicted, hand.pad_frames()):
         np.testing.assert_allclose(T[:3, 3], origin, atol=5e-4)
         np.testing.assert_allclose(T[:3, :3], rot, atol=5e-3)
+
+
+def test_the_ray_bound_drops_no_hit_with_an_offset_centre_of_mass(client):
+    """Random rays at every rig shape, its centre of mass moved: each ray PyBullet hits is a candidate."""
+    from dataclasses import replace
+
+    from recorders.pybullet_rig.objects import create_body
+    from recorders.pybullet_rig.ray_bounds import object_bound
+
+    rng = np.random.default_rng(1)
+    for name in THESIS_SIMULATED:
+        spec = replace(thesis_object(name, scale=1.0), com_offset=(0.01, -0.015, 0.02))
+        body = create_body(pybullet, client, spec, [0.05, 0.1, 0.2], list(pybullet.getQuaternionFromEuler([0.3, 0.5, 0.7])))
+        starts = rng.uniform(-0.15, 0.15, (3000, 3)) + [0.05, 0.1, 0.2]
+        ends = starts + rng.normal(0, 0.03, (3000, 3))
+        hit = np.array([h[0] == body for h in pybullet.rayTestBatch(starts.tolist(), ends.tolist(), physicsClientId=client)])
+        mask = object_bound(pybullet, client, body).candidates(starts, ends, *pybullet.getBasePositionAndOrientation(body, physicsClientId=client))
+        assert hit.sum() > 20 and not (hit & ~mask).any(), name
+        assert mask.sum() < len(mask) / 2, name  # and it does spare most of the rays
+        pybullet.removeBody(body, physicsClientId=client)

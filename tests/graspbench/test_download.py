@@ -254,6 +254,7 @@ def test_publish_stops_with_a_clear_error_and_changes_nothing(synthetic_root, da
 def test_the_catalogue_lists_entries_and_refuses_a_name_defined_twice(tmp_path, monkeypatch, capsys):
     from graspbench.cli.main import main
 
+    monkeypatch.setenv("GRASPBENCH_CACHE", str(tmp_path / "empty-cache"))  # not this machine's own cache
     assert main(["datasets"]) == 0
     assert "sim-hierarchy-v1" in capsys.readouterr().out
     assert main(["info", "sim-hierarchy"]) == 0

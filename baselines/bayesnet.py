@@ -6,9 +6,10 @@ likely component is the state (one-dimensional variables skip the projection); t
 is discrete already. Both steps are fitted in :meth:`BayesNetStability.fit`, on training episodes
 only. The structure over the stability node ``S`` and the variables is a maximum-weight spanning
 tree (Chow-Liu, pgmpy's ``TreeSearch``) refined by greedy hill climbing on BIC (pgmpy's
-``HillClimbSearch`` started from that tree, as the thesis does after Leray and Francois); the
-conditional tables are BDeu posterior means (pgmpy's ``BayesianEstimator``), and queries are exact
-variable elimination (pgmpy's ``VariableElimination``).
+``causal_discovery.HillClimbSearch`` started from that tree, as the thesis does after Leray and
+Francois); the conditional tables are BDeu posterior means (pgmpy's ``DiscreteBayesianEstimator``),
+and queries are exact variable elimination (pgmpy's ``VariableElimination``; the thesis used the
+junction tree, which gives the same exact posteriors).
 
 One fitted network answers P(S | O, A, H) (:meth:`predict_proba`) and P(S | O, A1-A3)
 (:meth:`predict_proba_partial`, the variables known before execution: the rest are marginalised),

@@ -11,9 +11,12 @@ the average ROC curves with one-standard-deviation bands (figure 5.7), the DAG o
 all the task's episodes (figure 5.6; discrete nodes square, discretised continuous ones round) and
 the likelihood map P(npos | S, obcl) on the unit sphere per object class (figure 5.8, left).
 
-The thesis' tasks are hand-over, pouring and dishwashing, labelled by task manipulations that no
-recipe records yet (``sim-tasks``, issue 7): until then the shipped task is the stability label of
-``sim-hierarchy``, so graspbench's numbers are printed next to table 5.2's, not as the same measure.
+The default tasks are the thesis' three, on the ``sim-tasks`` recipe (hand-over, pouring,
+dishwashing, labelled by simulated transport and tilts: see ``recorders.pybullet_rig.trial``);
+each graspbench row is printed above table 5.2's row for the same task. They are not the same
+measurement: the thesis labelled real executions of planned grasps on real bottles and mugs.
+``--task sim-partial-observation`` runs the same comparison on the stability label of
+``sim-hierarchy``.
 """
 
 from __future__ import annotations
@@ -27,11 +30,12 @@ import numpy as np
 
 # Table 5.2 (mean (sd) of AUC over 50 hold-outs): KLR full, KLR partial, BN full, BN partial.
 THESIS_TABLE_5_2 = {
-    "hand-over": ((0.97, 0.01), (0.90, 0.01), (0.90, 0.04), (0.86, 0.01)),
+    "hand_over": ((0.97, 0.01), (0.90, 0.01), (0.90, 0.04), (0.86, 0.01)),
     "pouring": ((0.98, 0.01), (0.90, 0.01), (0.88, 0.02), (0.86, 0.02)),
     "dishwashing": ((0.98, 0.01), (0.87, 0.02), (0.92, 0.01), (0.86, 0.02)),
 }
 MARGIN = 0.07  # the thesis' hypothesis "full -0.07 > partial"
+DEFAULT_TASKS = ("sim-tasks-hand-over", "sim-tasks-pouring", "sim-tasks-dishwashing")
 COLUMNS = ("KLR full", "KLR partial", "BN full", "BN partial")
 
 
@@ -92,7 +96,7 @@ def run(task_ids, data=None, out="chapter5", jobs=2, progress=True) -> Path:
                 evaluate(predictor, task, dataset, out=path, jobs=jobs, progress=progress)
         aucs = {"KLR full": unit_aucs(records["klr"]), "KLR partial": unit_aucs(records["klr-partial"]),
                 "BN full": unit_aucs(records["bn"]), "BN partial": unit_aucs(records["bn"], PARTIAL)}
-        rows.append({"task": task.id, "aucs": {k: (float(v.mean()), float(v.std(ddof=1)), len(v)) for k, v in aucs.items()},
+        rows.append({"task": task.id, "target": task.target, "aucs": {k: (float(v.mean()), float(v.std(ddof=1)), len(v)) for k, v in aucs.items()},
                      "klr_test": margin_test(aucs["KLR full"], aucs["KLR partial"]),
                      "bn_test": margin_test(aucs["BN full"], aucs["BN partial"])})
         _figures(task, dataset, records, out)
@@ -108,9 +112,10 @@ def table_markdown(rows) -> str:
         cells = [f"{r['aucs'][c][0]:.3f} ({r['aucs'][c][1]:.3f})" for c in COLUMNS]
         tests = [f"{'accepted' if t['accepted'] else 'rejected'} (p = {t['p']:.3g})" for t in (r["klr_test"], r["bn_test"])]
         lines.append(f"| graspbench `{r['task']}` | " + " | ".join(cells + tests) + " |")
-    for name, values in THESIS_TABLE_5_2.items():
-        cells = [f"{m:.2f} ({s:.2f})" for m, s in values]
-        lines.append(f"| thesis table 5.2, {name} | " + " | ".join(cells) + " | accepted | rejected |")
+        if r.get("target") in THESIS_TABLE_5_2:  # the thesis' row for the same task, right under it
+            cells = [f"{m:.2f} ({s:.2f})" for m, s in THESIS_TABLE_5_2[r["target"]]]
+            lines.append(f"| thesis table 5.2, {r['target'].replace('_', '-')} | " + " | ".join(cells)
+                         + " | accepted | rejected |")
     n = rows[0]["aucs"]["BN full"][2] if rows else 0
     return "\n".join(lines) + f"\n\nAUC mean (sd) over {n} hold-outs of 20%; t-tests one-sided Welch at 0.05.\n"
 
@@ -138,7 +143,7 @@ def _figures(task, dataset, records, out: Path) -> None:
     chosen = [u["params"].get("n_states") for u in records["bn"]["units"] if u["status"] == "ok"]
     n_states = max(set(chosen), key=chosen.count) if chosen else 5
     episodes = task.select(dataset)
-    model = BayesNetStability(n_states=n_states).fit(episodes.restrict(task.modalities), episodes.labels)
+    model = BayesNetStability(n_states=n_states).fit(episodes.restrict(task.modalities), task.targets(episodes))
     plot_dag(model, out / f"{task.name}-dag.png", title=f"{task.name}: BN structure ({n_states} states)")
     plot_npos_likelihood(model, out / f"{task.name}-npos.png", title=task.name)
 
@@ -170,7 +175,7 @@ def plot_dag(model, path: Path, title: str = "") -> Path:
 
 
 def plot_npos_likelihood(model, path: Path, title: str = "", resolution: int = 60) -> Path:
-    """P(npos | S = stable, obcl) over the unit sphere (longitude x latitude), one panel per object class."""
+    """P(npos | S = 1, obcl) over the unit sphere (longitude x latitude), one panel per object class."""
     from baselines.bayesnet import TARGET
     from graspbench.plots import _plt
 
@@ -186,7 +191,7 @@ def plot_npos_likelihood(model, path: Path, title: str = "", resolution: int = 6
         p = factor.values[np.searchsorted(factor.state_names["npos"], states)]
         ax.imshow(p.reshape(lat.shape), origin="lower", extent=(-180, 180, -90, 90), cmap="gray", vmin=0)
         ax.set(title=name, xlabel="longitude (deg)", ylabel="latitude (deg)" if k == 0 else "")
-    fig.suptitle(f"{title}: P(npos | stable, obcl)", fontsize=9)
+    fig.suptitle(f"{title}: P(npos | S = 1, obcl)  (S = 1: stable, or good for the task)", fontsize=9)
     fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return path
@@ -194,12 +199,13 @@ def plot_npos_likelihood(model, path: Path, title: str = "", resolution: int = 6
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", action="append", help="task id with partial_modalities (default sim-partial-observation)")
+    parser.add_argument("--task", action="append",
+                        help="task id with partial_modalities (default: the three sim-tasks-* tasks)")
     parser.add_argument("--data", help="dataset folder (default: the task's cached dataset)")
     parser.add_argument("--out", default="chapter5", help="folder for records, table and figures")
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args(argv)
-    table = run(args.task or ["sim-partial-observation"], data=args.data, out=args.out, jobs=args.jobs)
+    table = run(args.task or list(DEFAULT_TASKS), data=args.data, out=args.out, jobs=args.jobs)
     print(table.read_text())
     print(f"figures and records in {Path(args.out).resolve()}")
     return 0

@@ -84,6 +84,17 @@ SHIPPED = (
         recipe={"rig": "pybullet", "recipe": "sim-hierarchy", "episodes": 300, "seed": 0},
         citation=THESIS,
     ),
+    DatasetEntry(
+        name="sim-tasks", version=1,
+        description="Task-oriented grasps of the PyBullet rig's hand (thesis 5.2.2): bottles (bottle, sauce bottle, "
+                    "shampoo) and cups and mugs; spherical, side and top grasps; after the lift a transport, a tilt "
+                    "to 90 deg and on to 180 deg label each grasp good or bad for hand-over, pouring and dishwashing "
+                    "(pouring and dishwashing also need the top free of the hand). The dataset of the shipped "
+                    "sim-tasks-* tasks.",
+        episodes=300,
+        recipe={"rig": "pybullet", "recipe": "sim-tasks", "episodes": 300, "seed": 0},
+        citation=THESIS,
+    ),
 )
 
 

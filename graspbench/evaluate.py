@@ -188,7 +188,7 @@ def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None,
     units = [u for u in range(len(splits)) if repeats is None or splits.repeat[u] < repeats]
     variants = noise_variants(pose_noise)
     shown_partially = _partial_modalities(task, predictor, wanted)
-    X, y = episodes.restrict(wanted), episodes.labels
+    X, y = episodes.restrict(wanted), task.targets(episodes)
     key = run_key(task, splits, predictor, units, variants + [shown_partially])
     partial = Path(str(out) + ".partial.jsonl") if out else None
     done = _resume(partial, key)

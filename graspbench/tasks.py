@@ -51,6 +51,7 @@ class Task:
     thesis: str = ""  # where in the thesis this track comes from
     revision: str | None = None  # dataset fingerprint the task is pinned to (None: any, splits stored per fingerprint)
     deprecated: str | None = None  # why a newer version replaces this one
+    target: str = "label"  # what is predicted: the stability label, or a task label of schema.TASK_NAMES
 
     @property
     def id(self) -> str:
@@ -79,9 +80,25 @@ class Task:
         if self.protocol.get("kind") == "transfer":
             view = _union(dataset, self.protocol["train"], self.protocol["test"])
         picked = view.filter(**self.selection) if self.selection else view
+        if self.target != "label":  # episodes without this task's label (-1) are not part of the task
+            picked = picked[np.flatnonzero(self._task_column(picked) >= 0)]
         if not len(picked):
-            raise DatasetError(f"{dataset.root}: no episode matches task {self.id}'s selection {self.selection}")
+            raise DatasetError(f"{dataset.root}: no episode matches task {self.id}'s selection {self.selection}"
+                               + ("" if self.target == "label" else f" with a {self.target} label"))
         return picked
+
+    def targets(self, episodes: GraspDataset) -> np.ndarray:
+        """What the task predicts for ``episodes`` (1 = stable, or good for the task; 0 otherwise)."""
+        if self.target == "label":
+            return episodes.labels
+        return (self._task_column(episodes) == 1).astype(int)
+
+    def _task_column(self, episodes: GraspDataset) -> np.ndarray:
+        from graspbench.schema import TASK_NAMES
+
+        if self.target not in TASK_NAMES:
+            raise TaskError(f"task {self.id}: target {self.target!r}: expected 'label' or one of {', '.join(TASK_NAMES)}")
+        return np.asarray(episodes.episode_field("task_labels"))[:, TASK_NAMES.index(self.target)]
 
     def draw(self, episodes: GraspDataset) -> Splits:
         groups = {}
@@ -90,7 +107,7 @@ class Task:
         masks = None
         if self.protocol.get("kind") == "transfer":
             masks = {side: _matches(episodes, self.protocol[side]) for side in ("train", "test")}
-        s = draw_splits(self.protocol, episodes.labels, groups=groups, seed=self.seed, masks=masks,
+        s = draw_splits(self.protocol, self.targets(episodes), groups=groups, seed=self.seed, masks=masks,
                         episode_index=episodes.episode_index)
         s.meta.update(task=self.id)
         return s
@@ -202,6 +219,16 @@ def _catalogue() -> list[Task]:
              description="Stability from object, hand pose, joints and touch; partial observation: object and pose only.",
              thesis="5.4.2 (full vs partial observation), on the stability label"),
     ]
+    for target, what in (("hand_over", "transported stably"), ("pouring", "tilted to 90 deg stably, top free"),
+                         ("dishwashing", "turned upside down stably, top free")):
+        tasks.append(Task(f"sim-tasks-{target.replace('_', '-')}", 1, "sim-tasks-v1", {}, ("object", "pose", "joints", "tactile"),
+                          {"kind": "holdout", "repeats": 50, "test_size": 0.2, "inner": 5,
+                           "partial_modalities": ["object", "pose"],
+                           "repeats_for": {"adaboost": 10, "svm": 10, "hmm": 1, "gru": 1}},
+                          main_score="roc_auc", target=target,
+                          description=f"Task-oriented: is the grasp good for {target.replace('_', '-')} ({what})? "
+                                      "Partial observation: object and pose only.",
+                          thesis="5.2.2, 5.4.2, table 5.2"))
     return tasks
 
 

@@ -70,6 +70,19 @@ RECIPES = {
                     "spherical grasps on all, side and top grasps where the thesis used them; staged outcome test "
                     "(lift, transport, rotate +-120 deg, push), stable once rotated; balanced stable/unstable.",
     ),
+    "sim-tasks": Recipe(
+        name="sim-tasks",
+        version=1,
+        combos=tuple((o, 1.0, st) for st in ("spherical", "side", "top") for o in ("bottle", "sauce_bottle", "shampoo", "cup", "mug")),
+        default_episodes=300,
+        balanced=False,
+        settings=TrialSettings(outcome=OutcomeTest(kind="tasks")),
+        description="Thesis 5.2.2 in simulation: bottles (bottle, sauce bottle, shampoo) and cups and mugs; spherical, "
+                    "side and top grasps; after the lift a horizontal transport (Tr), a tilt to 90 deg (R90) and on to "
+                    "180 deg (R180) give the task labels hand-over (Tr held), pouring (R90 held, top free) and "
+                    "dishwashing (R180 held, top free); stable once transported; not balanced (each task is "
+                    "stratified by its own label).",
+    ),
 }
 
 

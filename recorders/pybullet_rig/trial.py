@@ -9,7 +9,13 @@
 4. The analytic quality of the steady-state contacts is computed (:mod:`.quality`).
 5. The fixture lets go and the outcome test runs: ``"staged"`` (thesis 3.2.3 / 3.4.3: lift,
    transport, rotate +-120 deg about the approach, push; stable once "rotated" is reached) or
-   ``"lift"`` (chapter 4: lift 5 cm; stable if the object neither slips nor rotates in the hand).
+   ``"lift"`` (chapter 4: lift 5 cm; stable if the object neither slips nor rotates in the hand)
+   or ``"tasks"`` (thesis 5.2.2: lift, horizontal transport Tr, then tilt about a horizontal axis to
+   90 deg (R90) and on to 180 deg (R180); stable once transported). Its task labels: hand-over =
+   Tr held; pouring = R90 held and the top of the object free of the hand; dishwashing = R180 held
+   and the top free, "free" meaning the grasp does not approach from above (approach within 45 deg
+   of straight down blocks the top). The thesis' further hand-over condition (enough of the object
+   left uncovered to hand it over) is not modelled.
    Each stage holds while the object's drift and rotation relative to the hand stay below the
    thresholds; the continuous drift and rotation are kept, since labels near a threshold are fragile.
 """
@@ -43,7 +49,7 @@ class PhysicsSettings:
 
 @dataclass(frozen=True)
 class OutcomeTest:
-    kind: str = "staged"  # "staged" or "lift"
+    kind: str = "staged"  # "staged", "lift" or "tasks"
     lift_m: float = 0.10
     transport_m: float = 0.15
     rotate_deg: float = 120.0
@@ -52,8 +58,8 @@ class OutcomeTest:
     max_rotation_deg: float = 20.0
 
     def __post_init__(self):
-        if self.kind not in ("staged", "lift"):
-            raise ValueError(f"outcome test kind {self.kind!r}: expected 'staged' or 'lift'")
+        if self.kind not in ("staged", "lift", "tasks"):
+            raise ValueError(f"outcome test kind {self.kind!r}: expected 'staged', 'lift' or 'tasks'")
 
 
 @dataclass(frozen=True)
@@ -195,7 +201,9 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
     quality = grasp_quality(points, normals, com, mu)
     analytic_stable = settings.thresholds.stable(quality)
 
-    stage, drift, rotation = _outcome(sim, plan, wrist, settings.outcome) if contact else ("reached", np.inf, np.inf)
+    manipulations: dict[str, bool] = {}  # which task manipulations held, filled by a "tasks" outcome test
+    stage, drift, rotation = (_outcome(sim, plan, wrist, settings.outcome, manipulations) if contact
+                              else ("reached", np.inf, np.inf))
     label = _label(stage, settings.outcome)
     meta = EpisodeMeta(
         object_id=obj.object_id,
@@ -212,20 +220,34 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
         drift_m=float(min(drift, 1e3)),
         rotation_rad=float(min(rotation, 1e3)),
         quality=np.where(np.isfinite(quality), quality, 1e3).astype(np.float32),
+        task_labels=task_labels(manipulations, plan) if settings.outcome.kind == "tasks" else np.full(3, -1, np.int8),
     )
     return TrialResult(frames, meta, analytic_stable, contact)
+
+
+def task_labels(held: dict[str, bool], plan: GraspPlan) -> np.ndarray:
+    """(hand-over, pouring, dishwashing) from the manipulations held and whether the top stays free."""
+    approach = np.asarray(plan.approach, float) / np.linalg.norm(plan.approach)
+    top_free = approach[2] > -np.sqrt(0.5)  # not approaching from above
+    return np.array([held.get("Tr", False), held.get("R90", False) and top_free,
+                     held.get("R180", False) and top_free], np.int8)
 
 
 STAGES_IN_ORDER = ("reached", "lifted", "transported", "rotated", "pushed")
 
 
 def _label(stage: str, test: OutcomeTest) -> str:
-    needed = "rotated" if test.kind == "staged" else "lifted"
+    needed = {"staged": "rotated", "lift": "lifted", "tasks": "transported"}[test.kind]
     return "stable" if STAGES_IN_ORDER.index(stage) >= STAGES_IN_ORDER.index(needed) else "unstable"
 
 
-def _outcome(sim: _Sim, plan: GraspPlan, wrist: np.ndarray, test: OutcomeTest) -> tuple[str, float, float]:
-    """Run the outcome test; returns the highest stage held and the worst drift and rotation."""
+def _outcome(sim: _Sim, plan: GraspPlan, wrist: np.ndarray, test: OutcomeTest,
+             manipulations: dict[str, bool] | None = None) -> tuple[str, float, float]:
+    """Run the outcome test; returns the highest stage held and the worst drift and rotation.
+
+    A ``"tasks"`` test also records in ``manipulations`` which of Tr, R90 and R180 held.
+    """
+    done = {} if manipulations is None else manipulations
     p, c, dt = sim.p, sim.c, sim.settings.physics.dt
     p.removeConstraint(sim.fixture, physicsClientId=c)
     hand_pose = sim.hand.wrist_pose()
@@ -251,7 +273,7 @@ def _outcome(sim: _Sim, plan: GraspPlan, wrist: np.ndarray, test: OutcomeTest) -
         sim.step(int(0.15 / dt))  # settle
         return held()
 
-    up = wrist + np.array([0, 0, test.lift_m if test.kind == "staged" else 0.05])
+    up = wrist + np.array([0, 0, 0.05 if test.kind == "lift" else test.lift_m])
     if not move(up, q0, 0.5, wrist, q0):
         return "reached", *worst
     if test.kind == "lift":
@@ -261,6 +283,15 @@ def _outcome(sim: _Sim, plan: GraspPlan, wrist: np.ndarray, test: OutcomeTest) -
     there = up + side * test.transport_m
     if not move(there, q0, 0.5, up, q0):
         return "lifted", *worst
+    if test.kind == "tasks":
+        done["Tr"] = True
+        tilt = np.cross(side, [0.0, 0.0, 1.0])  # horizontal, across the transport: the pouring axis
+        tilt = tilt / np.linalg.norm(tilt) if np.linalg.norm(tilt) > 1e-6 else np.array([0.0, 1.0, 0])
+        r90 = quat.mul(quat.from_axis_angle(tilt, np.pi / 2), q0)
+        r180 = quat.mul(quat.from_axis_angle(tilt, np.pi), q0)
+        done["R90"] = move(there, r90, 0.6, there, q0)
+        done["R180"] = done["R90"] and move(there, r180, 0.6, there, r90)
+        return ("rotated" if done["R180"] else "transported"), *worst
     axis = plan.approach / np.linalg.norm(plan.approach)
     turned = quat.mul(quat.from_axis_angle(axis, np.deg2rad(test.rotate_deg)), q0)
     back = quat.mul(quat.from_axis_angle(axis, -np.deg2rad(test.rotate_deg)), q0)

@@ -9,7 +9,7 @@ import pytest
 
 pytest.importorskip("pgmpy")
 
-from baselines.chapter5 import margin_test, run  # noqa: E402
+from baselines.chapter5 import margin_test, run, table_markdown  # noqa: E402
 from graspbench.synthetic import write_synthetic_dataset  # noqa: E402
 from graspbench.tasks import Task  # noqa: E402
 
@@ -30,6 +30,9 @@ def test_chapter5_writes_the_table_and_the_figures(tmp_path):
     rows = json.loads((tmp_path / "out" / "table.json").read_text())
     assert [r["task"] for r in rows] == ["graspbench/c5-v1"]
     assert {k: v[2] for k, v in rows[0]["aucs"].items()} == {c: 3 for c in ("KLR full", "KLR partial", "BN full", "BN partial")}
-    assert "thesis table 5.2, pouring" in table.read_text()
+    assert "graspbench `graspbench/c5-v1`" in table.read_text() and "thesis table 5.2" not in table.read_text()
+    # a task predicting the pouring label gets table 5.2's pouring row under it
+    text = table_markdown([{**rows[0], "target": "pouring"}])
+    assert text.index("graspbench `graspbench/c5-v1`") < text.index("thesis table 5.2, pouring | 0.98 (0.01)")
     for figure in ("roc", "dag", "npos"):
         assert (tmp_path / "out" / f"c5-{figure}.png").stat().st_size > 5000

@@ -237,3 +237,36 @@ def test_partial_observation_is_scored_from_the_same_fitted_model(ds):
     # The splits do not depend on what is shown at test time.
     no_partial = Task("partial", 1, "synthetic", protocol={"kind": "rdcv", "repeats": 2, "outer": 3, "inner": 2})
     assert evaluate(Pressure(), no_partial, ds)["splits"]["digest"] == plain["splits"]["digest"]
+
+
+def test_a_task_label_target_selects_labelled_episodes_and_is_what_is_scored(tmp_path):
+    """target="pouring": episodes without a pouring label are left out; y is the pouring label, not stability."""
+    from dataclasses import replace
+
+    from graspbench.errors import TaskError
+    from graspbench.synthetic import synthetic_episodes
+    from graspbench.writer import GraspDatasetWriter
+
+    hand = graspbench.sdh_hand()
+    rng = np.random.default_rng(3)
+    with GraspDatasetWriter.create(tmp_path / "tasks", hand, repo_id="local/tasks") as writer:
+        for i, (frames, meta) in enumerate(synthetic_episodes(40, 3, hand)):
+            pouring = -1 if i % 5 == 0 else int(rng.random() < 0.5)  # every fifth episode has no pouring label
+            for frame in frames:
+                writer.add_frame(**frame)
+            writer.save_episode(replace(meta, task_labels=np.array([1, pouring, 0], np.int8)))
+    ds = graspbench.load(tmp_path / "tasks")
+    task = Task("pour", 1, "tasks", protocol={"kind": "holdout", "repeats": 2, "test_size": 0.25, "inner": 2},
+                target="pouring")
+    episodes = task.select(ds)
+    column = np.asarray(ds.episode_field("task_labels"))[:, 1]
+    assert len(episodes) == (column >= 0).sum() == 32
+    np.testing.assert_array_equal(task.targets(episodes), column[column >= 0])
+    assert not np.array_equal(task.targets(episodes), episodes.labels)  # not the stability label
+    record = evaluate(Pressure(), task, ds)
+    assert record["failed"] == [] and record["task"]["target"] == "pouring"
+    wanted = dict(zip(episodes.episode_index.tolist(), task.targets(episodes).tolist()))
+    for unit in record["units"]:
+        assert unit["y"] == [wanted[e] for e in unit["episode_index"]]
+    with pytest.raises(TaskError, match="target 'juggling'"):
+        Task("bad", 1, "tasks", target="juggling").select(ds)

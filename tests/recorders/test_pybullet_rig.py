@@ -237,3 +237,16 @@ def test_the_ray_bound_drops_no_hit_with_an_offset_centre_of_mass(client):
         assert hit.sum() > 20 and not (hit & ~mask).any(), name
         assert mask.sum() < len(mask) / 2, name  # and it does spare most of the rays
         pybullet.removeBody(body, physicsClientId=client)
+
+
+def test_the_task_outcome_test_labels_hand_over_pouring_and_dishwashing():
+    """sim-tasks: a side grasp on the bottle survives transport and both tilts; a top grasp blocks the top."""
+    recipe = get_recipe("sim-tasks")
+    side = simulate(recipe, 0, 5)  # bottle, side grasp
+    assert recipe.trial(5, 0)[1] == "side" and side.meta.label == "stable"
+    assert side.meta.task_labels.tolist() == [1, 1, 1]
+    top = simulate(recipe, 0, 10)  # bottle, top grasp: transported, but the hand covers the top
+    assert recipe.trial(10, 0)[1] == "top" and top.meta.task_labels[0] == 1
+    assert top.meta.task_labels[1:].tolist() == [0, 0]
+    assert get_recipe("sim-hierarchy").settings.outcome.kind == "staged"
+    assert simulate(get_recipe("sim-hierarchy"), 0, 1).meta.task_labels.tolist() == [-1, -1, -1]

@@ -1,6 +1,7 @@
 """Two-loop grasp adaptation (thesis 5.4.4, figures 5.9-5.10) with the Bayesian network, on rig scenes.
 
-    python -m baselines.adaptation --train TRAIN_DATASET --scenes SCENE_DATASET [--per-scene 8] [--out FILE]
+    python -m baselines.adaptation --train TRAIN_DATASET --scenes SCENE_DATASET [--target pouring]
+                                   [--per-scene 8] [--out FILE]
 
 A scene is one object instance with a queue of planned grasp hypotheses: ``--per-scene``
 consecutive recorded trials of one ``object_id`` in the scene recording, in index order. For each
@@ -14,7 +15,10 @@ made exactly as online and its consequence is looked up, not re-simulated: the n
 the adaptation would have got, but the rejected grasps were executed by the recorder too.
 
 The BN is trained on another recording (``--train``), its number of states chosen by 5-fold
-cross-validated AUC on that recording alone.
+cross-validated AUC on that recording alone. ``--target`` is the commanded task (``hand_over``,
+``pouring``, ``dishwashing``: the BN predicts that task's label and a scene succeeds when the
+lifted grasp is good for the task; both recordings need task labels, e.g. ``sim-tasks``), or
+``label`` (stability, the default).
 """
 
 from __future__ import annotations
@@ -28,14 +32,20 @@ import numpy as np
 PARTIAL_MODALITIES = ("object", "pose")
 
 
-def fit_bn(train, seed: int = 0):
-    """A BN on every episode of ``train``, ``n_states`` picked by 5-fold AUC within it."""
+def targets(dataset, target: str = "label") -> np.ndarray:
+    """Stability (``label``) or a task label (1 good, 0 bad) of every episode; -1 where unknown."""
+    from graspbench.tasks import task_label
+
+    return dataset.labels if target == "label" else task_label(dataset, target)
+
+
+def fit_bn(train, y, seed: int = 0):
+    """A BN on every episode of ``train`` with targets ``y``, ``n_states`` picked by 5-fold AUC within it."""
     from sklearn.metrics import roc_auc_score
     from sklearn.model_selection import StratifiedKFold
 
     from baselines.bayesnet import BayesNetStability
 
-    y = train.labels
     folds = list(StratifiedKFold(5, shuffle=True, random_state=seed).split(np.zeros(len(y)), y))
     scores = {}
     for n_states in BayesNetStability.param_grid["n_states"]:
@@ -69,9 +79,15 @@ def adapt(p_partial: np.ndarray, p_full: np.ndarray, threshold: float = 0.5) -> 
     return {"lifted": None, "rejected_partial": rejected_partial, "rejected_full": rejected_full}
 
 
-def run(train, scene_data, per_scene: int = 8, threshold: float = 0.5) -> dict:
-    model, grid = fit_bn(train)
-    y = scene_data.labels
+def run(train, scene_data, per_scene: int = 8, threshold: float = 0.5, target: str = "label") -> dict:
+    y_train = targets(train, target)
+    known = np.flatnonzero(y_train >= 0)
+    if len(np.unique(y_train[known])) < 2:
+        raise SystemExit(f"--train: the {target} label takes fewer than two values there (recorded with task labels?)")
+    model, grid = fit_bn(train[known], y_train[known])
+    y = targets(scene_data, target)
+    if (y < 0).any():
+        raise SystemExit(f"--scenes: {int((y < 0).sum())} episodes have no {target} label")
     p_full = model.predict_proba(scene_data)[:, 1]
     p_partial = model.predict_proba_partial(scene_data.restrict(PARTIAL_MODALITIES))[:, 1]
     results = []
@@ -83,8 +99,9 @@ def run(train, scene_data, per_scene: int = 8, threshold: float = 0.5) -> dict:
         results.append(r)
     lifted = [r for r in results if r["lifted"] is not None]
     summary = {
-        "scenes": len(results), "per_scene": per_scene, "threshold": threshold, "bn_n_states": model.n_states,
-        "bn_cv_auc": grid, "hypotheses_stable_rate": float(y.mean()),
+        "target": target, "scenes": len(results), "per_scene": per_scene, "threshold": threshold,
+        "bn_n_states": model.n_states,
+        "bn_cv_auc": grid, "hypotheses_success_rate": float(y.mean()),
         "first_hypothesis_success_rate": float(np.mean([r["first_success"] for r in results])) if results else None,
         "adapted_success_rate": float(np.mean([r["success"] for r in lifted])) if lifted else None,
         "scenes_with_no_accepted_grasp": len(results) - len(lifted),
@@ -113,9 +130,10 @@ def main(argv=None) -> int:
     parser.add_argument("--scenes", required=True, help="another recording: its trials are the scenes' hypotheses")
     parser.add_argument("--per-scene", type=int, default=8)
     parser.add_argument("--threshold", type=float, default=0.5)
+    parser.add_argument("--target", default="label", help="label (stability), hand_over, pouring or dishwashing")
     parser.add_argument("--out", help="write the per-scene results as JSON")
     args = parser.parse_args(argv)
-    result = run(graspbench.load(args.train), graspbench.load(args.scenes), args.per_scene, args.threshold)
+    result = run(graspbench.load(args.train), graspbench.load(args.scenes), args.per_scene, args.threshold, args.target)
     if args.out:
         Path(args.out).write_text(json.dumps(result, indent=1))
     print(json.dumps(result["summary"], indent=1))

@@ -9,7 +9,8 @@ the partial modalities alone (its ``pose`` variant). Then AUC mean and spread pe
 5.2), the one-sided two-sample (Welch) t-test of "full - 0.07 > partial" per family at 0.05,
 the average ROC curves with one-standard-deviation bands (figure 5.7), the DAG of a BN fitted on
 all the task's episodes (figure 5.6; discrete nodes square, discretised continuous ones round) and
-the likelihood map P(npos | S, obcl) on the unit sphere per object class (figure 5.8, left).
+the likelihood maps P(npos | S, obcl) on the unit sphere and P(iC | S, obcl) in iC's projection,
+per object class (figure 5.8).
 
 The default tasks are the thesis' three, on the ``sim-tasks`` recipe (hand-over, pouring,
 dishwashing, labelled by simulated transport and tilts: see ``recorders.pybullet_rig.trial``);
@@ -146,6 +147,7 @@ def _figures(task, dataset, records, out: Path) -> None:
     model = BayesNetStability(n_states=n_states).fit(episodes.restrict(task.modalities), task.targets(episodes))
     plot_dag(model, out / f"{task.name}-dag.png", title=f"{task.name}: BN structure ({n_states} states)")
     plot_npos_likelihood(model, out / f"{task.name}-npos.png", title=task.name)
+    plot_haptic_likelihood(model, episodes, out / f"{task.name}-iC.png", title=task.name)
 
 
 def plot_dag(model, path: Path, title: str = "") -> Path:
@@ -191,7 +193,41 @@ def plot_npos_likelihood(model, path: Path, title: str = "", resolution: int = 6
         p = factor.values[np.searchsorted(factor.state_names["npos"], states)]
         ax.imshow(p.reshape(lat.shape), origin="lower", extent=(-180, 180, -90, 90), cmap="gray", vmin=0)
         ax.set(title=name, xlabel="longitude (deg)", ylabel="latitude (deg)" if k == 0 else "")
-    fig.suptitle(f"{title}: P(npos | S = 1, obcl)  (S = 1: stable, or good for the task)", fontsize=9)
+    fig.suptitle(f"{title}: P(npos | S = 1, obcl)  (S = 1: stable, or good for the task)", fontsize=9, y=1.04)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def plot_haptic_likelihood(model, episodes, path: Path, variable: str = "iC", title: str = "") -> Path | None:
+    """P(haptic state | S = 1, obcl) for every episode, drawn at its variable's first two KernelPCA axes.
+
+    Figure 5.8's right half: each episode's tactile variable is projected as the discretiser does,
+    and coloured by the likelihood its state has under the task's success, one panel per object class.
+    """
+    from baselines.bayesnet import TARGET
+    from graspbench.features.grasp_variables import grasp_variables
+    from graspbench.plots import _plt
+
+    if variable not in model.variables_:
+        return None
+    plt = _plt()
+    values = grasp_variables(episodes, [variable, "obcl"])
+    discretiser = model.discretisers_[variable]
+    projected = discretiser.projection_.transform(np.asarray(values[variable], float))
+    states = discretiser.mixture_.predict(projected)
+    z = np.column_stack([projected, np.zeros(len(projected))]) if projected.shape[1] == 1 else projected
+    classes = model.discretisers_["obcl"].categories_
+    stable = int(model.classes_[-1])
+    fig, axes = plt.subplots(1, len(classes), figsize=(3.2 * len(classes), 2.6), squeeze=False)
+    for ax, (k, name) in zip(axes[0], enumerate(classes)):
+        factor = model.query([variable], {TARGET: stable, "obcl": k})
+        p = factor.values[np.searchsorted(factor.state_names[variable], states)]
+        mine = values["obcl"] == name
+        ax.set_facecolor("#202020")
+        ax.scatter(z[mine, 0], z[mine, 1], c=p[mine], cmap="gray", vmin=0, vmax=max(float(p.max()), 1e-9), s=10)
+        ax.set(title=name, xlabel=f"{variable} KPCA 1", ylabel=f"{variable} KPCA 2" if k == 0 else "")
+    fig.suptitle(f"{title}: P({variable} | S = 1, obcl), brighter = likelier", fontsize=9, y=1.04)
     fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return path

@@ -94,11 +94,10 @@ class Task:
         return (self._task_column(episodes) == 1).astype(int)
 
     def _task_column(self, episodes: GraspDataset) -> np.ndarray:
-        from graspbench.schema import TASK_NAMES
-
-        if self.target not in TASK_NAMES:
-            raise TaskError(f"task {self.id}: target {self.target!r}: expected 'label' or one of {', '.join(TASK_NAMES)}")
-        return np.asarray(episodes.episode_field("task_labels"))[:, TASK_NAMES.index(self.target)]
+        try:
+            return task_label(episodes, self.target)
+        except TaskError as exc:
+            raise TaskError(f"task {self.id}: {exc}") from None
 
     def draw(self, episodes: GraspDataset) -> Splits:
         groups = {}
@@ -125,6 +124,15 @@ class Task:
         s = self.draw(episodes)
         s.save(path)
         return s
+
+
+def task_label(episodes: GraspDataset, name: str) -> np.ndarray:
+    """One task label of every episode (``schema.TASK_NAMES``): 1 good, 0 bad, -1 not recorded."""
+    from graspbench.schema import TASK_NAMES
+
+    if name not in TASK_NAMES:
+        raise TaskError(f"target {name!r}: expected 'label' or one of {', '.join(TASK_NAMES)}")
+    return np.asarray(episodes.episode_field("task_labels"))[:, TASK_NAMES.index(name)].astype(int)
 
 
 def _drawn(protocol: dict) -> dict:

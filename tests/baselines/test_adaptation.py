@@ -32,4 +32,6 @@ def test_adaptation_runs_on_recorded_scenes(tmp_path):
     lifted = [r for r in result["scenes"] if r["lifted"] is not None]
     assert s["scenes_with_no_accepted_grasp"] == s["scenes"] - len(lifted)
     assert all(r["rejected_partial"] + r["rejected_full"] == r["lifted"] for r in lifted)
-    assert 0 <= s["first_hypothesis_success_rate"] <= 1
+    assert 0 <= s["first_hypothesis_success_rate"] <= 1 and s["target"] == "label"
+    with pytest.raises(SystemExit, match="pouring label takes fewer than two values"):  # synthetic data has no task labels
+        run(train, scene_data, per_scene=2, target="pouring")

@@ -34,5 +34,5 @@ def test_chapter5_writes_the_table_and_the_figures(tmp_path):
     # a task predicting the pouring label gets table 5.2's pouring row under it
     text = table_markdown([{**rows[0], "target": "pouring"}])
     assert text.index("graspbench `graspbench/c5-v1`") < text.index("thesis table 5.2, pouring | 0.98 (0.01)")
-    for figure in ("roc", "dag", "npos"):
+    for figure in ("roc", "dag", "npos", "iC"):
         assert (tmp_path / "out" / f"c5-{figure}.png").stat().st_size > 5000

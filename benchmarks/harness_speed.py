@@ -78,11 +78,17 @@ def harness_vs_naive(name, ds, task, jobs, store):
 
 
 def default_benchmark(ds, jobs, store):
-    """Every baseline on every shipped task it can run on, with the task's stated repeats for it."""
+    """Every baseline on every shipped task of sim-hierarchy it can run on, with the task's stated repeats.
+
+    ``ds`` is a sim-hierarchy recording: tasks on other datasets (the sim-tasks-* tasks, which
+    predict task labels this recording does not have) are left out.
+    """
     total = 0.0
     per_predictor: dict[str, float] = {}
     for name in ("adaboost", "svm", "klr", "hmm", "gru"):
         for task in TASKS.values():
+            if not task.dataset.startswith("sim-hierarchy"):
+                continue
             est = make_predictor(name)
             if set(graspbench.predictor.predictor_modalities(est)) - set(task.modalities):
                 continue

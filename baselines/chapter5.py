@@ -41,14 +41,11 @@ COLUMNS = ("KLR full", "KLR partial", "BN full", "BN partial")
 
 
 def unit_aucs(record: dict, variant: str | None = None) -> np.ndarray:
-    """AUC of every scored unit (hold-out) of a record, or of one of its variants."""
-    from sklearn.metrics import roc_auc_score
+    """AUC of every scored unit (hold-out) with both classes, of a record or of one of its variants."""
+    from graspbench.records import unit_scores
 
-    out = []
-    for u in record["units"]:
-        if u["status"] == "ok" and len(set(u["y"])) == 2:
-            out.append(roc_auc_score(u["y"], (u["variants"][variant] if variant else u)["p"]))
-    return np.array(out)
+    scores = (unit_scores(u, variant) for u in record["units"])
+    return np.array([s["roc_auc"] for s in scores if s is not None and np.isfinite(s["roc_auc"])])
 
 
 def margin_test(full: np.ndarray, partial: np.ndarray, margin: float = MARGIN) -> dict:

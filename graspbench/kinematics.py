@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from graspbench.errors import DatasetError
+from graspbench.features.pose import _rotate
 from graspbench.hand import HandDescription
 
 
@@ -52,7 +53,8 @@ def pad_transforms(hand: HandDescription, joints: np.ndarray, *, root=None) -> n
     offsets = []
     for pad in hand.pads:
         T = np.eye(4)
-        T[:3, :3] = _matrix(np.asarray(pad.quaternion, float))
+        q = np.asarray(pad.quaternion, float)
+        T[:3, :3] = _rotate(np.tile(q / np.linalg.norm(q), (3, 1)), np.eye(3)).T  # columns: the rotated axes
         T[:3, 3] = pad.position
         offsets.append(T)
     out = np.empty((len(joints), len(hand.pads), 4, 4))
@@ -78,11 +80,3 @@ def texel_geometry(hand: HandDescription, joints: np.ndarray, *, root=None) -> t
         normals.append(np.repeat(T[:, k, None, :3, 2], pad.size, axis=1))
     return np.concatenate(centres, axis=1), np.concatenate(normals, axis=1)
 
-
-def _matrix(q: np.ndarray) -> np.ndarray:
-    x, y, z, w = q / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])

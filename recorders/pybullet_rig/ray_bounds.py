@@ -33,8 +33,9 @@ class RayBound:
 
     def candidates(self, starts: np.ndarray, ends: np.ndarray, base_position, base_orientation) -> np.ndarray:
         """Mask of the segments ``starts[i] -> ends[i]`` (world, ``(n, 3)``) that may touch the object."""
-        to_local = quat.matrix(np.asarray(base_orientation)) @ self.rotation  # collision axes in the world
-        origin = np.asarray(base_position) + quat.matrix(np.asarray(base_orientation)) @ self.offset
+        base = quat.matrix(np.asarray(base_orientation))
+        to_local = base @ self.rotation  # collision axes in the world
+        origin = np.asarray(base_position) + base @ self.offset
         s = (starts - origin) @ to_local
         d = (ends - origin) @ to_local - s
         low, high = self.low - MARGIN, self.high + MARGIN

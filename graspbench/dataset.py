@@ -130,6 +130,20 @@ class _Store:
         if len(np.unique(self.episode_index)) != len(self.episode_index):
             raise SchemaError(f"{root}: episode frames are not contiguous in the data files")
 
+    def derive(self, columns: dict[str, np.ndarray]) -> "_Store":
+        """A copy with ``columns`` replaced (test-time pose noise): pickled whole, with its own feature memo.
+
+        Not ``copy.copy``: that goes through ``__reduce__``, which reopens the store of the
+        dataset on disk and would hand back (and let the caller overwrite) the very store shared
+        by every view of it in this process.
+        """
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        new._columns = {**self._columns, **columns}
+        new.memo = {}
+        new.derived = True
+        return new
+
     def shape_of(self, key: str) -> tuple[int, ...]:
         if key.startswith(schema.TACTILE_PREFIX):
             return self.hand.pad(key[len(schema.TACTILE_PREFIX) :]).shape

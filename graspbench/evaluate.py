@@ -44,6 +44,7 @@ from graspbench.predictor import predictor_card, predictor_modalities
 from graspbench.provenance import provenance
 from graspbench.records import FORMAT, rescore, save
 from graspbench.search import declared_grid, predict, select
+from graspbench.sensorshift import training_sensor, with_sensor
 from graspbench.splits import Splits
 from graspbench.tasks import Task, fingerprint, resolve_data
 
@@ -84,7 +85,7 @@ def _predictions(model, X, *, partial: bool = False) -> dict:
     return {"pred": pred.astype(int).tolist(), "p": proba[:, list(model.classes_).index(1)].tolist()}
 
 
-def _unit_work(predictor, X, y, train, test, folds, metric_name, variants, partial=None):
+def _unit_work(predictor, X, y, train, test, folds, metric_name, variants, partial=None, sensors=()):
     metric = get_metric(metric_name)
     t0 = time.perf_counter()
     chosen, inner_means = select(predictor, X[train], y[train], folds, metric)
@@ -98,18 +99,21 @@ def _unit_work(predictor, X, y, train, test, folds, metric_name, variants, parti
         out["variants"][name] = _predictions(model, with_pose_noise(X[test], position_mm, angle_deg))
     if partial is not None:  # the same fitted model, shown only what is known before the grasp is executed
         out["variants"][PARTIAL] = _predictions(model, X[test].restrict(partial), partial=True)
+    for name, preset in sensors:  # the same fitted model, the test grasps felt through another sensor
+        out["variants"][name] = _predictions(model, with_sensor(X, preset)[test])
     out.update(params=chosen, inner_means=inner_means, select_s=t1 - t0, fit_s=t2 - t1, predict_s=t3 - t2)
     return out
 
 
 def run_unit(predictor, X, y, splits: Splits, u: int, metric: str, variants, time_limit, memory_limit_mb,
-             partial=None) -> dict:
+             partial=None, sensors=()) -> dict:
     """One unit's record entry (``status`` ``"ok"`` or ``"failed"`` with ``message``)."""
     train, test = splits.train(u), splits.test(u)
     entry = {"unit": int(u), "repeat": int(splits.repeat[u]), "fold": int(splits.fold[u]), "tag": str(splits.tag[u]),
              "episode_index": splits.episode_index[test].tolist(), "y": y[test].astype(int).tolist()}
     start = time.perf_counter()
-    ok, result = run_limited(_unit_work, (predictor, X, y, train, test, splits.inner_folds(u), metric, variants, partial),
+    ok, result = run_limited(_unit_work, (predictor, X, y, train, test, splits.inner_folds(u), metric, variants, partial,
+                                          sensors),
                              time_limit=time_limit, memory_limit_mb=memory_limit_mb)
     entry["wall_s"] = time.perf_counter() - start
     if ok:
@@ -134,6 +138,21 @@ def _partial_modalities(task: Task, predictor, wanted: set[str]) -> list[str] | 
     if not partial or not callable(getattr(predictor, "predict_proba_partial", None)):
         return None
     return sorted(set(partial) & wanted)
+
+
+def sensor_variants(task: Task) -> tuple[tuple[str, bool] | None, list[tuple[str, str]]]:
+    """The training sensor of a sensor-shift task and its test-time sensors (see :mod:`graspbench.sensorshift`).
+
+    A task's ``protocol["train_sensor"]`` (a preset of :data:`graspbench.sensors.PRESETS`, or
+    ``"randomised"``) renders every episode the predictor is fitted and scored on; each of
+    ``protocol["test_sensors"]`` is a variant ``"sensor_<preset>"``: the test episodes of the same
+    fold through that sensor, scored by the same fitted model.
+    """
+    if not task.protocol.get("train_sensor"):
+        return None, []
+    preset, randomise = training_sensor(task.protocol["train_sensor"])
+    return (preset, randomise), [(f"sensor_{b}", b) for b in task.protocol.get("test_sensors", ())
+                                 if randomise or b != preset]
 
 
 def noise_variants(levels) -> list[tuple[str, float, float]]:
@@ -174,6 +193,9 @@ def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None,
     dataset = data if isinstance(data, graspbench.GraspDataset) else resolve_data(task, data)
     episodes = task.select(dataset)
     splits = task.splits(episodes, store=split_store)
+    trained_on, sensors = sensor_variants(task)
+    if trained_on is not None:
+        episodes = with_sensor(episodes, trained_on[0], randomise=trained_on[1], seed=task.seed)
     wanted = set(predictor_modalities(predictor))
     hidden = wanted - set(task.modalities)
     if hidden:
@@ -189,7 +211,7 @@ def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None,
     variants = noise_variants(pose_noise)
     shown_partially = _partial_modalities(task, predictor, wanted)
     X, y = episodes.restrict(wanted), task.targets(episodes)
-    key = run_key(task, splits, predictor, units, variants + [shown_partially])
+    key = run_key(task, splits, predictor, units, variants + [shown_partially] + sensors)
     partial = Path(str(out) + ".partial.jsonl") if out else None
     done = _resume(partial, key)
     todo = [u for u in units if u not in done]
@@ -198,7 +220,7 @@ def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None,
         with _backend(backend, jobs, scheduler):
             results = Parallel(return_as="generator_unordered")(
                 delayed(run_unit)(predictor, X, y, splits, u, task.main_score, variants, time_limit, memory_limit_mb,
-                                  shown_partially)
+                                  shown_partially, sensors)
                 for u in todo)
             bar = _bar(len(units), len(done), task.id, progress)
             for entry in results:
@@ -218,7 +240,7 @@ def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None,
                       "class": f"{type(predictor).__module__}:{type(predictor).__qualname__}",
                       "params": _params(predictor), "grid": declared_grid(predictor)},
         "run": {"jobs": jobs, "backend": backend, "time_limit": time_limit, "memory_limit_mb": memory_limit_mb,
-                "variants": variants, "partial_modalities": shown_partially, "wall_s": time.perf_counter() - start,
+                "variants": variants, "partial_modalities": shown_partially, "sensors": sensors, "wall_s": time.perf_counter() - start,
                 "resumed_units": len(units) - len(todo)},
         "provenance": provenance(),
         "units": [done[u] for u in units],

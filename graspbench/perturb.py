@@ -15,8 +15,6 @@ Examples
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 
 from graspbench import schema
@@ -51,8 +49,5 @@ def with_pose_noise(view: GraspDataset, position_mm: float, angle_deg: float, *,
     per_frame = np.repeat(np.arange(len(episodes)), stops - starts)
     pose[frames, :3] += offsets[per_frame]
     pose[frames, 3:] = _qmul(turns[per_frame], pose[frames, 3:])
-    noisy = copy.copy(store)
-    noisy._columns = {**store._columns, schema.OBJECT_POSE: pose.astype(np.float32)}
-    noisy.memo = {}  # features derived from the clean poses do not hold here
-    noisy.derived = True  # not the dataset on disk: pickled whole
+    noisy = store.derive({schema.OBJECT_POSE: pose.astype(np.float32)})  # features of the clean poses do not hold
     return GraspDataset(noisy, view._pos, view.modalities)

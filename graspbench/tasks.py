@@ -31,6 +31,8 @@ from graspbench.dataset import GraspDataset, load
 from graspbench.errors import DatasetError, TaskError
 from graspbench.fingerprint import fingerprint
 from graspbench.modalities import PREDICTOR_MODALITIES
+from graspbench.sensors import PRESETS
+from graspbench.sensorshift import RANDOMISED
 from graspbench.splits import Splits, draw_splits
 
 SPLIT_STORE_ENV = "GRASPBENCH_SPLITS"
@@ -137,8 +139,9 @@ def task_label(episodes: GraspDataset, name: str) -> np.ndarray:
 
 def _drawn(protocol: dict) -> dict:
     """The protocol fields the splits depend on (``repeats_for`` only picks a prefix of them;
-    ``partial_modalities`` only changes what a predictor is shown)."""
-    return {k: v for k, v in protocol.items() if k not in ("repeats_for", "partial_modalities")}
+    ``partial_modalities`` and the sensors only change what a predictor is shown)."""
+    return {k: v for k, v in protocol.items()
+            if k not in ("repeats_for", "partial_modalities", "train_sensor", "test_sensors")}
 
 
 def _matches(episodes: GraspDataset, criteria: dict) -> np.ndarray:
@@ -237,6 +240,17 @@ def _catalogue() -> list[Task]:
                           description=f"Task-oriented: is the grasp good for {target.replace('_', '-')} ({what})? "
                                       "Partial observation: object and pose only.",
                           thesis="5.2.2, 5.4.2, table 5.2"))
+    # The sensor-shift track: train on the grasps felt through one sensor, test the held-out grasps
+    # through every sensor. One protocol and seed for all, so every task draws the same splits.
+    shift = {"kind": "rdcv", "repeats": 10, "outer": 5, "inner": 5, "test_sensors": list(PRESETS),
+             "repeats_for": {"adaboost": 2, "svm": 2, "klr": 2, "hmm": 1, "gru": 1}}
+    for a in (*PRESETS, RANDOMISED):
+        trained = ("sensors drawn per episode around the thesis sensor (domain randomisation)" if a == RANDOMISED
+                   else f"the {a!r} sensor")
+        tasks.append(Task(f"sim-sensor-shift-{a}", 1, ds, {}, _ONE_SHOT, {**shift, "train_sensor": a},
+                          description=f"Sensor shift: fit on every grasp's touch through {trained}; the held-out "
+                                      "grasps are scored through every preset sensor (variants sensor_<preset>).",
+                          thesis="6.1 (classifiers trained on simulated touch failed on the real sensor)"))
     return tasks
 
 

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbench import contacts
 from graspbench.errors import DatasetError, GraspbenchError
 from graspbench.recording import RecordRequest
 from graspbench.validate import validate
@@ -65,6 +66,7 @@ def _save(path: Path, result) -> None:
     arrays = {f"tactile.{pad}": np.stack([f["tactile"][pad] for f in frames]) for pad in frames[0]["tactile"]}
     for key in ("state", "wrist_pose", "object_pose", "action"):
         arrays[key] = np.stack([np.asarray(f[key], np.float32) for f in frames])
+    arrays.update({f"felt.{k}": v for k, v in contacts.encode(result.felt).items()})
     meta = {k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v) for k, v in asdict(result.meta).items()}
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as fh:
@@ -80,7 +82,8 @@ def load_trial(path: Path) -> tuple[list[dict], EpisodeMeta, dict]:
         # each z[key] inflates the whole array from the zip again: read every array once
         tactile = {k[len("tactile."):]: z[k] for k in z.files if k.startswith("tactile.")}
         series = {key: z[key] for key in ("state", "wrist_pose", "object_pose", "action")}
-        extra = {"analytic_stable": bool(z["analytic_stable"]), "contact": bool(z["contact"])}
+        extra = {"analytic_stable": bool(z["analytic_stable"]), "contact": bool(z["contact"]),
+                 "felt": {k[len("felt."):]: z[k] for k in z.files if k.startswith("felt.")}}
     frames = [
         {"tactile": {pad: arr[t] for pad, arr in tactile.items()}, **{key: arr[t] for key, arr in series.items()}}
         for t in range(len(series["state"]))
@@ -302,11 +305,13 @@ def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: Re
                 "outcome_test": recipe.settings.outcome.kind, "about": recipe.description}
     with GraspDatasetWriter.create(tmp, hand_description(), repo_id=f"local/{out.name}", recorded=recorded,
                                    fps=recipe.settings.physics.fps, robot_type="graspbench_sdh_pybullet") as writer:
-        for index in tqdm(kept, desc="writing episodes", unit="ep", disable=not request.progress):
-            frames, meta, _ = load_trial(trials / f"{index:07d}.npz")
+        contacts.write_sensor(tmp, recipe.settings.tactile)
+        for episode, index in enumerate(tqdm(kept, desc="writing episodes", unit="ep", disable=not request.progress)):
+            frames, meta, extra = load_trial(trials / f"{index:07d}.npz")
             for frame in frames:
                 writer.add_frame(**frame)
             writer.save_episode(meta)
+            contacts.write_episode(tmp, episode, extra["felt"])
     problems = validate(tmp)
     one_class = [p for p in problems if "only one class" in p.message]
     if one_class:  # an unbalanced recording may hold one class; it is data all the same, so keep it

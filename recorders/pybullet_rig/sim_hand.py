@@ -14,7 +14,7 @@ import numpy as np
 from graspbench.hand import HandDescription, sdh_hand
 from recorders.pybullet_rig import quat
 from recorders.pybullet_rig.ray_bounds import RayBound
-from recorders.pybullet_rig.tactile import TactileModel, indentation, share_force, texel_grid
+from graspbench.tactile_model import PadContacts, TactileModel, texel_grid
 
 ASSET = Path(__file__).parent / "assets" / "sdh.urdf"
 URDF_POINTER = "package://recorders/pybullet_rig/assets/sdh.urdf"
@@ -120,17 +120,19 @@ class SimHand:
         return out
 
     def sense(self, obj: int, model: TactileModel, rng: np.random.Generator | None, *, object_mask: int,
-              bound: RayBound | None = None) -> dict[str, np.ndarray]:
+              bound: RayBound | None = None, felt: list | None = None) -> dict[str, np.ndarray]:
         """Pressure images (kPa) of every pad touching ``obj``; untouched pads read noise only.
 
         ``bound`` (:func:`~recorders.pybullet_rig.ray_bounds.object_bound` of ``obj``) skips the rays
-        that cannot reach it; the images are the same without it, only slower.
+        that cannot reach it; the images are the same without it, only slower. When ``felt`` is a
+        list, the frame's :class:`~graspbench.tactile_model.PadContacts` is appended to it: what
+        the sensor-shift track renders through other sensor models.
         """
         p, c = self.p, self.client
         pads = self.description.pads
         frames = self.pad_frames()
         forces = np.zeros(len(pads))
-        points: list[list[tuple[np.ndarray, float]]] = [[] for _ in pads]
+        points: list[list[tuple[float, float, float]]] = [[] for _ in pads]
         for contact in p.getContactPoints(self.id, obj, physicsClientId=c):
             link, force = contact[3], contact[9]
             if force <= 0 or link not in self._pad_links:
@@ -146,8 +148,8 @@ class SimHand:
                        and rot[:, 2] @ normal_on_obj < -0.5)
             if on_face:
                 forces[k] += force
-                points[k].append((local, force))
-        texel_forces = [np.zeros(pad.shape) for pad in pads]
+                points[k].append((float(local[0]), float(local[1]), float(force)))
+        gaps: dict[int, np.ndarray] = {}
         touched = np.flatnonzero(forces > 0)
         if len(touched):
             back, front = 0.004, 0.004  # rays start inside the link and end beyond the skin
@@ -171,15 +173,10 @@ class SimHand:
             offset = 0
             for k in touched:
                 n = pads[k].size
-                gaps = -back + fractions[offset:offset + n] * (back + front)
+                gaps[int(k)] = -back + fractions[offset:offset + n] * (back + front)
                 offset += n
-                indent = indentation(gaps, model.skin_m).reshape(pads[k].shape)
-                if indent.sum() > 0:
-                    texel_forces[k] = share_force(forces[k], indent)
-                else:  # an edge grazing the pad between rays: put each contact on its nearest texel
-                    pad = pads[k]
-                    for local, force in points[k]:
-                        r = int(np.clip(np.round(local[1] / pad.pitch_m + (pad.rows - 1) / 2), 0, pad.rows - 1))
-                        col = int(np.clip(np.round(local[0] / pad.pitch_m + (pad.cols - 1) / 2), 0, pad.cols - 1))
-                        texel_forces[k][r, col] += force
-        return dict(zip(self.description.pad_names, model.render_all(pads, texel_forces, rng)))
+        noise_state = rng.bit_generator.state if felt is not None and rng is not None and model.noise_kpa > 0 else None
+        contacts = PadContacts(forces, gaps, points, noise_state)
+        if felt is not None:
+            felt.append(contacts)
+        return dict(zip(self.description.pad_names, model.render_all(pads, contacts.loads(pads, model.skin_m), rng)))

@@ -33,7 +33,7 @@ from recorders.pybullet_rig.quality import QualityThresholds, grasp_quality
 from recorders.pybullet_rig.ray_bounds import object_bound
 from recorders.pybullet_rig.sim_hand import PALM_COM, SimHand
 from recorders.pybullet_rig.strategies import GraspPlan
-from recorders.pybullet_rig.tactile import TactileModel
+from graspbench.tactile_model import TactileModel
 
 OBJECT_GROUP = 2  # collision filter group of the grasped object; pad rays see nothing else
 
@@ -84,6 +84,7 @@ class TrialResult:
     meta: EpisodeMeta
     analytic_stable: bool
     contact: bool
+    felt: list = field(default_factory=list)  # one PadContacts per frame (graspbench.contacts stores them)
 
 
 def _relative(hand_pose: np.ndarray, obj_pos, obj_orn) -> tuple[np.ndarray, np.ndarray]:
@@ -153,6 +154,7 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
     wrist = _back_off(sim, plan)
     sensor_rng = rng if settings.sensor_noise else None
     tracker = settings.tracker_noise_m > 0 or settings.tracker_noise_deg > 0
+    felt: list = []
 
     def frame() -> dict:
         if not settings.sense:
@@ -164,7 +166,7 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
             orn = quat.mul(quat.from_axis_angle(wobble, np.linalg.norm(wobble)), np.asarray(orn)) if wobble.any() else orn
         return {
             "tactile": sim.hand.sense(sim.obj, settings.tactile, sensor_rng, object_mask=OBJECT_GROUP,
-                                      bound=sim.ray_bound),
+                                      bound=sim.ray_bound, felt=felt),
             "state": sim.hand.joint_angles(),
             "wrist_pose": sim.hand.wrist_pose(),
             "object_pose": np.concatenate([pos, orn]),
@@ -222,7 +224,7 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
         quality=np.where(np.isfinite(quality), quality, 1e3).astype(np.float32),
         task_labels=task_labels(manipulations, plan) if settings.outcome.kind == "tasks" else np.full(3, -1, np.int8),
     )
-    return TrialResult(frames, meta, analytic_stable, contact)
+    return TrialResult(frames, meta, analytic_stable, contact, felt)
 
 
 def task_labels(held: dict[str, bool], plan: GraspPlan) -> np.ndarray:

@@ -185,6 +185,21 @@ def test_pose_noise_moves_the_object_pose_by_the_stated_amount(ds):
     assert np.array_equal(ds[:5].final_frame(schema.OBJECT_POSE), a)  # the clean dataset is untouched
 
 
+def test_pose_noise_in_a_worker_leaves_the_workers_shared_store_clean(ds):
+    """A worker's views share one store per dataset (unpickled once); noise on one view must not reach it."""
+    import pickle
+
+    from graspbench import schema
+    from graspbench.perturb import with_pose_noise
+
+    in_worker = pickle.loads(pickle.dumps(ds))  # what a joblib or Dask worker holds
+    clean = in_worker.final_frame(schema.OBJECT_POSE).copy()
+    with_pose_noise(in_worker[:5], 20, 10)
+    again = pickle.loads(pickle.dumps(ds))  # the next unit in the same worker
+    assert again._store is in_worker._store and not again._store.derived
+    np.testing.assert_array_equal(again.final_frame(schema.OBJECT_POSE), clean)
+
+
 def test_a_dask_cluster_on_loopback_gives_the_same_record(ds):
     from baselines.svm import SVMStability
 

@@ -13,7 +13,7 @@ from recorders.pybullet_rig.recipes import get_recipe  # noqa: E402
 from recorders.pybullet_rig.recorder import simulate  # noqa: E402
 from recorders.pybullet_rig.sim_hand import ASSET, SimHand, hand_description  # noqa: E402
 from recorders.pybullet_rig.strategies import PALM_TOP, GraspPlan, _quat_from_matrix, palm_frame, support  # noqa: E402
-from recorders.pybullet_rig.tactile import TactileModel  # noqa: E402
+from graspbench.tactile_model import TactileModel  # noqa: E402
 from recorders.pybullet_rig.trial import OBJECT_GROUP, TrialSettings, run_trial  # noqa: E402
 
 OPEN = np.deg2rad([-80, 0, -80, 0, -80, 0, 0])
@@ -135,7 +135,7 @@ def test_rendering_all_pads_at_once_equals_rendering_each():
     forces = [rng.uniform(0, 0.5, pad.shape) * (rng.uniform() < 0.5) for pad in hand.pads]
     together = model.render_all(hand.pads, forces, None)
     for pad, f, image in zip(hand.pads, forces, together):
-        np.testing.assert_array_equal(image, model.render(pad, f, None))
+        np.testing.assert_array_equal(image, model.render_all([pad], [f], None)[0])
         assert image.max() <= pad.range_kpa
 
 

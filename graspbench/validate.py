@@ -22,7 +22,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from graspbench import schema
+from graspbench import contacts, schema
 from graspbench.checks import check_episode_value, check_reading
 from graspbench.dataset import arrow_to_numpy
 from graspbench.errors import GraspbenchError
@@ -186,9 +186,24 @@ def iter_problems(root: str | Path) -> Iterator[Problem]:
             yield Problem("meta/episodes", "frames in data but no episode metadata", episode=ep)
         elif n_meta != n_data:
             yield Problem("data", f"{n_data} frames, meta/episodes says {n_meta}", episode=ep)
+    yield from _contact_problems(root, hand, rows_per_episode)
     known = labels & set(schema.LABELS)
     if len(known) == 1:
         yield Problem("data", f"only one class ({known.pop()!r}); a stability dataset needs both", field="episode.label")
+
+
+def _contact_problems(root: Path, hand, rows_per_episode: dict[int, int]) -> Iterator[Problem]:
+    """A dataset that kept its contacts (:mod:`graspbench.contacts`) keeps them for every frame."""
+    if not (root / contacts.CONTACTS_DIR).exists():
+        return
+    sizes = [p.size for p in hand.pads]
+    try:
+        contacts.recorded_model(root)
+        for ep, n in sorted(rows_per_episode.items()):
+            contacts.read_episode(root, ep, pad_sizes=sizes, n_frames=n)
+    except GraspbenchError as exc:
+        path, _, message = str(exc).partition(": ")
+        yield Problem(_rel(root, Path(path)), message)
 
 
 def validate(root: str | Path) -> list[Problem]:

@@ -144,3 +144,17 @@ def test_a_dataset_without_contacts_is_refused_naming_the_file(synthetic_root):
 
     with pytest.raises(DatasetError, match="sensor.json"):
         evaluate(SVMStability(), task, graspbench.load(synthetic_root))
+
+
+def test_validate_names_a_missing_or_truncated_contacts_file(recorded, tmp_path):
+    import shutil
+
+    from graspbench.validate import validate
+
+    copy = tmp_path / "copy"
+    shutil.copytree(recorded.root, copy)
+    assert validate(copy) == []
+    contacts.episode_path(copy, 3).unlink()
+    assert [str(p) for p in validate(copy)] == ["contacts/episode_000003.npz: missing; episode 3 has no stored contacts"]
+    contacts.episode_path(copy, 3).write_bytes(b"not an npz")
+    assert "contacts/episode_000003.npz: unreadable contacts of episode 3" in str(validate(copy)[0])

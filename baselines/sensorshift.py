@@ -11,8 +11,10 @@ sensor A (and for sensors randomised per training episode) the harness runs task
 through every sensor B, scored by the same fitted model. All the tasks draw the same splits.
 
 Predictors, chosen to compare the feature choices: AdaBoost and the SVM on raw moments with the
-joints (chapter 3), the SVM on normalised central moments with the joints, KLR on central moments
-alone (chapter 4's tactile kernel). The HMM and the GRU are left out for time (the GRU reads raw
+joints (chapter 3), the SVM on normalised central moments with the joints, the SVM on raw moments
+in metric units (mm from the pad centre, pressure times texel area: not the thesis' choice, added
+to see whether the pitch shift is a matter of units), KLR on central moments alone (chapter 4's
+tactile kernel). The HMM and the GRU are left out for time (the GRU reads raw
 arrays and cannot take another array size at all).
 
 Writes ``table.md`` (accuracy train x test per predictor, the drop from A->A to A->B, and what
@@ -29,9 +31,10 @@ from pathlib import Path
 
 import numpy as np
 
-PREDICTORS = ("adaboost", "svm-raw", "svm-central", "klr-central")
+PREDICTORS = ("adaboost", "svm-raw", "svm-central", "svm-metric", "klr-central")
 _ABOUT = {"adaboost": "AdaBoost, raw moments + joints", "svm-raw": "SVM, raw moments + joints",
-          "svm-central": "SVM, central moments + joints", "klr-central": "KLR, central moments"}
+          "svm-central": "SVM, central moments + joints", "svm-metric": "SVM, raw moments in mm and N + joints",
+          "klr-central": "KLR, central moments"}
 
 
 def make_predictor(name: str):
@@ -41,6 +44,7 @@ def make_predictor(name: str):
 
     return {"adaboost": lambda: AdaBoostStability(), "svm-raw": lambda: SVMStability(),
             "svm-central": lambda: SVMStability(representation="central"),
+            "svm-metric": lambda: SVMStability(units="metric"),
             "klr-central": lambda: KLRStability(variant="tactile")}[name]()
 
 

@@ -44,18 +44,19 @@ class SVMStability(ClassifierMixin, BaseEstimator):
     )
     param_grid = {"gamma": [0.003, 0.01, 0.03, 0.1, 0.3], "C": [0.1, 0.4, 1.0, 4.0, 10.0]}
 
-    def __init__(self, gamma=0.03, C=0.4, joints=True, representation="raw", random_state=0):
+    def __init__(self, gamma=0.03, C=0.4, joints=True, representation="raw", units="texel", random_state=0):
         self.gamma = gamma
         self.C = C
         self.joints = joints
         self.representation = representation  # "raw" moments (chapter 3) or normalised "central" ones (chapter 4)
+        self.units = units  # "texel" (the thesis) or "metric" (mm and N: the same on pads of another pitch)
         self.random_state = random_state
 
     def modalities(self) -> set[str]:
         return MomentFeatures(joints=self.joints).modalities()
 
     def _features(self, X):
-        return MomentFeatures(representation=self.representation, joints=self.joints).transform(X)
+        return MomentFeatures(representation=self.representation, joints=self.joints, units=self.units).transform(X)
 
     def _calibrated(self, C):
         # Platt scaling (thesis 3.1.1, [85]): a sigmoid on the SVM output fitted on held-out folds.

@@ -243,7 +243,7 @@ def _catalogue() -> list[Task]:
     # The sensor-shift track: train on the grasps felt through one sensor, test the held-out grasps
     # through every sensor. One protocol and seed for all, so every task draws the same splits.
     shift = {"kind": "rdcv", "repeats": 10, "outer": 5, "inner": 5, "test_sensors": list(PRESETS),
-             "repeats_for": {"adaboost": 2, "svm": 2, "klr": 2, "hmm": 1, "gru": 1}}
+             "repeats_for": {"hmm": 1, "gru": 1}}
     for a in (*PRESETS, RANDOMISED):
         trained = ("sensors drawn per episode around the thesis sensor (domain randomisation)" if a == RANDOMISED
                    else f"the {a!r} sensor")

@@ -126,3 +126,17 @@ def test_spatial_pressure_of_one_pressed_texel():
     np.testing.assert_allclose(parts["pC"][0], centres[0, texel], atol=1e-12)
     np.testing.assert_allclose(parts["aNV"][0], normals[0, texel], atol=1e-12)
     np.testing.assert_allclose(parts["pG"][0], 0, atol=1e-15)
+
+
+def test_metric_moments_read_the_same_force_and_place_on_pads_of_another_pitch():
+    from graspbench.features.moments import central_moments, raw_moments
+
+    coarse = np.zeros((1, 4, 4))
+    coarse[0, 1:3, 1:3] = 10.0  # 10 kPa over the middle 2 x 2 texels of a 4 mm pitch pad: 16 mm^2 x 4
+    fine = np.zeros((1, 8, 8))
+    fine[0, 2:6, 2:6] = 10.0  # the same patch on a 2 mm pitch pad of the same size
+    a, b = raw_moments(coarse, 0.004), raw_moments(fine, 0.002)
+    assert a[0, 0] == pytest.approx(10.0 * 64e-6 * 1000) and b[0, 0] == pytest.approx(a[0, 0])  # force in N
+    np.testing.assert_allclose(central_moments(coarse, 0.004)[0, :2], [0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(central_moments(fine, 0.002)[0, :2], [0.0, 0.0], atol=1e-12)
+    assert raw_moments(coarse)[0, 0] != raw_moments(fine)[0, 0]  # in texel units they differ

@@ -80,3 +80,15 @@ def texel_geometry(hand: HandDescription, joints: np.ndarray, *, root=None) -> t
         normals.append(np.repeat(T[:, k, None, :3, 2], pad.size, axis=1))
     return np.concatenate(centres, axis=1), np.concatenate(normals, axis=1)
 
+
+
+def joint_limits(hand: HandDescription, *, root=None) -> dict[str, tuple[float, float]]:
+    """(lower, upper) in rad of each of the hand's joints, from its URDF (what a rig accepts)."""
+    urdf = _load(str(urdf_path(hand, root)))
+    out = {}
+    for name in hand.joint_names:
+        joint = urdf.joint_map.get(name)
+        if joint is None or joint.limit is None:
+            raise DatasetError(f"hand {hand.name!r}: URDF {hand.urdf}: joint {name!r} has no limits")
+        out[name] = (float(joint.limit.lower), float(joint.limit.upper))
+    return out

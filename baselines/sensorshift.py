@@ -119,7 +119,7 @@ def drops(table: dict, name: str) -> np.ndarray:
 
 def table_markdown(table: dict) -> str:
     sensors, r = table["sensors"], table["randomised"]
-    lines = [f"Dataset `{table['dataset']['path']}` (fingerprint {table['dataset']['fingerprint']}, "
+    lines = [f"Dataset `{Path(table['dataset']['path']).name}` (fingerprint {table['dataset']['fingerprint']}, "
              f"{table['dataset']['episodes']} episodes). Accuracy, mean over the outer folds of "
              + ", ".join(f"{n}: {k} repeat(s) x 5 folds" for n, k in table["repeats"].items())
              + ". Rows: the sensor the grasps were felt through in training; columns: in testing.", ""]
@@ -152,16 +152,16 @@ def _figure(table: dict, path: Path) -> None:
     plt = _plt()
     names, sensors = list(table["accuracy"]), table["sensors"]
     fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 4.6), squeeze=False)
-    for ax, name in zip(axes[0], names):
+    for i, (ax, name) in enumerate(zip(axes[0], names)):
         d = drops(table, name)
         im = ax.imshow(d, cmap="RdBu_r", vmin=-0.3, vmax=0.3)
         ax.set_xticks(range(len(sensors)), sensors, rotation=60, ha="right", fontsize=7)
-        ax.set_yticks(range(len(sensors) + 1), [*sensors, table["randomised"]], fontsize=7)
+        ax.set_yticks(range(len(sensors) + 1), [*sensors, table["randomised"]] if i == 0 else [], fontsize=7)
         ax.set_title(_ABOUT.get(name, name), fontsize=9)
         ax.set_xlabel("test sensor B", fontsize=8)
-        for i in range(d.shape[0]):
-            for j in range(d.shape[1]):
-                ax.text(j, i, f"{d[i, j]:+.2f}", ha="center", va="center", fontsize=5.5)
+        for r in range(d.shape[0]):
+            for c in range(d.shape[1]):
+                ax.text(c, r, f"{d[r, c]:+.2f}", ha="center", va="center", fontsize=5.5)
     axes[0][0].set_ylabel("training sensor A", fontsize=8)
     fig.colorbar(im, ax=axes[0].tolist(), shrink=0.7, label="accuracy drop, B->B minus A->B")
     fig.savefig(path, dpi=130, bbox_inches="tight")

@@ -159,6 +159,9 @@ class Rig(abc.ABC):
     def send(self, cmd: dict) -> dict:
         """Carry out one command (checked with :func:`check_command`); returns what it reports."""
 
+    def drain(self) -> None:
+        """Forget frames taken before now (after a scene reset); a rig that reads live has none queued."""
+
     def __enter__(self):
         self.connect()
         return self

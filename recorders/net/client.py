@@ -103,6 +103,10 @@ class NetRig(Rig):
                 self._arrived.wait(left)
             return self._frames.popleft()
 
+    def drain(self) -> None:
+        with self._arrived:
+            self._frames.clear()
+
     def send(self, cmd: dict) -> dict:
         cmd = check_command(cmd, self._limits)
         if self.sock is None:

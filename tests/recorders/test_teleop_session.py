@@ -1,0 +1,108 @@
+"""Teleoperated recording end to end: a bridge serves the PyBullet rig on loopback, a scripted LeRobot
+teleoperator drives it through graspbench's operator session, and the dataset is a valid LeRobot dataset."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+
+import graspbench  # noqa: E402
+from graspbench.validate import validate  # noqa: E402
+from recorders.net.bridge import Bridge, _rig  # noqa: E402
+from recorders.net.client import NetRig  # noqa: E402
+from recorders.rig import CommandError  # noqa: E402
+from recorders.teleop.keys import ScriptedKeysTeleop, ScriptedKeysTeleopConfig  # noqa: E402
+from recorders.teleop.robot import GraspRigRobot, GraspRigRobotConfig  # noqa: E402
+from recorders.teleop.session import SessionConfig, run_session  # noqa: E402
+
+TOKEN = "teleop-test-token"
+OBJECTS = ("sphere@1.00", "box@1.25")  # the staged test holds the sphere and drops the big box from this approach
+
+
+def trial(*decision: str) -> list[str]:
+    """Keys of one trial: approach 4 cm, close, wait for steady state and the outcome, then decide."""
+    return ["w"] * 10 + ["c"] + [""] * 250 + list(decision) * 3
+
+
+def _session(tmp_path, steps, *, out=None, rig=None, **config):
+    lines = []
+    robot = GraspRigRobot(GraspRigRobotConfig(rig=rig, calibration_dir=tmp_path / "calibration"))
+    teleop = ScriptedKeysTeleop(ScriptedKeysTeleopConfig(steps=steps, calibration_dir=tmp_path / "calibration"))
+    cfg = SessionConfig(out=out or tmp_path / "teleop", objects=OBJECTS, per_object=3, outcome="staged",
+                        rig_name="net:pybullet", **config)
+    return run_session(robot, teleop, cfg, screen=lines.append), lines
+
+
+@pytest.fixture
+def bridge():
+    with Bridge(_rig("pybullet", 100), token=TOKEN) as b:
+        yield b
+
+
+def test_a_scripted_teleoperator_records_five_labelled_trials_over_the_bridge(bridge, tmp_path):
+    address = f"{bridge.address[0]}:{bridge.address[1]}"
+    steps = trial("k") + trial("x") + trial("k") + trial("g") + trial("k") + trial("k") + trial("k") + ["q"]
+    out, screens = _session(tmp_path, steps, rig=NetRig(address, token=TOKEN))
+    assert validate(out) == []
+    ds = graspbench.load(out)
+    eps = ds.episodes
+    assert len(eps) == 5 and set(eps.label) == {"stable", "unstable"}
+    assert sorted(eps.object_id) == sorted(["sphere@1.00"] * 3 + ["box@1.25"] * 2)
+    assert (eps.strategy == "teleop").all() and (eps.rig == "net:pybullet").all()
+    assert (eps.length >= 20).all()  # first contact to steady state at 100 Hz
+    assert max(float(v.max()) for v in ds.tactile().values()) > 20  # the pads felt the objects
+    assert len(ds.lerobot) == int(eps.length.sum())  # LeRobotDataset reads it
+    assert not (tmp_path / "teleop.session").exists()
+    screen = "\n".join(screens[-1])
+    assert "kept 5: stable 3, unstable 2" in screen and "sphere@1.00 3/3" in screen and "box@1.25 2/3" in screen
+
+
+class _NoOutcome:
+    """The live rig as hardware is: it cannot run an outcome test by itself, the operator labels it."""
+
+    def __init__(self):
+        self.rig = _rig("pybullet", 100)
+
+    def __getattr__(self, name):
+        return getattr(self.rig, name)
+
+    def send(self, cmd):
+        if "outcome" in cmd:
+            raise CommandError("outcome: this rig has no automatic outcome test")
+        return self.rig.send(cmd)
+
+
+def test_the_operator_labels_where_the_rig_cannot_and_a_second_session_appends(tmp_path):
+    out, _ = _session(tmp_path, trial("4", "y", "k") + trial("1", "n", "k") + ["q"], rig=_NoOutcome())
+    eps = graspbench.load(out).episodes
+    assert list(eps.label) == ["stable", "unstable"] and list(eps.stage) == ["rotated", "reached"]
+    out2, screens = _session(tmp_path, trial("2", "n", "k") + ["q"], rig=_NoOutcome(), out=out)
+    eps = graspbench.load(out2).episodes
+    assert list(eps.label) == ["stable", "unstable", "unstable"] and validate(out2) == []
+    assert "kept 3:" in "\n".join(screens[-1])  # the count includes the episodes already in --out
+    assert not any(p.name.endswith((".old", ".new", ".merged")) for p in tmp_path.iterdir())
+
+
+def test_a_killed_session_resumes_with_every_kept_trial_and_no_half_trial(tmp_path):
+    rig = _NoOutcome()
+    # the session "dies" mid-trial: the scripted keys stop (q) while the third trial is closing
+    steps = trial("3", "y", "k") + trial("1", "n", "k") + ["w"] * 10 + ["c"] + [""] * 5
+    robot = GraspRigRobot(GraspRigRobotConfig(rig=rig, calibration_dir=tmp_path / "calibration"))
+    teleop = ScriptedKeysTeleop(ScriptedKeysTeleopConfig(steps=steps, calibration_dir=tmp_path / "calibration"))
+    cfg = SessionConfig(out=tmp_path / "killed", objects=OBJECTS, per_object=3, rig_name="net:pybullet")
+    from recorders.teleop.session import OperatorSession
+
+    robot.connect()
+    teleop.connect()
+    session = OperatorSession(robot, teleop, cfg, screen=lambda lines: None)
+    session._write = lambda: None  # as if killed before the dataset is written: only checkpoints exist
+    session.run()
+    robot.disconnect()
+    (session.trials / "00002.npz.tmp").write_bytes(b"half a checkpoint, as a kill leaves it")
+    assert sorted(p.name for p in session.trials.iterdir()) == ["00000.npz", "00001.npz", "00002.npz.tmp"]
+    out, _ = _session(tmp_path, trial("2", "y", "k") + ["q"], rig=_NoOutcome(), out=tmp_path / "killed")
+    eps = graspbench.load(out).episodes
+    assert list(eps.label) == ["stable", "unstable", "stable"] and validate(out) == []
+    np.testing.assert_array_equal(eps.stage, ["transported", "reached", "lifted"])

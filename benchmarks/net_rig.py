@@ -81,6 +81,7 @@ def main(argv=None) -> int:
     finally:
         bridge.terminate()
         bridge.wait(10)
+        bridge.stdout.close()
     local = in_process_rate(args.hz, min(args.seconds, 5.0))
     latency = np.array(stats["latency_s"]) * 1000
     dropped = stats["gaps"] + stats["skipped_by_bridge"] + stats["overrun"] + stats["bad"]

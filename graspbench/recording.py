@@ -35,6 +35,9 @@ class RecordRequest:
     gui: bool = False
     progress: bool = True
     fidelity: int = 0  # > 0: print the rig's fidelity report on that many trials instead of recording
+    address: str | None = None  # HOST:PORT of a bridge (--rig net)
+    teleop: str | None = None  # who drives a teleoperated rig, e.g. "keyboard"
+    token_file: str | None = None  # the bridge's shared token (else $GRASPBENCH_BRIDGE_TOKEN)
 
 
 def resolve_rig(name: str):

@@ -30,6 +30,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--resume", action="store_true", help="continue an interrupted recording into --out")
     parser.add_argument("--gui", action="store_true", help="show the simulation window (one worker)")
     parser.add_argument("--no-progress", dest="progress", action="store_false")
+    parser.add_argument("--address", help="--rig net: HOST:PORT of the bridge in front of the hardware")
+    parser.add_argument("--teleop", help="--rig net: who drives the trials (keyboard: this terminal's keys)")
+    parser.add_argument("--token-file", help="--rig net: file with the bridge's token (else $GRASPBENCH_BRIDGE_TOKEN)")
     parser.add_argument("--fidelity", type=int, default=0, metavar="N",
                         help="print the rig's fidelity report on N trials of the recipe instead of recording")
 
@@ -46,6 +49,7 @@ def run(args) -> int:
         out=args.out, recipe=args.recipe, episodes=args.episodes, seed=args.seed, objects=args.objects,
         scales=args.scales, strategies=args.strategies, balanced=args.balanced, workers=args.workers,
         scheduler=args.scheduler, resume=args.resume, gui=args.gui, progress=args.progress, fidelity=args.fidelity,
+        address=args.address, teleop=args.teleop, token_file=args.token_file,
     )
     out = record(request)
     if out is not None:

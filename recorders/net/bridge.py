@@ -46,6 +46,7 @@ class Bridge:
         self._stop = threading.Event()
         self._busy = threading.Lock()  # one client at a time
         self._rig_lock = threading.Lock()
+        self._clients: set[socket.socket] = set()
         self.thread: threading.Thread | None = None
 
     def start(self) -> Bridge:
@@ -55,11 +56,18 @@ class Bridge:
         return self
 
     def stop(self) -> None:
+        """Stop serving and hang up on the client (a stopping bridge must not leave it waiting)."""
         self._stop.set()
         if self.thread is not None:
             self.thread.join(timeout=5)
         self.server.close()
-        self.rig.disconnect()
+        for conn in list(self._clients):
+            try:
+                conn.shutdown(socket.SHUT_RDWR)
+            except OSError:
+                pass
+        with self._rig_lock:
+            self.rig.disconnect()
 
     def __enter__(self):
         return self.start()
@@ -80,6 +88,7 @@ class Bridge:
     # --- one client ------------------------------------------------------------------------------
     def _session(self, conn: socket.socket, peer) -> None:
         conn.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        self._clients.add(conn)
         send_lock = threading.Lock()
 
         def reply(message: dict) -> None:
@@ -122,6 +131,7 @@ class Bridge:
             log.info("bridge: client %s gone (%s)", peer, exc)
         finally:
             streaming.clear()
+            self._clients.discard(conn)
             conn.close()
 
     def _check_hello(self, hello: dict) -> str | None:
@@ -149,6 +159,8 @@ class Bridge:
         next_tick, skipped = time.perf_counter(), 0
         while streaming.is_set() and not self._stop.is_set():
             with self._rig_lock:
+                if self._stop.is_set():  # stop() may have disconnected the rig while this waited
+                    return
                 frame = self.rig.read()
             try:
                 reply({"op": "frame", "seq": frame.seq, "t": frame.t, "sent": time.time(), "tactile": frame.tactile,

@@ -100,7 +100,7 @@ class OperatorSession:
         robot, cfg = self.robot, self.config
         while True:  # a redo comes back here
             robot.reset_scene(obj)
-            preshape, frames, phase, still, step = 0, [], "approach", 0, 0
+            preshape, frames, phase, still_s, step = 0, [], "approach", 0.0, 0
             label = stage = None
             result: dict = {}
             closing_steps = 0
@@ -126,10 +126,12 @@ class OperatorSession:
                     touching = max(float(v.max()) for v in frame.tactile.values()) > cfg.contact_kpa
                     if frames or touching:
                         frames.append(frame)
-                    if len(frames) >= 2:
-                        speed = np.abs(frames[-1].joints[:6] - frames[-2].joints[:6]).max() * cfg.fps
-                        still = still + 1 if speed < cfg.still_rad_s else 0
-                    if (len(frames) / cfg.fps >= 0.2 and still >= 0.1 * cfg.fps) or closing_steps > cfg.max_close_s * cfg.fps:
+                    if len(frames) >= 2:  # by the rig's clock: a frame lost on the way does not fake a fast joint
+                        dt = max(frames[-1].t - frames[-2].t, 1e-6)
+                        speed = np.abs(frames[-1].joints[:6] - frames[-2].joints[:6]).max() / dt
+                        still_s = still_s + dt if speed < cfg.still_rad_s else 0.0
+                    steady = bool(frames) and frames[-1].t - frames[0].t >= 0.2 and still_s >= 0.1
+                    if steady or closing_steps > cfg.max_close_s * cfg.fps:
                         if not frames:
                             phase, self.message = "decide", "no contact: g redo, x discard"
                         else:
@@ -282,6 +284,9 @@ def run_session(robot, teleop, config: SessionConfig, screen=None) -> Path | Non
         return OperatorSession(robot, teleop, config, screen).run()
     except RigError as exc:
         raise GraspbenchError(f"{exc}; the trials kept so far are in {Path(str(config.out) + '.session')} "
+                              f"and the next session on {config.out} resumes from them") from None
+    except KeyboardInterrupt:
+        raise GraspbenchError(f"interrupted; the trials kept so far are in {Path(str(config.out) + '.session')} "
                               f"and the next session on {config.out} resumes from them") from None
     finally:
         teleop.disconnect()

@@ -22,8 +22,8 @@ OBJECTS = ("sphere@1.00", "box@1.25")  # the staged test holds the sphere and dr
 
 
 def trial(*decision: str) -> list[str]:
-    """Keys of one trial: approach 4 cm, close, wait for steady state and the outcome, then decide."""
-    return ["w"] * 10 + ["c"] + [""] * 250 + list(decision) * 3
+    """Keys of one trial: approach 4 cm, close, wait (closing ends within max_close_s = 300 steps), then decide."""
+    return ["w"] * 10 + ["c"] + [""] * 320 + list(decision) * 3
 
 
 def _session(tmp_path, steps, *, out=None, rig=None, **config):

@@ -57,15 +57,27 @@ def bridge():
     proc.stdout.close()
 
 
-def test_an_operator_records_a_trial_from_the_terminal(bridge, tmp_path):
-    session = f"graspbench-test-{os.getpid()}"
-    out = tmp_path / "typed"
+def _start(tmp_path, bridge, out, episodes: int, name: str) -> str:
+    session = f"graspbench-test-{os.getpid()}-{name}"
     token = tmp_path / "token"
     token.write_text(TOKEN)
     graspbench_cli = Path(sys.executable).with_name("graspbench")
     command = (f"cd {ROOT} && {graspbench_cli} record --rig net --address {bridge} --token-file {token} "
-               f"--teleop keyboard --objects sphere@1.00 --episodes 1 --out {out}; echo SESSION-EXIT-$?; sleep 60")
+               f"--teleop keyboard --objects sphere@1.00 --episodes {episodes} --out {out}; echo SESSION-EXIT-$?; sleep 60")
     _tmux("new-session", "-d", "-s", session, "-x", "160", "-y", "40", command)
+    return session
+
+
+def _keep_one_trial(session: str) -> None:
+    _wait_for(session, "phase: approach")
+    _tmux("send-keys", "-t", session, "c")
+    _wait_for(session, "k keep, x discard, g redo")
+    _tmux("send-keys", "-t", session, "k")
+
+
+def test_an_operator_records_a_trial_from_the_terminal(bridge, tmp_path):
+    out = tmp_path / "typed"
+    session = _start(tmp_path, bridge, out, 1, "one")
     try:
         _wait_for(session, "phase: approach")
         for key in "wwwww":
@@ -84,3 +96,40 @@ def test_an_operator_records_a_trial_from_the_terminal(bridge, tmp_path):
     ds = graspbench.load(out)
     assert len(ds) == 1 and ds.episodes.object_id.tolist() == ["sphere@1.00"]
     assert ds.episodes.rig.tolist() == ["net"] and len(ds.lerobot) == int(ds.lengths.sum())
+
+
+@pytest.mark.parametrize("how", ["ctrl-c", "sigkill"])
+def test_an_interrupted_or_killed_session_resumes_where_it_stopped(bridge, tmp_path, how):
+    import signal
+
+    out = tmp_path / "stopped"
+    session = _start(tmp_path, bridge, out, 2, how)
+    try:
+        _keep_one_trial(session)
+        _wait_for(session, "kept 1:")
+        _tmux("send-keys", "-t", session, "c")  # the second trial is closing when the session stops
+        _wait_for(session, "phase: closing")
+        if how == "ctrl-c":
+            _tmux("send-keys", "-t", session, "C-c")
+            screen = _wait_for(session, "SESSION-EXIT-")
+            assert "interrupted; the trials kept so far are in" in screen and "SESSION-EXIT-2" in screen
+        else:
+            shell = int(_tmux("list-panes", "-t", session, "-F", "#{pane_pid}").split()[0])
+            child = int(subprocess.run(["pgrep", "-P", str(shell)], capture_output=True, text=True).stdout.split()[0])
+            os.kill(child, signal.SIGKILL)
+            assert "SESSION-EXIT-137" in _wait_for(session, "SESSION-EXIT-")
+    finally:
+        subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
+    assert not out.exists()  # nothing half-written where the dataset goes
+    assert [p.name for p in sorted((tmp_path / "stopped.session" / "trials").iterdir())] == ["00000.npz"]
+    session = _start(tmp_path, bridge, out, 2, how + "-again")
+    try:
+        screen = _wait_for(session, "phase: approach")
+        assert "kept 1:" in screen and "sphere@1.00 1/2" in screen  # resumed, not started over
+        _keep_one_trial(session)
+        assert "SESSION-EXIT-0" in _wait_for(session, "SESSION-EXIT-")
+    finally:
+        subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
+    ds = graspbench.load(out)  # one object, so possibly one class: the only complaint validate may have
+    assert len(ds) == 2 and [p for p in graspbench.validate(out) if "only one class" not in p.message] == []
+    assert len(ds.lerobot) == int(ds.lengths.sum())

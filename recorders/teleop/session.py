@@ -10,7 +10,10 @@ count against the target per object.
 
 What survives what: every kept trial is checkpointed at once (``<out>.session/trials/*.npz``,
 written to a temporary name and renamed: a kill leaves it whole or absent); a trial in progress
-is never half-kept. The dataset is written when the session ends (all objects at their target,
+is never half-kept. Sensors arrive at their own rates (the tracker slower than the pads); each frame
+holds every stream's latest reading, and when each was taken goes with the dataset, in
+``<out>/streams/episode_NNNNNN.npz`` (the frame time, each stream's stamp, and the alignment
+error: the oldest stream's age). The dataset is written when the session ends (all objects at their target,
 or q), through lerobot, into a temporary folder that is validated before it replaces anything:
 a new ``--out`` is created; an existing one gets the new episodes appended (lerobot's
 ``merge_datasets``), the old copy kept until the merged one is valid. A session that was killed
@@ -34,6 +37,7 @@ from recorders.rig import CommandError, RigError
 STAGE_KEYS = {"1": "reached", "2": "lifted", "3": "transported", "4": "rotated", "5": "pushed"}
 PRESHAPES_DEG = (0.0, 60.0, 90.0)  # parallel, ball, the third of the thesis' preshapes
 SHADES = " .:-=+*#%@"
+STREAMS_DIR = "streams"  # <dataset>/streams/episode_NNNNNN.npz: per frame, when each stream's reading was taken
 
 
 @dataclass
@@ -175,6 +179,9 @@ class OperatorSession:
 
         for path in self.trials.glob("*.tmp"):
             path.unlink()  # a checkpoint cut short by a kill: that trial was not kept
+        for path in self.trials.glob("*.streams"):
+            if not path.with_suffix(".npz").exists():
+                path.unlink()  # its trial's checkpoint never landed
         kept = []
         if self.config.out.exists():
             import graspbench
@@ -187,15 +194,17 @@ class OperatorSession:
         from recorders.pybullet_rig.recorder import _save
 
         frames, meta = trial
+        n = len(list(self.trials.glob("*.npz")))
+        _atomic_npz(self.trials / f"{n:05d}.streams", _stream_times(frames))  # first: the .npz marks the trial kept
         rows = [{"tactile": f.tactile, "state": f.joints, "wrist_pose": f.wrist_pose, "object_pose": f.object_pose,
                  "action": _action(f)} for f in frames]
-        n = len(list(self.trials.glob("*.npz")))
         _save(self.trials / f"{n:05d}.npz", SimpleNamespace(frames=rows, meta=meta, analytic_stable=False,
                                                             contact=True, felt=[]))
         self.kept.append((meta.object_id, meta.label))
         self.message = f"kept: {meta.object_id} {meta.label} ({len(self.kept)} trials)"
 
     def _write(self) -> Path | None:
+        import graspbench
         from recorders.pybullet_rig.recorder import load_trial
 
         checkpoints = sorted(self.trials.glob("*.npz"))
@@ -215,9 +224,16 @@ class OperatorSession:
                 for frame in frames:
                     writer.add_frame(**frame)
                 writer.save_episode(meta)
-        target = new
+        target, first = new, 0
         if out.exists():
-            target = _merged(out, new)
+            target, first = _merged(out, new), len(graspbench.load(out))
+            if (out / STREAMS_DIR).is_dir():
+                shutil.copytree(out / STREAMS_DIR, target / STREAMS_DIR, dirs_exist_ok=True)
+        for i, path in enumerate(checkpoints):
+            times = path.with_suffix(".streams")
+            if times.exists():
+                (target / STREAMS_DIR).mkdir(exist_ok=True)
+                shutil.copyfile(times, target / STREAMS_DIR / f"episode_{first + i:06d}.npz")
         from graspbench.validate import validate
 
         problems = [p for p in validate(target) if "only one class" not in p.message]
@@ -254,6 +270,21 @@ class OperatorSession:
             lines.append("  ".join(cells))
         lines += ["", self.message]
         self.screen(lines)
+
+
+def _stream_times(frames) -> dict[str, np.ndarray]:
+    """Each frame's time, each stream's reading time, and the alignment error (what STREAMS_DIR keeps)."""
+    out = {"t": np.array([f.t for f in frames]), "alignment_error_s": np.array([f.alignment_error() for f in frames])}
+    for stream in sorted({k for f in frames for k in f.stamps}):
+        out[f"stamp.{stream}"] = np.array([f.stamps.get(stream, np.nan) for f in frames])
+    return out
+
+
+def _atomic_npz(path: Path, arrays: dict) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as fh:
+        np.savez(fh, **arrays)
+    tmp.replace(path)
 
 
 def _action(frame) -> np.ndarray:

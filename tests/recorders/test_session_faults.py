@@ -41,7 +41,7 @@ def _run(tmp_path, bridge, steps, *, timeout=2.0):
 
 
 def _checkpoints(tmp_path) -> list[str]:
-    return sorted(p.name for p in (tmp_path / "trials.session" / "trials").iterdir())
+    return sorted(p.name for p in (tmp_path / "trials.session" / "trials").glob("*.npz"))
 
 
 class _Faulty:

@@ -55,6 +55,9 @@ def test_a_scripted_teleoperator_records_five_labelled_trials_over_the_bridge(br
     assert max(float(v.max()) for v in ds.tactile().values()) > 20  # the pads felt the objects
     assert len(ds.lerobot) == int(eps.length.sum())  # LeRobotDataset reads it
     assert not (tmp_path / "teleop.session").exists()
+    with np.load(out / "streams" / "episode_000004.npz") as z:  # when each stream's reading was taken
+        assert len(z["t"]) == eps.length[4] and z["stamp.object"].max() <= z["t"].max()
+        assert 0 <= z["alignment_error_s"].max() <= 1 / 30 + 1e-9  # the tracker runs at 30 Hz, the pads at 100
     screen = "\n".join(screens[-1])
     assert "kept 5: stable 3, unstable 2" in screen and "sphere@1.00 3/3" in screen and "box@1.25 2/3" in screen
 
@@ -82,6 +85,7 @@ def test_the_operator_labels_where_the_rig_cannot_and_a_second_session_appends(t
     eps = graspbench.load(out2).episodes
     assert list(eps.label) == ["stable", "unstable", "unstable"] and validate(out2) == []
     assert "kept 3:" in "\n".join(screens[-1])  # the count includes the episodes already in --out
+    assert sorted(p.name for p in (out2 / "streams").iterdir()) == [f"episode_00000{i}.npz" for i in range(3)]
     assert not any(p.name.endswith((".old", ".new", ".merged")) for p in tmp_path.iterdir())
 
 
@@ -101,8 +105,36 @@ def test_a_killed_session_resumes_with_every_kept_trial_and_no_half_trial(tmp_pa
     session.run()
     robot.disconnect()
     (session.trials / "00002.npz.tmp").write_bytes(b"half a checkpoint, as a kill leaves it")
-    assert sorted(p.name for p in session.trials.iterdir()) == ["00000.npz", "00001.npz", "00002.npz.tmp"]
+    assert sorted(p.name for p in session.trials.iterdir()) == ["00000.npz", "00000.streams", "00001.npz",
+                                                                "00001.streams", "00002.npz.tmp"]
     out, _ = _session(tmp_path, trial("2", "y", "k") + ["q"], rig=_NoOutcome(), out=tmp_path / "killed")
     eps = graspbench.load(out).episodes
     assert list(eps.label) == ["stable", "unstable", "stable"] and validate(out) == []
     np.testing.assert_array_equal(eps.stage, ["transported", "reached", "lifted"])
+
+
+def test_the_rig_takes_lerobot_end_effector_actions_as_keyboard_ee_and_gamepad_emit_them(tmp_path):
+    from recorders.pybullet_rig.live import LivePyBulletRig
+
+    robot = GraspRigRobot(GraspRigRobotConfig(rig=LivePyBulletRig(obj="sphere@1.00"), calibration_dir=tmp_path / "cal"))
+    robot.connect()
+    try:
+        obs = robot.get_observation()
+        assert set(obs) == set(robot.observation_features)
+        assert obs["tactile.finger1_proximal"].shape == robot.observation_features["tactile.finger1_proximal"]
+        start = robot.wrist.copy()
+        assert robot.send_action({"delta_x": 1.0, "delta_y": 0.0, "delta_z": -1.0, "gripper": 1.0}) == \
+            {"delta_x": 1.0, "delta_y": 0.0, "delta_z": -1.0}
+        np.testing.assert_allclose(robot.wrist[:3] - start[:3], [0.004, 0.0, -0.004])
+        assert robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0, "gripper": 0.0}) == {"gripper": 0.0}
+        assert robot.closed and robot.rig.sim.hand.torques.max() > 0
+        for _ in range(50):
+            robot.get_observation()
+        assert max(float(v.max()) for v in robot.frame.tactile.values()) > 20  # closed on the sphere
+        assert robot.send_action({"gripper": 2.0}) == {"gripper": 2.0} and not robot.closed
+        far = {"delta_x": 1.0}
+        for _ in range(200):  # past the workspace edge the wrist stops, as an arm's limits hold it
+            robot.send_action(far)
+        assert robot.wrist[0] <= robot.rig.limits().workspace[1][0]
+    finally:
+        robot.disconnect()

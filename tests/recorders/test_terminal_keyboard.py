@@ -121,7 +121,7 @@ def test_an_interrupted_or_killed_session_resumes_where_it_stopped(bridge, tmp_p
     finally:
         subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
     assert not out.exists()  # nothing half-written where the dataset goes
-    assert [p.name for p in sorted((tmp_path / "stopped.session" / "trials").iterdir())] == ["00000.npz"]
+    assert [p.name for p in sorted((tmp_path / "stopped.session" / "trials").iterdir())] == ["00000.npz", "00000.streams"]
     session = _start(tmp_path, bridge, out, 2, how + "-again")
     try:
         screen = _wait_for(session, "phase: approach")

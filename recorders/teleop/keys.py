@@ -10,7 +10,6 @@ a list of keys, one control step per entry, for tests and demos.
 w / s       wrist +x / -x          a / d   wrist +y / -y
 r / f       wrist up / down        c / o   close / open the hand
 p           next preshape (parallel 0, ball 60, 90 deg)
-t           run the rig's outcome test (where the rig can lift)
 1 ... 5     highest stage reached: reached, lifted, transported, rotated, pushed
 y / n       stable / unstable      k / x / g   keep / discard / redo the trial
 q           end the session

@@ -15,9 +15,10 @@ a pad reports does not depend on its pitch.
 
 Examples
 --------
+>>> from graspbench.hand import sdh_hand
 >>> sorted(PRESETS)[:3]
 ['coarse', 'dead', 'fine']
->>> [p.shape for p in preset_pads(PRESETS["fine"], __import__("graspbench.hand").hand.sdh_hand().pads)][:2]
+>>> [p.shape for p in preset_pads(PRESETS["fine"], sdh_hand().pads)][:2]
 [(19, 8), (18, 8)]
 """
 

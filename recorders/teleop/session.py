@@ -165,9 +165,13 @@ class OperatorSession:
 
     def _meta(self, obj: str, frames, label: str, stage: str, result: dict) -> EpisodeMeta:
         name, _, scale = obj.partition("@")
+        try:
+            size = float(scale or 1.0)
+        except ValueError:  # an operator's own name for an object ("mug@blue"): no scale in it
+            size = 1.0
         first = frames[0]
         approach = quat.rotate(np.asarray(first.wrist_pose[3:], float), np.array([0.0, 0.0, 1.0]))
-        return EpisodeMeta(object_id=obj, object_class=name, object_scale=float(scale or 1.0), strategy="teleop",
+        return EpisodeMeta(object_id=obj, object_class=name, object_scale=size, strategy="teleop",
                            level=3, preshape=np.asarray(first.joints, np.float32), approach=approach,
                            rig=self.config.rig_name, seed=0, label=label, stage=stage,
                            drift_m=float(result.get("drift_m", np.nan)), rotation_rad=float(result.get("rotation_rad", np.nan)))

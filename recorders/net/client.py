@@ -47,7 +47,9 @@ class NetRig(Rig):
         self._acks: dict[int, dict] = {}
         self._ids = itertools.count(1)
         self._error: str | None = None
-        self.stats = {"frames": 0, "overrun": 0, "skipped_by_bridge": 0, "gaps": 0, "bad": 0, "latency_s": []}
+        # latencies of the last 100,000 frames (17 min at 100 Hz): a long session must not grow without bound
+        self.stats = {"frames": 0, "overrun": 0, "skipped_by_bridge": 0, "gaps": 0, "bad": 0,
+                      "latency_s": collections.deque(maxlen=100_000)}
         self._last_seq: int | None = None
 
     # --- Rig -------------------------------------------------------------------------------------

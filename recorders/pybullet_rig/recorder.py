@@ -306,12 +306,20 @@ def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: Re
     with GraspDatasetWriter.create(tmp, hand_description(), repo_id=f"local/{out.name}", recorded=recorded,
                                    fps=recipe.settings.physics.fps, robot_type="graspbench_sdh_pybullet") as writer:
         contacts.write_sensor(tmp, recipe.settings.tactile)
+        without_contacts = 0
         for episode, index in enumerate(tqdm(kept, desc="writing episodes", unit="ep", disable=not request.progress)):
             frames, meta, extra = load_trial(trials / f"{index:07d}.npz")
             for frame in frames:
                 writer.add_frame(**frame)
             writer.save_episode(meta)
-            contacts.write_episode(tmp, episode, extra["felt"])
+            if extra["felt"]:
+                contacts.write_episode(tmp, episode, extra["felt"])
+            else:  # a checkpoint of a graspbench from before contacts were kept (a resumed recording)
+                without_contacts += 1
+    if without_contacts:
+        log.warning("%s: %d trials were checkpointed without contacts; the dataset keeps none, so the "
+                    "sensor-shift track cannot render it", out, without_contacts)
+        shutil.rmtree(tmp / contacts.CONTACTS_DIR)
     problems = validate(tmp)
     one_class = [p for p in problems if "only one class" in p.message]
     if one_class:  # an unbalanced recording may hold one class; it is data all the same, so keep it

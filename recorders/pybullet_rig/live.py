@@ -39,6 +39,7 @@ class LivePyBulletRig(Rig):
         self.start_wrist = np.asarray(start_wrist, float)
         self.client = None
         self.sim = None
+        self._limits: Limits | None = None
 
     # --- Rig -------------------------------------------------------------------------------------
     def connect(self) -> None:
@@ -62,8 +63,10 @@ class LivePyBulletRig(Rig):
     def limits(self) -> Limits:
         from graspbench.kinematics import joint_limits
 
-        return Limits(joints=joint_limits(self.describe()), workspace=((-0.5, -0.5, -0.2), (0.5, 0.5, 0.6)),
-                      max_torque=2.0)
+        if self._limits is None:  # asked for at every command (by the bridge and by send): build it once
+            self._limits = Limits(joints=joint_limits(self.describe()), workspace=((-0.5, -0.5, -0.2), (0.5, 0.5, 0.6)),
+                                  max_torque=2.0)
+        return self._limits
 
     def read(self) -> RigFrame:
         sim = self._live()

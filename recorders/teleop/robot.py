@@ -112,12 +112,11 @@ class GraspRigRobot(Robot):
         if np.any(delta):
             target = self.wrist.copy()
             target[:3] += np.clip(delta, -1, 1) * self.config.step_m
-            try:
+            lo, hi = self.rig.limits().workspace
+            if np.all(target[:3] >= lo) and np.all(target[:3] <= hi):  # past the edge the wrist stays, as an arm's limits hold it
                 self.rig.send({"wrist": target.tolist()})
                 self.wrist = target
                 sent |= dict(zip(("delta_x", "delta_y", "delta_z"), delta.tolist()))
-            except CommandError:
-                pass  # the edge of the workspace: the wrist stays where it is, as a real arm's limits would hold it
         gripper = action.get("gripper", 1.0)
         if gripper is not None and round(float(gripper)) == 0 and not self.closed:
             self.rig.send({"close": None})

@@ -46,7 +46,7 @@ def dataset() -> graspbench.GraspDataset:
     if not DATASET.exists():
         print(f"recording {DATASET} (600 balanced sim-hierarchy trials, 2 workers) ...", flush=True)
         subprocess.run([sys.executable, "-m", "graspbench.cli.main", "record", "--rig", "pybullet", "--recipe",
-                        "sim-hierarchy", "--episodes", "600", "--workers", "2", "--seed", "0", "--out", str(DATASET)],
+                        "sim-hierarchy-v1", "--episodes", "600", "--workers", "2", "--seed", "0", "--out", str(DATASET)],
                        check=True)
     return graspbench.load(DATASET)
 

@@ -38,7 +38,7 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=24)
     args = parser.parse_args()
     n = args.trials
-    recipe = get_recipe("sim-hierarchy")
+    recipe = get_recipe("sim-hierarchy-v1")
     physics_only = replace(recipe.settings, sense=False)
     work = Path(tempfile.mkdtemp(prefix="graspbench-record-speed-"))
     try:

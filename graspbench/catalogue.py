@@ -17,7 +17,7 @@ Examples
 >>> get_entry("sim-hierarchy").id
 'sim-hierarchy-v1'
 >>> get_entry("sim-hierarchy-v1").recipe["recipe"]
-'sim-hierarchy'
+'sim-hierarchy-v1'
 """
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ SHIPPED = (
                     "stable or unstable by the staged lift-transport-rotate-push test; balanced. The dataset "
                     "of the shipped sim-hierarchy, sim-pose-touch, unknown-object, transfer and sample-size tasks.",
         episodes=300,
-        recipe={"rig": "pybullet", "recipe": "sim-hierarchy", "episodes": 300, "seed": 0},
+        recipe={"rig": "pybullet", "recipe": "sim-hierarchy-v1", "episodes": 300, "seed": 0},
         citation=THESIS,
     ),
     DatasetEntry(
@@ -92,7 +92,7 @@ SHIPPED = (
                     "(pouring and dishwashing also need the top free of the hand). The dataset of the shipped "
                     "sim-tasks-* tasks.",
         episodes=300,
-        recipe={"rig": "pybullet", "recipe": "sim-tasks", "episodes": 300, "seed": 0},
+        recipe={"rig": "pybullet", "recipe": "sim-tasks-v1", "episodes": 300, "seed": 0},
         citation=THESIS,
     ),
 )

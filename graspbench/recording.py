@@ -24,6 +24,7 @@ class RecordRequest:
     out: Path | None
     recipe: str | None = None
     episodes: int | None = None
+    thesis_size: bool = False  # the recipe's thesis size instead of its default (when --episodes is not given)
     seed: int = 0
     objects: tuple[str, ...] = ()
     scales: tuple[float, ...] = ()

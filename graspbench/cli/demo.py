@@ -22,7 +22,7 @@ HELP = ("record a small dataset (PyBullet rig by default), validate it, check a 
 def add_arguments(parser) -> None:
     parser.add_argument("--predictor", required=True, help="entry-point name or path/to/file.py:Class")
     parser.add_argument("--rig", default="pybullet", help="registered rig, or 'synthetic' (default pybullet)")
-    parser.add_argument("--recipe", default="sim-hierarchy", help="the rig's recipe (default sim-hierarchy)")
+    parser.add_argument("--recipe", default="sim-hierarchy-v1", help="the rig's recipe (default sim-hierarchy-v1)")
     parser.add_argument("--out", type=Path, help="dataset folder (reused if already valid; default demo-output/RIG)")
     parser.add_argument("--episodes", type=int, default=60, help="episodes to keep (default 60)")
     parser.add_argument("--workers", type=int, default=2, help="parallel simulation workers (default 2)")

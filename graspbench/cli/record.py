@@ -15,8 +15,9 @@ def _csv(kind):
 def add_arguments(parser) -> None:
     parser.add_argument("--rig", required=True, help="registered rig, e.g. pybullet")
     parser.add_argument("--out", type=Path, help="dataset folder to create")
-    parser.add_argument("--recipe", help="versioned recipe, e.g. sim-hierarchy")
+    parser.add_argument("--recipe", help="shipped recipe by name (newest version) or id (sim-hierarchy-v1), or a recipe .toml file; default sim-hierarchy-v1")
     parser.add_argument("--episodes", type=int, help="episodes to keep (default: the recipe's)")
+    parser.add_argument("--thesis-size", action="store_true", help="record the recipe at the size the thesis used")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--objects", type=_csv(str), default=(), help="comma-separated objects (overrides the recipe)")
     parser.add_argument("--scales", type=_csv(float), default=(), help="comma-separated scales")
@@ -46,7 +47,7 @@ def run(args) -> int:
         raise GraspbenchError("--out is required (unless --fidelity N only reports)")
     record = resolve_rig(args.rig)
     request = RecordRequest(
-        out=args.out, recipe=args.recipe, episodes=args.episodes, seed=args.seed, objects=args.objects,
+        out=args.out, recipe=args.recipe, episodes=args.episodes, thesis_size=args.thesis_size, seed=args.seed, objects=args.objects,
         scales=args.scales, strategies=args.strategies, balanced=args.balanced, workers=args.workers,
         scheduler=args.scheduler, resume=args.resume, gui=args.gui, progress=args.progress, fidelity=args.fidelity,
         address=args.address, teleop=args.teleop, token_file=args.token_file,

@@ -1,25 +1,45 @@
-"""Versioned dataset recipes for the PyBullet rig.
+"""Versioned dataset recipes for the PyBullet rig, one TOML file each in ``recipes/``.
 
 A recipe fixes everything but the seed and the episode count: which (object, scale, strategy)
-combinations trials cycle through, the outcome test and the trial settings. Trial ``i`` of a
-recording with seed ``s`` uses combination ``i % n`` and the random generator
-``default_rng([s, i])``, so any trial can be re-run alone, in any worker, in any order.
+combinations trials cycle through, the options of each strategy, the outcome test, and how the
+kept episodes are balanced. Trial ``i`` of a recording with seed ``s`` uses combination
+``i % n``, round ``i // n`` of it, and the random generator ``default_rng([s, i])``, so any trial
+can be re-run alone, in any worker, in any order.
 
-``sim-hierarchy`` (v1) is the thesis' simulated set of 3.3.2 at laptop size: the five objects of
-figure 3.4 at scales 0.75, 1.0 and 1.25, with the spherical strategy (levels 1-2) on every object
-and the shape-specific side and top grasps (level 3) where the thesis used them.
+The shipped files are meant to be read and copied: ``graspbench record --rig pybullet --recipe
+my-copy.toml`` records a recipe from a file. A name without a version (``sim-hierarchy``) means
+the newest shipped version; ``sim-hierarchy-v1`` pins one. ``--thesis-size`` records the size the
+thesis used instead of the laptop default.
+
+Balance: a balanced recipe keeps half stable and half unstable episodes, either over the whole
+recording (``balance_by = []``) or within every group of the fields named in ``balance_by``
+(``["object"]``: per object; ``["object", "scale", "strategy"]``: per combination), the episodes
+shared between groups as evenly as the count allows.
+
+Examples
+--------
+>>> get_recipe("sim-hierarchy-v1").combos[:2]
+(('box', 0.75, 'spherical'), ('cylinder', 0.75, 'spherical'))
+>>> get_recipe("sim-planner").balance_by
+('object',)
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
 
 import numpy as np
 
-from recorders.pybullet_rig.objects import SCALES, THESIS_SIMULATED, ObjectSpec, file_object, thesis_object
+from recorders.pybullet_rig.objects import ObjectSpec, file_object, thesis_object
 from recorders.pybullet_rig.trial import OutcomeTest, TrialSettings
 
 FILE_SUFFIXES = (".urdf", ".obj", ".stl", ".ply", ".off", ".glb")
+RECIPE_DIR = Path(__file__).with_name("recipes")
+GROUP_FIELDS = ("object", "scale", "strategy")
+_KEYS = {"name", "version", "description", "episodes", "thesis_episodes", "balanced", "balance_by", "objects",
+         "scales", "strategies", "object_strategies", "outcome", "trial", "options"}
 
 
 @dataclass(frozen=True)
@@ -31,6 +51,10 @@ class Recipe:
     balanced: bool
     settings: TrialSettings = field(default_factory=TrialSettings)
     description: str = ""
+    thesis_episodes: int | None = None
+    balance_by: tuple[str, ...] = ()  # () balances the whole recording; else per group of these fields
+    options: dict = field(default_factory=dict, compare=False)  # strategy -> its keyword options
+    source: str = ""  # the file it was read from
 
     @property
     def id(self) -> str:
@@ -40,6 +64,15 @@ class Recipe:
         name, scale, strategy = self.combos[index % len(self.combos)]
         return object_named(name, scale), strategy, np.random.default_rng([seed, index])
 
+    def round(self, index: int) -> int:
+        """How many times trial ``index``'s combination came round before it (the planner's hypothesis number)."""
+        return index // len(self.combos)
+
+    def group(self, index: int) -> tuple:
+        """The balance group of trial ``index`` (``()`` when the recording is balanced as a whole)."""
+        combo = dict(zip(GROUP_FIELDS, self.combos[index % len(self.combos)]))
+        return tuple(combo[k] for k in self.balance_by)
+
 
 def object_named(name: str, scale: float) -> ObjectSpec:
     """A thesis object by name, or a user's URDF or mesh file by path."""
@@ -48,46 +81,75 @@ def object_named(name: str, scale: float) -> ObjectSpec:
     return thesis_object(name, scale=scale)
 
 
-_HIERARCHY_STRATEGIES = {
-    "box": ("spherical", "side"),
-    "cylinder": ("spherical", "side", "top"),
-    "sphere": ("spherical", "side"),
-    "bottle": ("spherical", "side", "top"),
-    "sauce_bottle": ("spherical", "side", "top"),
-}
+def _settings(spec: dict, where: str) -> TrialSettings:
+    outcome_fields = {f.name for f in fields(OutcomeTest)}
+    outcome = spec.get("outcome", {})
+    unknown = set(outcome) - outcome_fields
+    if unknown:
+        raise ValueError(f"{where}: [outcome] has no field {sorted(unknown)[0]!r}; known: {', '.join(sorted(outcome_fields))}")
+    trial = dict(spec.get("trial", {}))
+    trial_fields = {f.name for f in fields(TrialSettings)} - {"physics", "tactile", "outcome", "thresholds"}
+    unknown = set(trial) - trial_fields
+    if unknown:
+        raise ValueError(f"{where}: [trial] has no field {sorted(unknown)[0]!r}; known: {', '.join(sorted(trial_fields))}")
+    if "torques" in trial:
+        trial["torques"] = tuple(trial["torques"])
+    return TrialSettings(outcome=OutcomeTest(**outcome), **trial)
 
-RECIPES = {
-    "sim-hierarchy": Recipe(
-        name="sim-hierarchy",
-        version=1,
-        # Objects vary fastest, then scales, then strategies, so that even a short recording covers every object.
-        combos=tuple((o, s, st) for st in ("spherical", "side", "top") for s in SCALES for o in THESIS_SIMULATED
-                     if st in _HIERARCHY_STRATEGIES[o]),
-        default_episodes=300,
-        balanced=True,
-        settings=TrialSettings(outcome=OutcomeTest(kind="staged")),
-        description="Thesis 3.3.2 at laptop size: box, cylinder, sphere, bottle, sauce bottle at three scales; "
-                    "spherical grasps on all, side and top grasps where the thesis used them; staged outcome test "
-                    "(lift, transport, rotate +-120 deg, push), stable once rotated; balanced stable/unstable.",
-    ),
-    "sim-tasks": Recipe(
-        name="sim-tasks",
-        version=1,
-        combos=tuple((o, 1.0, st) for st in ("spherical", "side", "top") for o in ("bottle", "sauce_bottle", "shampoo", "cup", "mug")),
-        default_episodes=300,
-        balanced=False,
-        settings=TrialSettings(outcome=OutcomeTest(kind="tasks")),
-        description="Thesis 5.2.2 in simulation: bottles (bottle, sauce bottle, shampoo) and cups and mugs; spherical, "
-                    "side and top grasps; after the lift a horizontal transport (Tr), a tilt to 90 deg (R90) and on to "
-                    "180 deg (R180) give the task labels hand-over (Tr held), pouring (R90 held, top free) and "
-                    "dishwashing (R180 held, top free); stable once transported; not balanced (each task is "
-                    "stratified by its own label).",
-    ),
-}
+
+def parse_recipe(spec: dict, where: str = "recipe") -> Recipe:
+    """A :class:`Recipe` from the contents of a recipe file (see the shipped ones for the fields)."""
+    unknown = set(spec) - _KEYS
+    if unknown:
+        raise ValueError(f"{where}: unknown key {sorted(unknown)[0]!r}; known: {', '.join(sorted(_KEYS))}")
+    for key in ("name", "version", "objects", "strategies", "episodes"):
+        if key not in spec:
+            raise ValueError(f"{where}: missing key {key!r}")
+    per_object = spec.get("object_strategies", {})
+    stray = set(per_object) - set(spec["objects"])
+    if stray:
+        raise ValueError(f"{where}: [object_strategies] names {sorted(stray)[0]!r}, which is not in objects")
+    balance_by = tuple(spec.get("balance_by", ()))
+    if set(balance_by) - set(GROUP_FIELDS):
+        raise ValueError(f"{where}: balance_by takes {', '.join(GROUP_FIELDS)}; got {list(balance_by)}")
+    # Objects vary fastest, then scales, then strategies, so that even a short recording covers every object.
+    combos = tuple((o, float(s), st) for st in spec["strategies"] for s in spec.get("scales", [1.0]) for o in spec["objects"]
+                   if st in per_object.get(o, spec["strategies"]))
+    if not combos:
+        raise ValueError(f"{where}: no (object, scale, strategy) combination")
+    return Recipe(
+        name=spec["name"], version=int(spec["version"]), combos=combos, default_episodes=int(spec["episodes"]),
+        balanced=bool(spec.get("balanced", True)), settings=_settings(spec, where),
+        description=" ".join(spec.get("description", "").split()), thesis_episodes=spec.get("thesis_episodes"),
+        balance_by=balance_by, options=spec.get("options", {}), source=where,
+    )
+
+
+def read_recipe(path: str | Path) -> Recipe:
+    path = Path(path)
+    try:
+        spec = tomllib.loads(path.read_text())
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise ValueError(f"{path}: not a readable recipe file ({exc})") from None
+    return parse_recipe(spec, str(path))
+
+
+def shipped() -> dict[str, Recipe]:
+    """Every shipped recipe by id (``sim-hierarchy-v1``)."""
+    recipes = (read_recipe(p) for p in sorted(RECIPE_DIR.glob("*.toml")))
+    return {r.id: r for r in recipes}
 
 
 def get_recipe(name: str) -> Recipe:
-    try:
-        return RECIPES[name]
-    except KeyError:
-        raise KeyError(f"unknown recipe {name!r}; known: {', '.join(RECIPES)}") from None
+    """A shipped recipe by id or by name (its newest version), or a recipe file by path."""
+    if name.endswith(".toml"):
+        if not Path(name).is_file():
+            raise KeyError(f"{name}: no such recipe file")
+        return read_recipe(name)
+    known = shipped()
+    if name in known:
+        return known[name]
+    versions = sorted((r for r in known.values() if r.name == name), key=lambda r: r.version)
+    if not versions:
+        raise KeyError(f"unknown recipe {name!r}; known: {', '.join(sorted(known))}")
+    return versions[-1]

@@ -38,6 +38,7 @@ from recorders.pybullet_rig.sim_hand import hand_description
 from recorders.pybullet_rig.strategies import plan_grasp
 
 log = logging.getLogger(__name__)
+DEFAULT_RECIPE = "sim-hierarchy-v1"  # pinned: the shipped tasks' dataset, and balanced overall (a small demo works)
 _CLIENT: dict[str, int] = {}
 
 
@@ -57,7 +58,8 @@ def simulate(recipe: Recipe, seed: int, index: int, *, gui: bool = False, settin
     from recorders.pybullet_rig.trial import run_trial
 
     obj, strategy, rng = recipe.trial(index, seed)
-    plan = plan_grasp(strategy, obj, obj.mesh().vertices, rng)
+    plan = plan_grasp(strategy, obj, obj.mesh().vertices, rng, trial_round=recipe.round(index),
+                      options=recipe.options.get(strategy))
     return run_trial(p, _client(gui), obj, plan, settings or recipe.settings, rng=rng, seed=int(seed) * 1_000_003 + index)
 
 
@@ -117,34 +119,52 @@ def _scan(trials: Path) -> dict[int, str]:
     return done
 
 
-def select(done: dict[int, str], n: int, balanced: bool) -> tuple[list[int] | None, int]:
-    """Kept indices once the selection is complete (else None), and the length of the finished prefix."""
+def quotas(groups: list[tuple], n: int) -> dict[tuple, dict[str, int]]:
+    """Stable and unstable episodes each balance group keeps: n/2 pairs shared out in group order."""
+    pairs, extra = divmod(n // 2, len(groups))
+    out = {g: {"stable": pairs + (i < extra), "unstable": pairs + (i < extra)} for i, g in enumerate(groups)}
+    out[groups[0]]["stable"] += n % 2
+    return out
+
+
+def select(done: dict[int, str], n: int, balanced: bool, group=None, groups=((),)) -> tuple[list[int] | None, int]:
+    """Kept indices once the selection is complete (else None), and the length of the finished prefix.
+
+    ``group(index)`` names the balance group of a trial among ``groups`` (default: one for all).
+    """
     prefix = 0
     while prefix in done:
         prefix += 1
     if not balanced:
         kept = [i for i in range(prefix) if done[i] != "skip"][:n]
         return (kept if len(kept) == n else None), prefix
-    need = {"stable": (n + 1) // 2, "unstable": n // 2}
-    picked = {"stable": [], "unstable": []}
+    group = group or (lambda i: ())
+    need = quotas(list(groups), n)
+    picked = {g: {"stable": [], "unstable": []} for g in need}
     for i in range(prefix):
-        label = done[i]
-        if label in picked and len(picked[label]) < need[label]:
-            picked[label].append(i)
-    complete = all(len(picked[k]) == need[k] for k in need)
-    return (sorted(picked["stable"] + picked["unstable"]) if complete else None), prefix
+        label, g = done[i], group(i)
+        if label in picked[g] and len(picked[g][label]) < need[g][label]:
+            picked[g][label].append(i)
+    complete = all(len(picked[g][k]) == need[g][k] for g in need for k in need[g])
+    return (sorted(i for g in picked.values() for k in g.values() for i in k) if complete else None), prefix
 
 
-def _next_batch(done: dict[int, str], n: int, balanced: bool, prefix: int, width: int) -> list[int]:
-    labels = [done[i] for i in range(prefix)]
+def _next_batch(done: dict[int, str], n: int, balanced: bool, prefix: int, width: int, group=None,
+                groups=((),)) -> list[int]:
     if balanced:
-        counts = {k: labels.count(k) for k in ("stable", "unstable")}
-        need = {"stable": (n + 1) // 2, "unstable": n // 2}
-        deficit = max(need[k] - counts[k] for k in need)
-        rate = min(max(counts[k] / max(prefix, 1), 0.05) for k in need) if prefix >= 8 else 0.5
-        size = int(np.clip(np.ceil(deficit / rate), width, 20 * width))
+        group = group or (lambda i: ())
+        need = quotas(list(groups), n)
+        size = width
+        for g, quota in need.items():
+            mine = [done[i] for i in range(prefix) if group(i) == g]
+            share = max(len(mine) / max(prefix, 1), 1 / (4 * len(need))) if prefix >= 8 else 1 / len(need)
+            counts = {k: mine.count(k) for k in quota}
+            deficit = max(quota[k] - counts[k] for k in quota)
+            rate = min(max(counts[k] / max(len(mine), 1), 0.05) for k in quota) if len(mine) >= 8 else 0.5
+            size = max(size, int(np.ceil(deficit / rate / share)))
+        size = int(np.clip(size, width, 20 * width))
     else:
-        size = max(n - sum(label != "skip" for label in labels), width)
+        size = max(n - sum(done[i] != "skip" for i in range(prefix)), width)
     batch, i = [], prefix
     while len(batch) < size:
         if i not in done:
@@ -175,7 +195,10 @@ class _Progress:
 
 
 def _effective_recipe(request: RecordRequest) -> Recipe:
-    recipe = get_recipe(request.recipe or "sim-hierarchy")
+    try:
+        recipe = get_recipe(request.recipe or DEFAULT_RECIPE)
+    except (KeyError, ValueError) as exc:
+        raise DatasetError(str(exc).strip("'\"")) from None
     files = [o for o in request.objects if o.lower().endswith(FILE_SUFFIXES)]
     if files:  # the user's own objects: every file at every scale with every strategy asked for
         missing = [f for f in files if not Path(f).is_file()]
@@ -208,7 +231,7 @@ def record(request: RecordRequest) -> Path | None:
 
         print(format_report(fidelity_report(recipe, request.seed, request.fidelity, progress=request.progress)))
         return None
-    n = request.episodes or recipe.default_episodes
+    n = request.episodes or (recipe.thesis_episodes if request.thesis_size and recipe.thesis_episodes else recipe.default_episodes)
     balanced = recipe.balanced if request.balanced is None else request.balanced
     if n < 1 or (balanced and n < 2):
         raise DatasetError(f"--episodes {n}: need at least {2 if balanced else 1}")
@@ -243,17 +266,35 @@ def record(request: RecordRequest) -> Path | None:
     return path
 
 
+def balance_groups(recipe: Recipe) -> list[tuple]:
+    """The recipe's balance groups in the order its combinations first name them."""
+    return list(dict.fromkeys(recipe.group(i) for i in range(len(recipe.combos))))
+
+
+def _short_group(done, n, prefix, recipe, groups) -> str:
+    need = quotas(groups, n)
+    for g, quota in need.items():
+        labels = [done[i] for i in range(prefix) if recipe.group(i) == g]
+        for k in quota:
+            if labels.count(k) < quota[k]:
+                where = f" of {', '.join(map(str, g))}" if g else ""
+                return f"{k} trials{where} ({labels.count(k)} of {quota[k]})"
+    return "of one class"
+
+
 def _run(recipe, request, n, balanced, trials, done, progress, workers) -> list[int]:
+    groups = balance_groups(recipe)
     executor = None
     client = None
     try:
         while True:
-            kept, prefix = select(done, n, balanced)
+            kept, prefix = select(done, n, balanced, recipe.group, groups)
             if kept is not None:
                 return kept
             if prefix > 50 * n + 100:
-                raise DatasetError(f"gave up after {prefix} trials: too few of one class for a balanced set of {n}")
-            batch = _next_batch(done, n, balanced, prefix, width=2 * workers)
+                short = _short_group(done, n, prefix, recipe, groups)
+                raise DatasetError(f"gave up after {prefix} trials: too few {short} for a balanced set of {n}")
+            batch = _next_batch(done, n, balanced, prefix, 2 * workers, recipe.group, groups)
             if request.scheduler:
                 if client is None:
                     from distributed import Client

@@ -56,10 +56,13 @@ class OutcomeTest:
     push_n: float = 3.0
     max_drift_m: float = 0.02
     max_rotation_deg: float = 20.0
+    dishwashing_classes: tuple[str, ...] = ()  # "tasks": object classes that afford dishwashing; () any
+    handover_free_m: float = 0.0  # "tasks": object height the hand must leave free for hand-over; 0 not checked
 
     def __post_init__(self):
         if self.kind not in ("staged", "lift", "tasks"):
             raise ValueError(f"outcome test kind {self.kind!r}: expected 'staged', 'lift' or 'tasks'")
+        object.__setattr__(self, "dishwashing_classes", tuple(self.dishwashing_classes))
 
 
 @dataclass(frozen=True)
@@ -129,29 +132,50 @@ class _Sim:
         return self.p.getBasePositionAndOrientation(self.obj, physicsClientId=self.c)
 
 
-def _back_off(sim: _Sim, plan: GraspPlan) -> np.ndarray:
+def _place(sim: _Sim, wrist: np.ndarray, orientation) -> None:
+    """Put the hand at ``wrist`` at once (no dynamics): the wrist target and the palm body itself."""
+    sim.hand.move_wrist(wrist, orientation)
+    com = wrist + quat.rotate(np.asarray(orientation), PALM_COM)
+    sim.p.resetBasePositionAndOrientation(sim.hand.id, com.tolist(), list(orientation), physicsClientId=sim.c)
+
+
+def _back_off(sim: _Sim, plan: GraspPlan, wrist=None) -> np.ndarray:
     """Move the wrist back along the approach until the hand does not overlap the object."""
     p, c = sim.p, sim.c
-    wrist = np.asarray(plan.wrist_position, float)
+    wrist = np.asarray(plan.wrist_position if wrist is None else wrist, float)
     for _ in range(60):
         p.performCollisionDetection(physicsClientId=c)
         if not any(cp[8] < -1e-4 for cp in p.getClosestPoints(sim.hand.id, sim.obj, 0.0, physicsClientId=c)):
             break
         wrist = wrist - plan.approach * 0.002
-        sim.hand.move_wrist(wrist, plan.wrist_quaternion)
-        com = wrist + quat.rotate(np.asarray(plan.wrist_quaternion), PALM_COM)
-        p.resetBasePositionAndOrientation(sim.hand.id, com.tolist(), list(plan.wrist_quaternion), physicsClientId=c)
+        _place(sim, wrist, plan.wrist_quaternion)
     return wrist
 
 
+def _approach_until_contact(sim: _Sim, plan: GraspPlan, step_m: float = 0.002, max_m: float = 0.3) -> np.ndarray:
+    """The planner's execution (thesis 3.4.1): in along the approach until the hand touches, then back off."""
+    p, c = sim.p, sim.c
+    wrist = np.asarray(plan.wrist_position, float)
+    for _ in range(int(max_m / step_m)):
+        p.performCollisionDetection(physicsClientId=c)
+        if p.getClosestPoints(sim.hand.id, sim.obj, 0.0, physicsClientId=c):
+            break
+        wrist = wrist + plan.approach * step_m
+        _place(sim, wrist, plan.wrist_quaternion)
+    wrist = wrist - plan.approach * plan.back_off_m
+    _place(sim, wrist, plan.wrist_quaternion)
+    return _back_off(sim, plan, wrist)
+
+
 def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialSettings, *,
-              rng: np.random.Generator, seed: int, object_orientation=(0.0, 0.0, 0.0, 1.0)) -> TrialResult:
+              rng: np.random.Generator, seed: int, object_orientation=None) -> TrialResult:
     """Run one trial in ``client`` and return its frames and episode fields.
 
-    The object's centre of mass is at the origin, turned by ``object_orientation`` (a lying box).
+    The object's centre of mass is at the origin, turned by ``object_orientation`` (a lying box;
+    default: the plan's).
     """
-    sim = _Sim(p, client, obj, plan, settings, object_orientation)
-    wrist = _back_off(sim, plan)
+    sim = _Sim(p, client, obj, plan, settings, plan.object_orientation if object_orientation is None else object_orientation)
+    wrist = _approach_until_contact(sim, plan) if plan.approach_until_contact else _back_off(sim, plan)
     sensor_rng = rng if settings.sensor_noise else None
     tracker = settings.tracker_noise_m > 0 or settings.tracker_noise_deg > 0
     felt: list = []
@@ -203,6 +227,7 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
     quality = grasp_quality(points, normals, com, mu)
     analytic_stable = settings.thresholds.stable(quality)
 
+    free_height = _free_height(sim, points, wrist) if settings.outcome.handover_free_m > 0 else np.inf
     manipulations: dict[str, bool] = {}  # which task manipulations held, filled by a "tasks" outcome test
     stage, drift, rotation = (_outcome(sim, plan, wrist, settings.outcome, manipulations) if contact
                               else ("reached", np.inf, np.inf))
@@ -222,17 +247,37 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
         drift_m=float(min(drift, 1e3)),
         rotation_rad=float(min(rotation, 1e3)),
         quality=np.where(np.isfinite(quality), quality, 1e3).astype(np.float32),
-        task_labels=task_labels(manipulations, plan) if settings.outcome.kind == "tasks" else np.full(3, -1, np.int8),
+        task_labels=(task_labels(manipulations, plan, obj.object_class, settings.outcome, free_height)
+                     if settings.outcome.kind == "tasks" else np.full(3, -1, np.int8)),
     )
     return TrialResult(frames, meta, analytic_stable, contact, felt)
 
 
-def task_labels(held: dict[str, bool], plan: GraspPlan) -> np.ndarray:
-    """(hand-over, pouring, dishwashing) from the manipulations held and whether the top stays free."""
+def _free_height(sim: _Sim, points: np.ndarray, wrist: np.ndarray) -> float:
+    """How much of the object's height (its own z) the hand leaves uncovered, above or below it."""
+    pos, orn = sim.object_pose()
+    inv = quat.conj(np.asarray(orn))
+    covered = np.array([quat.rotate(inv, np.asarray(q) - pos)[2] for q in [*points, wrist]])
+    z = sim.spec.mesh().vertices[:, 2] if sim.spec.shape != "urdf" else covered
+    return float(max(z.max() - covered.max(), covered.min() - z.min(), 0.0))
+
+
+def task_labels(held: dict[str, bool], plan: GraspPlan, object_class: str = "", test: OutcomeTest | None = None,
+                free_height: float = np.inf) -> np.ndarray:
+    """(hand-over, pouring, dishwashing) from the manipulations held and the geometric constraints.
+
+    The top is free when the grasp does not come from above the object (its own up, turned by the
+    plan's object orientation); hand-over needs ``test.handover_free_m`` of the height free;
+    dishwashing only counts for ``test.dishwashing_classes`` (any class when empty).
+    """
+    test = test or OutcomeTest(kind="tasks")
     approach = np.asarray(plan.approach, float) / np.linalg.norm(plan.approach)
-    top_free = approach[2] > -np.sqrt(0.5)  # not approaching from above
-    return np.array([held.get("Tr", False), held.get("R90", False) and top_free,
-                     held.get("R180", False) and top_free], np.int8)
+    up = quat.rotate(np.asarray(plan.object_orientation, float), np.array([0.0, 0.0, 1.0]))
+    top_free = approach @ up > -np.sqrt(0.5)  # not approaching from above the object's top
+    dishwasher = not test.dishwashing_classes or object_class in test.dishwashing_classes
+    return np.array([held.get("Tr", False) and free_height >= test.handover_free_m,
+                     held.get("R90", False) and top_free,
+                     held.get("R180", False) and top_free and dishwasher], np.int8)
 
 
 STAGES_IN_ORDER = ("reached", "lifted", "transported", "rotated", "pushed")

@@ -16,7 +16,7 @@ BASELINES = [n for n in available_predictors() if n in ("adaboost", "svm", "hmm"
 
 def _record(tmp_path_factory, name, **kw):
     out = tmp_path_factory.mktemp("rig") / name
-    resolve_rig("pybullet")(RecordRequest(out=out, recipe="sim-hierarchy", workers=2, progress=False, **kw))
+    resolve_rig("pybullet")(RecordRequest(out=out, recipe="sim-hierarchy-v1", workers=2, progress=False, **kw))
     return graspbench.load(out)
 
 

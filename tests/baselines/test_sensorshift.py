@@ -16,7 +16,7 @@ from graspbench.recording import RecordRequest, resolve_rig  # noqa: E402
 
 def test_the_track_writes_a_train_by_test_table_and_its_figure(tmp_path):
     data = tmp_path / "rig-20"
-    resolve_rig("pybullet")(RecordRequest(out=data, recipe="sim-hierarchy", episodes=20, seed=9, workers=2, progress=False))
+    resolve_rig("pybullet")(RecordRequest(out=data, recipe="sim-hierarchy-v1", episodes=20, seed=9, workers=2, progress=False))
     tasks = shift_tasks(["thesis", "coarse"], repeats=1, outer=3, inner=2, repeats_for={})
     assert [t.protocol["train_sensor"] for t in tasks] == ["thesis", "coarse", "randomised"]
     table_md = run(data=graspbench.load(data), out=tmp_path / "out", jobs=1, predictors=("svm-raw",), tasks=tasks,

@@ -27,7 +27,7 @@ from recorders.pybullet_rig.trial import OBJECT_GROUP  # noqa: E402
 def recorded(tmp_path_factory):
     """24 balanced episodes of the real rig, written with their contacts."""
     out = tmp_path_factory.mktemp("shift") / "rig-24"
-    resolve_rig("pybullet")(RecordRequest(out=out, recipe="sim-hierarchy", episodes=24, seed=4, workers=2, progress=False))
+    resolve_rig("pybullet")(RecordRequest(out=out, recipe="sim-hierarchy-v1", episodes=24, seed=4, workers=2, progress=False))
     return graspbench.load(out)
 
 

@@ -110,7 +110,7 @@ def test_a_fingertip_grasp_at_the_end_of_a_lying_box_is_not(client):
 
 
 def test_the_same_seed_gives_identical_episodes():
-    recipe = get_recipe("sim-hierarchy")
+    recipe = get_recipe("sim-hierarchy-v1")
     a, b = simulate(recipe, 7, 3), simulate(recipe, 7, 3)
     assert len(a.frames) == len(b.frames) and a.meta.label == b.meta.label
     for fa, fb in zip(a.frames, b.frames):
@@ -123,7 +123,7 @@ def test_the_same_seed_gives_identical_episodes():
 
 
 def test_analytic_quality_is_kept_next_to_the_physical_label():
-    result = simulate(get_recipe("sim-hierarchy"), 0, 1)
+    result = simulate(get_recipe("sim-hierarchy-v1"), 0, 1)
     assert result.meta.quality.shape == (3,) and np.isfinite(result.meta.quality).all()
     assert isinstance(result.analytic_stable, bool)
 
@@ -150,7 +150,7 @@ def test_skipping_rays_that_cannot_reach_the_object_changes_no_reading(monkeypat
     """The ray bound is an optimisation only: every object of the recipe feels the same without it."""
     import recorders.pybullet_rig.trial as trial_module
 
-    recipe = get_recipe("sim-hierarchy")
+    recipe = get_recipe("sim-hierarchy-v1")
     cast = []
     real_batch = pybullet.rayTestBatch
 
@@ -241,12 +241,12 @@ def test_the_ray_bound_drops_no_hit_with_an_offset_centre_of_mass(client):
 
 def test_the_task_outcome_test_labels_hand_over_pouring_and_dishwashing():
     """sim-tasks: a side grasp on the bottle survives transport and both tilts; a top grasp blocks the top."""
-    recipe = get_recipe("sim-tasks")
+    recipe = get_recipe("sim-tasks-v1")
     side = simulate(recipe, 0, 5)  # bottle, side grasp
     assert recipe.trial(5, 0)[1] == "side" and side.meta.label == "stable"
     assert side.meta.task_labels.tolist() == [1, 1, 1]
     top = simulate(recipe, 0, 10)  # bottle, top grasp: transported, but the hand covers the top
     assert recipe.trial(10, 0)[1] == "top" and top.meta.task_labels[0] == 1
     assert top.meta.task_labels[1:].tolist() == [0, 0]
-    assert get_recipe("sim-hierarchy").settings.outcome.kind == "staged"
-    assert simulate(get_recipe("sim-hierarchy"), 0, 1).meta.task_labels.tolist() == [-1, -1, -1]
+    assert get_recipe("sim-hierarchy-v1").settings.outcome.kind == "staged"
+    assert simulate(get_recipe("sim-hierarchy-v1"), 0, 1).meta.task_labels.tolist() == [-1, -1, -1]

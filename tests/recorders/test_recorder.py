@@ -24,7 +24,7 @@ EPISODES, SEED = 8, 3
 
 def _record(out, **kw):
     record = resolve_rig("pybullet")
-    return record(RecordRequest(out=out, recipe="sim-hierarchy", episodes=EPISODES, seed=SEED, progress=False, **kw))
+    return record(RecordRequest(out=out, recipe="sim-hierarchy-v1", episodes=EPISODES, seed=SEED, progress=False, **kw))
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_two_workers_record_the_same_dataset(reference, tmp_path):
 
 def test_sigkill_then_resume_loses_and_duplicates_nothing(reference, tmp_path):
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "graspbench.cli.main", "record", "--rig", "pybullet", "--recipe", "sim-hierarchy",
+    cmd = [sys.executable, "-m", "graspbench.cli.main", "record", "--rig", "pybullet", "--recipe", "sim-hierarchy-v1",
            "--episodes", str(EPISODES), "--seed", str(SEED), "--out", str(out), "--no-progress"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     trials = out.with_name("killed.recording") / "trials"
@@ -141,7 +141,7 @@ def test_regenerating_a_catalogued_dataset_records_it_from_its_recipe(reference,
 
     catalogue = tmp_path / "catalogue.json"
     catalogue.write_text(json.dumps([{"name": "tiny-hierarchy", "version": 1, "description": "eight trials",
-                                      "recipe": {"rig": "pybullet", "recipe": "sim-hierarchy", "episodes": EPISODES,
+                                      "recipe": {"rig": "pybullet", "recipe": "sim-hierarchy-v1", "episodes": EPISODES,
                                                  "seed": SEED}}]))
     monkeypatch.setenv("GRASPBENCH_CATALOGUE", str(catalogue))
     monkeypatch.setenv("GRASPBENCH_CACHE", str(tmp_path / "cache"))

@@ -27,6 +27,8 @@ def summarise(ds) -> dict:
         "labels": {k: int(v) for k, v in sorted(labels.items())},
         "objects": {k: int(v) for k, v in eps["object_id"].value_counts().sort_index().items()},
         "strategies": {k: int(v) for k, v in eps["strategy"].value_counts().sort_index().items()},
+        "labels_by_object": _balance(eps, "object_id"),
+        "labels_by_strategy": _balance(eps, "strategy"),
         "rigs": sorted(eps["rig"].unique().tolist()),
         "hand": {
             "name": ds.hand.name,
@@ -35,6 +37,20 @@ def summarise(ds) -> dict:
             "urdf": ds.hand.urdf,
         },
     }
+
+
+def _balance(eps, column: str) -> dict[str, dict[str, int]]:
+    """Label counts within each value of ``column``: the balance a recipe promises per object or strategy."""
+    table = eps.groupby(column)["label"].value_counts().unstack(fill_value=0)
+    return {str(k): {str(label): int(n) for label, n in row.items()} for k, row in table.sort_index().iterrows()}
+
+
+def _with_balance(counts: dict[str, int], balance: dict[str, dict[str, int]]) -> str:
+    def split(key):
+        labels = balance.get(key, {})
+        return "/".join(str(labels.get(k, 0)) for k in ("stable", "unstable"))
+
+    return ", ".join(f"{k} {v} ({split(k)})" for k, v in counts.items())
 
 
 def _entry(args) -> int | None:
@@ -73,8 +89,8 @@ def run(args) -> int:
           f"{summary['fps']:g} fps)")
     total = max(summary["episodes"], 1)
     print("labels    " + ", ".join(f"{k} {v} ({100 * v / total:.1f}%)" for k, v in summary["labels"].items()))
-    print("objects   " + ", ".join(f"{k} {v}" for k, v in summary["objects"].items()))
-    print("strategy  " + ", ".join(f"{k} {v}" for k, v in summary["strategies"].items()))
+    print("objects   " + _with_balance(summary["objects"], summary["labels_by_object"]) + "  (stable/unstable)")
+    print("strategy  " + _with_balance(summary["strategies"], summary["labels_by_strategy"]))
     print("rigs      " + ", ".join(summary["rigs"]))
     hand = summary["hand"]
     print(f"hand      {hand['name']}: {len(hand['joints'])} joints ({', '.join(hand['joints'])})")

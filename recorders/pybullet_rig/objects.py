@@ -196,8 +196,8 @@ def create_body(p, client: int, spec: ObjectSpec, position, orientation) -> int:
             baseInertialFramePosition=list(spec.com_offset),
             physicsClientId=client,
         )
-    p.changeDynamics(body, -1, lateralFriction=spec.friction, rollingFriction=0.0, spinningFriction=0.001,
-                     physicsClientId=client)
+    p.changeDynamics(body, -1, lateralFriction=spec.friction, rollingFriction=0.0,
+                     spinningFriction=spec.params.get("spinning_friction", 0.001), physicsClientId=client)
     if "contact_stiffness" in spec.params:  # a soft contact: the body gives under the fingers
         k = spec.params["contact_stiffness"]
         p.changeDynamics(body, -1, contactStiffness=k, contactDamping=2 * np.sqrt(k * spec.mass), physicsClientId=client)

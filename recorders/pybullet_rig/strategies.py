@@ -182,6 +182,6 @@ def plan_grasp(strategy: str, obj: ObjectSpec, vertices: np.ndarray, rng: np.ran
     except KeyError:
         raise KeyError(f"unknown strategy {strategy!r}; known: {', '.join(STRATEGIES)}") from None
     options = dict(options or {})
-    if strategy in _PLACED:
-        return fn(obj, vertices, rng, gap_range=gap_range, lateral_m=lateral_m, **options)
+    if strategy in _PLACED:  # a recipe may set their gap_range and lateral_m too
+        return fn(obj, vertices, rng, **{"gap_range": gap_range, "lateral_m": lateral_m, **options})
     return fn(obj, vertices, rng, trial_round=trial_round, **options)

@@ -56,6 +56,7 @@ class OutcomeTest:
     push_n: float = 3.0
     max_drift_m: float = 0.02
     max_rotation_deg: float = 20.0
+    settle_s: float = 0.0  # time the released object settles in the hand before the test (0: the v1 recipes)
     dishwashing_classes: tuple[str, ...] = ()  # "tasks": object classes that afford dishwashing; () any
     handover_free_m: float = 0.0  # "tasks": object height the hand must leave free for hand-over; 0 not checked
 
@@ -297,6 +298,11 @@ def _outcome(sim: _Sim, plan: GraspPlan, wrist: np.ndarray, test: OutcomeTest,
     done = {} if manipulations is None else manipulations
     p, c, dt = sim.p, sim.c, sim.settings.physics.dt
     p.removeConstraint(sim.fixture, physicsClientId=c)
+    if test.settle_s > 0:
+        # The thesis compares poses before and after the lift with the object resting on a table until
+        # then; here it first settles in the hand as the fixture goes (torque-driven fingers push it until
+        # they balance), so that settling is not counted as slip.
+        sim.step(int(test.settle_s / dt))
     hand_pose = sim.hand.wrist_pose()
     ref_pos, ref_rot = _relative(hand_pose, *sim.object_pose())
     worst = [0.0, 0.0]

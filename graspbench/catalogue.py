@@ -6,7 +6,8 @@ size, licence, the recipe that regenerates it with a rig, and what it is. ``gras
 lists the entries, ``graspbench download NAME`` fetches one, ``graspbench.load(NAME)`` downloads
 on first use.
 
-The shipped entries are the datasets the shipped tasks name. None is published on the Hub yet
+The shipped entries are the datasets the shipped tasks name and one per shipped recipe of the
+PyBullet rig (each at its recipe's default size, seed 0). None is published on the Hub yet
 (``source`` is empty): ``graspbench download NAME --regenerate`` records an equivalent copy with
 the PyBullet rig. More entries come from JSON files listed in ``$GRASPBENCH_CATALOGUE``
 (``os.pathsep``-separated; each a list of :meth:`DatasetEntry.to_dict` objects), which is also how
@@ -14,8 +15,8 @@ a lab catalogues its own archives. A name defined twice is an error, not a silen
 
 Examples
 --------
->>> get_entry("sim-hierarchy").id
-'sim-hierarchy-v1'
+>>> get_entry("sim-hierarchy").id  # a name alone: its newest version
+'sim-hierarchy-v2'
 >>> get_entry("sim-hierarchy-v1").recipe["recipe"]
 'sim-hierarchy-v1'
 """
@@ -95,6 +96,23 @@ SHIPPED = (
         recipe={"rig": "pybullet", "recipe": "sim-tasks-v1", "episodes": 300, "seed": 0},
         citation=THESIS,
     ),
+    *(DatasetEntry(name=name, version=version, description=about, episodes=episodes, citation=THESIS,
+                   recipe={"rig": "pybullet", "recipe": f"{name}-v{version}", "episodes": episodes, "seed": 0})
+      for name, version, episodes, about in (
+          ("sim-hierarchy", 2, 312, "Thesis 3.3.2 with every strategy of 3.2.2 (spherical on all; box, sphere, side and "
+                                    "top grasps per shape) on the five simulated objects at three scales; staged outcome "
+                                    "test; balanced per object and strategy."),
+          ("sim-real-set", 1, 180, "The nine objects of the thesis' real set (figure 3.7) in simulation, side grasps with "
+                                   "the parallel preshape, staged outcome test; balanced per object."),
+          ("sim-planner", 1, 120, "Box-decomposition planner grasps (thesis 3.4.1) on the five objects of figure 3.9 in "
+                                  "four orientations with the three offsets; analytic quality next to the staged "
+                                  "outcome (table 3.11); balanced per object."),
+          ("sim-pose", 1, 160, "Exploration around initial grasps (thesis 4.3.1) on the four objects of figure 4.1, "
+                               "standing or lying; 5 cm lift, stable without slip or rotation; half stable per object."),
+          ("sim-tasks", 2, 350, "Planner grasps on three bottles and four mugs with 0.4-1.1 cm of hand-pose noise; "
+                                "transport, 90 and 180 deg rotations; hand-over, pouring and dishwashing labels with "
+                                "the free-volume, open-top and mugs-only constraints of thesis 5.2.2."),
+      )),
 )
 
 

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from graspbench import contacts
+from graspbench import contacts, lift_poses
 from graspbench.errors import DatasetError, GraspbenchError
 from graspbench.recording import RecordRequest
 from graspbench.validate import validate
@@ -69,6 +69,7 @@ def _save(path: Path, result) -> None:
     for key in ("state", "wrist_pose", "object_pose", "action"):
         arrays[key] = np.stack([np.asarray(f[key], np.float32) for f in frames])
     arrays.update({f"felt.{k}": v for k, v in contacts.encode(result.felt).items()})
+    arrays.update({f"lift.{k}": np.asarray(v, np.float64) for k, v in result.lift_poses.items()})
     meta = {k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v) for k, v in asdict(result.meta).items()}
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as fh:
@@ -85,7 +86,8 @@ def load_trial(path: Path) -> tuple[list[dict], EpisodeMeta, dict]:
         tactile = {k[len("tactile."):]: z[k] for k in z.files if k.startswith("tactile.")}
         series = {key: z[key] for key in ("state", "wrist_pose", "object_pose", "action")}
         extra = {"analytic_stable": bool(z["analytic_stable"]), "contact": bool(z["contact"]),
-                 "felt": {k[len("felt."):]: z[k] for k in z.files if k.startswith("felt.")}}
+                 "felt": {k[len("felt."):]: z[k] for k in z.files if k.startswith("felt.")},
+                 "lift_poses": {k[len("lift."):]: z[k] for k in z.files if k.startswith("lift.")}}
     frames = [
         {"tactile": {pad: arr[t] for pad, arr in tactile.items()}, **{key: arr[t] for key, arr in series.items()}}
         for t in range(len(series["state"]))
@@ -348,8 +350,11 @@ def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: Re
                                    fps=recipe.settings.physics.fps, robot_type="graspbench_sdh_pybullet") as writer:
         contacts.write_sensor(tmp, recipe.settings.tactile)
         without_contacts = 0
+        poses = {}
         for episode, index in enumerate(tqdm(kept, desc="writing episodes", unit="ep", disable=not request.progress)):
             frames, meta, extra = load_trial(trials / f"{index:07d}.npz")
+            if extra["lift_poses"]:
+                poses[episode] = extra["lift_poses"]
             for frame in frames:
                 writer.add_frame(**frame)
             writer.save_episode(meta)
@@ -357,6 +362,8 @@ def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: Re
                 contacts.write_episode(tmp, episode, extra["felt"])
             else:  # a checkpoint of a graspbench from before contacts were kept (a resumed recording)
                 without_contacts += 1
+    if poses:
+        lift_poses.write(tmp, poses)
     if without_contacts:
         log.warning("%s: %d trials were checkpointed without contacts; the dataset keeps none, so the "
                     "sensor-shift track cannot render it", out, without_contacts)

@@ -89,6 +89,7 @@ class TrialResult:
     analytic_stable: bool
     contact: bool
     felt: list = field(default_factory=list)  # one PadContacts per frame (graspbench.contacts stores them)
+    lift_poses: dict = field(default_factory=dict)  # tracked poses before and after the lift (graspbench.lift_poses)
 
 
 def _relative(hand_pose: np.ndarray, obj_pos, obj_orn) -> tuple[np.ndarray, np.ndarray]:
@@ -230,8 +231,16 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
 
     free_height = _free_height(sim, points, wrist) if settings.outcome.handover_free_m > 0 else np.inf
     manipulations: dict[str, bool] = {}  # which task manipulations held, filled by a "tasks" outcome test
-    stage, drift, rotation = (_outcome(sim, plan, wrist, settings.outcome, manipulations) if contact
+    lift_poses: dict = {}
+    stage, drift, rotation = (_outcome(sim, plan, wrist, settings.outcome, manipulations, lift_poses) if contact
                               else ("reached", np.inf, np.inf))
+    if lift_poses and tracker:  # as the tracker saw them; a generator of its own leaves the trial's stream alone
+        noise = np.random.default_rng([seed, 1])
+        for key in ("object_before", "object_after"):
+            pose = lift_poses[key]
+            wobble = noise.normal(0, np.deg2rad(settings.tracker_noise_deg), 3)
+            turned = quat.mul(quat.from_axis_angle(wobble, np.linalg.norm(wobble)), pose[3:]) if wobble.any() else pose[3:]
+            lift_poses[key] = np.concatenate([pose[:3] + noise.normal(0, settings.tracker_noise_m, 3), turned])
     label = _label(stage, settings.outcome)
     meta = EpisodeMeta(
         object_id=obj.object_id,
@@ -251,7 +260,7 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
         task_labels=(task_labels(manipulations, plan, obj.object_class, settings.outcome, free_height)
                      if settings.outcome.kind == "tasks" else np.full(3, -1, np.int8)),
     )
-    return TrialResult(frames, meta, analytic_stable, contact, felt)
+    return TrialResult(frames, meta, analytic_stable, contact, felt, lift_poses)
 
 
 def _free_height(sim: _Sim, points: np.ndarray, wrist: np.ndarray) -> float:
@@ -290,10 +299,11 @@ def _label(stage: str, test: OutcomeTest) -> str:
 
 
 def _outcome(sim: _Sim, plan: GraspPlan, wrist: np.ndarray, test: OutcomeTest,
-             manipulations: dict[str, bool] | None = None) -> tuple[str, float, float]:
+             manipulations: dict[str, bool] | None = None, lift_poses: dict | None = None) -> tuple[str, float, float]:
     """Run the outcome test; returns the highest stage held and the worst drift and rotation.
 
-    A ``"tasks"`` test also records in ``manipulations`` which of Tr, R90 and R180 held.
+    A ``"tasks"`` test also records in ``manipulations`` which of Tr, R90 and R180 held; every test
+    records in ``lift_poses`` the object and wrist poses before and after the lift.
     """
     done = {} if manipulations is None else manipulations
     p, c, dt = sim.p, sim.c, sim.settings.physics.dt
@@ -326,8 +336,16 @@ def _outcome(sim: _Sim, plan: GraspPlan, wrist: np.ndarray, test: OutcomeTest,
         sim.step(int(0.15 / dt))  # settle
         return held()
 
+    def poses() -> tuple[np.ndarray, np.ndarray]:
+        return np.concatenate(sim.object_pose()), sim.hand.wrist_pose()
+
+    before = poses()
     up = wrist + np.array([0, 0, 0.05 if test.kind == "lift" else test.lift_m])
-    if not move(up, q0, 0.5, wrist, q0):
+    lifted = move(up, q0, 0.5, wrist, q0)
+    if lift_poses is not None:
+        after = poses()
+        lift_poses.update(object_before=before[0], wrist_before=before[1], object_after=after[0], wrist_after=after[1])
+    if not lifted:
         return "reached", *worst
     if test.kind == "lift":
         return "lifted", *worst

@@ -182,6 +182,31 @@ def test_a_per_object_balanced_recording_shows_its_balance_in_info(tmp_path, cap
                                            for o in ("box", "cylindrical_bottle", "oval_bottle", "spray_bottle")}
     assert summary["labels_by_strategy"] == {"explore": {"stable": 4, "unstable": 4}}
     assert main(["validate", str(out)]) == 0
+    from graspbench import lift_poses
+
+    assert lift_poses.read(out).index.tolist() == list(range(8))
     assert main(["info", str(out)]) == 0
     assert "box@1.00 2 (1/1)" in capsys.readouterr().out
     shutil.rmtree(out)
+
+
+def test_every_recipe_has_a_catalogue_entry_that_regenerates_it_at_its_default_size():
+    from graspbench.catalogue import SHIPPED
+
+    by_recipe = {e.recipe["recipe"]: e for e in SHIPPED if e.recipe.get("rig") == "pybullet"}
+    for rid, recipe in shipped().items():
+        assert by_recipe[rid].id == rid and by_recipe[rid].recipe["episodes"] == recipe.default_episodes
+
+
+def test_lift_poses_are_kept_before_and_after_the_lift(client):
+    from graspbench import lift_poses
+
+    obj = thesis_object("cylindrical_bottle")
+    recipe = get_recipe("sim-pose-v1")
+    plan = plan_grasp("explore", obj, obj.mesh().vertices, np.random.default_rng(0), options=recipe.options["explore"])
+    result = run_trial(pybullet, client, obj, plan, recipe.settings, rng=np.random.default_rng(0), seed=0)
+    poses = result.lift_poses
+    assert set(poses) == set(lift_poses.COLUMNS)
+    assert poses["wrist_after"][2] - poses["wrist_before"][2] == pytest.approx(0.05, abs=0.003)  # the 5 cm lift
+    if result.meta.stage == "lifted":  # held: the object went up with the hand, within the tracker's noise
+        assert poses["object_after"][2] - poses["object_before"][2] == pytest.approx(0.05, abs=0.012)

@@ -169,6 +169,14 @@ def _approach_until_contact(sim: _Sim, plan: GraspPlan, step_m: float = 0.002, m
     return _back_off(sim, plan, wrist)
 
 
+def _tracked(pos, orn, rng: np.random.Generator, settings: TrialSettings):
+    """An object pose as the tracker sees it: position and orientation noise of the settings."""
+    pos = np.asarray(pos) + rng.normal(0, settings.tracker_noise_m, 3)
+    wobble = rng.normal(0, np.deg2rad(settings.tracker_noise_deg), 3)
+    orn = quat.mul(quat.from_axis_angle(wobble, np.linalg.norm(wobble)), np.asarray(orn)) if wobble.any() else orn
+    return pos, orn
+
+
 def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialSettings, *,
               rng: np.random.Generator, seed: int, object_orientation=None) -> TrialResult:
     """Run one trial in ``client`` and return its frames and episode fields.
@@ -187,9 +195,7 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
             return {}
         pos, orn = sim.object_pose()
         if tracker:
-            pos = np.asarray(pos) + rng.normal(0, settings.tracker_noise_m, 3)
-            wobble = rng.normal(0, np.deg2rad(settings.tracker_noise_deg), 3)
-            orn = quat.mul(quat.from_axis_angle(wobble, np.linalg.norm(wobble)), np.asarray(orn)) if wobble.any() else orn
+            pos, orn = _tracked(pos, orn, rng, settings)
         return {
             "tactile": sim.hand.sense(sim.obj, settings.tactile, sensor_rng, object_mask=OBJECT_GROUP,
                                       bound=sim.ray_bound, felt=felt),
@@ -237,10 +243,7 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
     if lift_poses and tracker:  # as the tracker saw them; a generator of its own leaves the trial's stream alone
         noise = np.random.default_rng([seed, 1])
         for key in ("object_before", "object_after"):
-            pose = lift_poses[key]
-            wobble = noise.normal(0, np.deg2rad(settings.tracker_noise_deg), 3)
-            turned = quat.mul(quat.from_axis_angle(wobble, np.linalg.norm(wobble)), pose[3:]) if wobble.any() else pose[3:]
-            lift_poses[key] = np.concatenate([pose[:3] + noise.normal(0, settings.tracker_noise_m, 3), turned])
+            lift_poses[key] = np.concatenate(_tracked(lift_poses[key][:3], lift_poses[key][3:], noise, settings))
     label = _label(stage, settings.outcome)
     meta = EpisodeMeta(
         object_id=obj.object_id,

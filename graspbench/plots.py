@@ -151,3 +151,28 @@ def plot_records(records: list[dict], out: str | Path, *, fmt: str = "png") -> l
     return written
 
 
+
+
+def plot_tradeoff(curves: dict[str, list[dict]], points: dict[str, dict], out: str | Path) -> Path:
+    """The closed loop's trade-off: drops per 100 lifts against grasps per successful lift.
+
+    ``curves``: per gating predictor, the threshold sweep (:func:`graspbench.closed_loop.sweep`);
+    ``points``: single policies (open loop, oracle) as one marker each.
+    """
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for name, rows in curves.items():
+        finite = [r for r in rows if np.isfinite(r["attempts_per_success"])]
+        ax.plot([r["attempts_per_success"] for r in finite], [r["drops_per_100_lifts"] for r in finite], "o-", ms=3,
+                label=f"{name} (threshold swept)")
+    for (name, r), marker in zip(points.items(), "s^Dv"):
+        ax.plot([r["attempts_per_success"]], [r["drops_per_100_lifts"]], marker, ms=9, label=name)
+    ax.set_xlabel("grasps per successful lift")
+    ax.set_ylabel("drops per 100 lifts")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = Path(out)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

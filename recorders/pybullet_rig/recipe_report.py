@@ -63,7 +63,22 @@ def summarise(root: Path, seconds: int | None) -> dict:
         "seconds": seconds, "validates": not validate(root),
         "labels": {k: int(v) for k, v in eps["label"].value_counts().items()},
         "by_object": _balance(eps, "object_id"), "by_strategy": _balance(eps, "strategy"),
+        "task_positives": _task_positives(eps),
     }
+
+
+def _task_positives(eps) -> dict[str, int]:
+    """Positives per task label (hand-over, pouring, dishwashing) for a recording with task labels."""
+    from graspbench.schema import TASK_NAMES
+
+    labels = np.stack(eps["task_labels"].to_numpy())
+    if (labels < 0).all():
+        return {}
+    return {name: int((labels[:, i] == 1).sum()) for i, name in enumerate(TASK_NAMES)}
+
+
+def _range(lo: int, hi: int) -> str:
+    return f"{lo}-{hi}" if lo != hi else str(lo)
 
 
 def _stage_counts(stages) -> str:
@@ -100,7 +115,7 @@ def planner_table(root: Path, unselected: int) -> dict:
         a = np.array([r.analytic_stable for r in trials], bool)
         p = np.array([r.meta.label == "stable" for r in trials], bool)
         rows[name] = {
-            "planned": f"{lo}-{hi}" if lo != hi else str(lo), "with_offsets": f"{lo * offsets}-{hi * offsets}",
+            "planned": _range(lo, hi), "with_offsets": _range(lo * offsets, hi * offsets),
             "recorded": {"analytic_s": _stage_counts(eps["stage"][mine & analytic]),
                          "analytic_u": _stage_counts(eps["stage"][mine & ~analytic]),
                          "agreement": float(np.mean(analytic[mine] == physical[mine]))},
@@ -124,6 +139,9 @@ def _markdown(recipes: list[dict], planner: dict | None, machine: str) -> str:
     for r in recipes:
         lines += ["", f"## {r['recipe']}", "", "per object: " + ", ".join(f"{k} {v}" for k, v in r["by_object"].items()),
                   "", "per strategy: " + ", ".join(f"{k} {v}" for k, v in r["by_strategy"].items())]
+        if r["task_positives"]:
+            lines += ["", "task positives (of " + str(r["episodes"]) + "): "
+                      + ", ".join(f"{k} {v}" for k, v in r["task_positives"].items())]
     if planner:
         lines += ["", "## sim-planner: analytic against physical, next to the thesis' table 3.11", "",
                   "Stages are counted as reached / lifted / transported / rotated / pushed (the highest held; "
@@ -137,7 +155,13 @@ def _markdown(recipes: list[dict], planner: dict | None, machine: str) -> str:
             rec, un = row["recorded"], row["unselected"]
             lines.append(f"| {name} | {row['planned']} | {row['with_offsets']} | {rec['analytic_s']} | {rec['analytic_u']} "
                          f"| {rec['agreement']:.0%} | {un['s_failed']} | {un['u_held']} | {un['agreement']:.0%} |")
-        lines += ["", "The thesis' table 3.11 (GraspIt analysis in simulation against the real robot):", "", THESIS_3_11]
+        failed = [tuple(map(int, row["unselected"]["s_failed"].split("/"))) for row in planner["objects"].values()]
+        held = [tuple(map(int, row["unselected"]["u_held"].split("/"))) for row in planner["objects"].values()]
+        f, n = map(sum, zip(*failed))
+        h, m = map(sum, zip(*held))
+        lines += ["", f"Over all five objects (unselected): {f} of {n} analytically stable grasps failed physically "
+                      f"({f / max(n, 1):.0%}); {h} of {m} analytically unstable grasps held ({h / max(m, 1):.0%}).",
+                  "", "The thesis' table 3.11 (GraspIt analysis in simulation against the real robot):", "", THESIS_3_11]
     return "\n".join(lines) + "\n"
 
 

@@ -225,6 +225,13 @@ def _manifest(recipe: Recipe, request: RecordRequest, n: int, balanced: bool) ->
             "episodes": n, "balanced": balanced, "settings": repr(recipe.settings)}
 
 
+def episode_count(recipe: Recipe, request: RecordRequest) -> int:
+    """``--episodes``, else the thesis' size with ``--thesis-size``, else the recipe's default."""
+    if request.episodes:
+        return request.episodes
+    return recipe.thesis_episodes if request.thesis_size and recipe.thesis_episodes else recipe.default_episodes
+
+
 def record(request: RecordRequest) -> Path | None:
     """Record a dataset as ``request`` says (see the module docstring), or print the fidelity report."""
     recipe = _effective_recipe(request)
@@ -233,7 +240,7 @@ def record(request: RecordRequest) -> Path | None:
 
         print(format_report(fidelity_report(recipe, request.seed, request.fidelity, progress=request.progress)))
         return None
-    n = request.episodes or (recipe.thesis_episodes if request.thesis_size and recipe.thesis_episodes else recipe.default_episodes)
+    n = episode_count(recipe, request)
     balanced = recipe.balanced if request.balanced is None else request.balanced
     if n < 1 or (balanced and n < 2):
         raise DatasetError(f"--episodes {n}: need at least {2 if balanced else 1}")

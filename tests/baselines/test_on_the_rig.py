@@ -6,30 +6,17 @@ import numpy as np
 import pytest
 from sklearn.model_selection import StratifiedKFold, cross_val_score
 
-import graspbench
-from graspbench.recording import RecordRequest, resolve_rig
 from graspbench.registry import available_predictors, resolve_predictor
+from tests.baselines.conftest import record_rig
 
 pytest.importorskip("pybullet")
 BASELINES = [n for n in available_predictors() if n in ("adaboost", "svm", "hmm", "klr", "gru")]
 
 
-def _record(tmp_path_factory, name, **kw):
-    out = tmp_path_factory.mktemp("rig") / name
-    resolve_rig("pybullet")(RecordRequest(out=out, recipe="sim-hierarchy-v1", workers=2, progress=False, **kw))
-    return graspbench.load(out)
-
-
-@pytest.fixture(scope="session")
-def mixed(tmp_path_factory):
-    """80 balanced episodes over all five objects, three scales and three strategies."""
-    return _record(tmp_path_factory, "mixed-80", episodes=80, seed=11)
-
-
 @pytest.fixture(scope="session")
 def cylinder(tmp_path_factory):
     """60 balanced side and top grasps on the cylinder: one object, as chapter 4's KLR is trained."""
-    return _record(tmp_path_factory, "cylinder-60", episodes=60, seed=5, objects=("cylinder",), strategies=("side", "top"))
+    return record_rig(tmp_path_factory, "cylinder-60", episodes=60, seed=5, objects=("cylinder",), strategies=("side", "top"))
 
 
 def _score(est, ds):

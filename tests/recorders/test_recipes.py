@@ -19,7 +19,7 @@ from recorders.pybullet_rig import exploration  # noqa: E402
 from recorders.pybullet_rig.objects import thesis_object  # noqa: E402
 from recorders.pybullet_rig.planner import ORIENTATIONS, decompose, hypotheses, planned_grasps, surface_points  # noqa: E402
 from recorders.pybullet_rig.recipes import RECIPE_DIR, get_recipe, read_recipe, shipped  # noqa: E402
-from recorders.pybullet_rig.recorder import quotas, record, select  # noqa: E402
+from recorders.pybullet_rig.recorder import episode_count, quotas, record, select  # noqa: E402
 from recorders.pybullet_rig.strategies import plan_grasp  # noqa: E402
 from recorders.pybullet_rig.trial import OutcomeTest, TrialSettings, run_trial  # noqa: E402
 
@@ -210,3 +210,10 @@ def test_lift_poses_are_kept_before_and_after_the_lift(client):
     assert poses["wrist_after"][2] - poses["wrist_before"][2] == pytest.approx(0.05, abs=0.003)  # the 5 cm lift
     if result.meta.stage == "lifted":  # held: the object went up with the hand, within the tracker's noise
         assert poses["object_after"][2] - poses["object_before"][2] == pytest.approx(0.05, abs=0.012)
+
+
+def test_thesis_size_is_one_flag_away():
+    recipe = get_recipe("sim-pose-v1")
+    assert episode_count(recipe, RecordRequest(out=None)) == 160
+    assert episode_count(recipe, RecordRequest(out=None, thesis_size=True)) == 584
+    assert episode_count(recipe, RecordRequest(out=None, thesis_size=True, episodes=10)) == 10

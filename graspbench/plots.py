@@ -167,6 +167,7 @@ def plot_tradeoff(curves: dict[str, list[dict]], points: dict[str, dict], out: s
                 label=f"{name} (threshold swept)")
     for (name, r), marker in zip(points.items(), "s^Dv"):
         ax.plot([r["attempts_per_success"]], [r["drops_per_100_lifts"]], marker, ms=9, label=name)
+    ax.set_xscale("log")  # a high threshold spends grasps by the hundred
     ax.set_xlabel("grasps per successful lift")
     ax.set_ylabel("drops per 100 lifts")
     ax.grid(alpha=0.3)

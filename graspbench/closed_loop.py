@@ -22,8 +22,8 @@ Examples
 >>> scenes = [[0.9, 0.2], [0.4, 0.8]]     # P(stable) of each scene's grasps, in order
 >>> holds = [[False, True], [True, True]]
 >>> r = replay(scenes, holds, threshold=0.5)
->>> r.lifts, r.drops, r.successes, r.attempts
-(3, 1, 2, 4)
+>>> r.lifts, r.drops, r.successes, r.attempts   # scene 1: lifts 0.9, drops, gives up; scene 2: lifts 0.8
+(2, 1, 1, 4)
 >>> replay(scenes, holds, threshold=None).drops      # open loop: the first grasp is lifted and drops
 1
 """

@@ -85,10 +85,14 @@ def _pick_preshape(rng, preshapes_deg) -> float:
     return float(np.deg2rad(preshapes_deg[rng.integers(len(preshapes_deg))]))
 
 
-def spherical(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, preshapes_deg=None, **kw) -> GraspPlan:
+def _any_direction(rng) -> tuple[np.ndarray, np.ndarray]:
+    """An approach uniform on the unit sphere (towards the centre) and a random roll."""
     u = rng.normal(size=3)
-    approach = -u / np.linalg.norm(u)
-    closing = rng.normal(size=3)
+    return -u / np.linalg.norm(u), rng.normal(size=3)
+
+
+def spherical(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, preshapes_deg=None, **kw) -> GraspPlan:
+    approach, closing = _any_direction(rng)
     if preshapes_deg is None:
         angle = PRESHAPES[("parallel", "ball", "opposed")[rng.integers(3)]]
     else:
@@ -97,9 +101,7 @@ def spherical(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *
 
 
 def sphere(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, preshapes_deg=(60, 0), **kw) -> GraspPlan:
-    u = rng.normal(size=3)
-    approach = -u / np.linalg.norm(u)
-    closing = rng.normal(size=3)
+    approach, closing = _any_direction(rng)
     preshape = np.append(_open_fingers(rng), _pick_preshape(rng, preshapes_deg))
     return _plan(obj, vertices, approach, closing, preshape, "sphere", 3, rng, **kw)
 

@@ -203,7 +203,7 @@ class OperatorSession:
         rows = [{"tactile": f.tactile, "state": f.joints, "wrist_pose": f.wrist_pose, "object_pose": f.object_pose,
                  "action": _action(f)} for f in frames]
         _save(self.trials / f"{n:05d}.npz", SimpleNamespace(frames=rows, meta=meta, analytic_stable=False,
-                                                            contact=True, felt=[]))
+                                                            contact=True, felt=[], lift_poses={}))
         self.kept.append((meta.object_id, meta.label))
         self.message = f"kept: {meta.object_id} {meta.label} ({len(self.kept)} trials)"
 

@@ -108,7 +108,8 @@ def test_planner_offsets_move_the_hand_back_along_the_approach(client):
     for offset in (0.0, 0.03):
         plan = plan_grasp("planner", obj, obj.mesh().vertices, np.random.default_rng(0), trial_round=0,
                           options={"orientations": ["standing"], "offsets_m": [offset], "noise_m": [0.0, 0.0]})
-        result = run_trial(pybullet, client, obj, plan, TrialSettings(), rng=np.random.default_rng(0), seed=0)
+        result = run_trial(pybullet, client, obj, plan, TrialSettings(outcome=OutcomeTest(kind="lift")),
+                           rng=np.random.default_rng(0), seed=0)
         ends.append(result.frames[0]["wrist_pose"][:3] @ plan.approach)
     assert ends[0] - ends[1] == pytest.approx(0.03, abs=0.004)
 
@@ -217,3 +218,13 @@ def test_thesis_size_is_one_flag_away():
     assert episode_count(recipe, RecordRequest(out=None)) == 160
     assert episode_count(recipe, RecordRequest(out=None, thesis_size=True)) == 584
     assert episode_count(recipe, RecordRequest(out=None, thesis_size=True, episodes=10)) == 10
+
+
+@pytest.mark.slow
+def test_the_v1_recipe_file_still_records_the_published_sim_hierarchy_bytes(tmp_path):
+    """sim-hierarchy-v1 (the shipped tasks' data) must not move when recipes or strategies change: about 4 min."""
+    from graspbench.fingerprint import fingerprint
+
+    out = tmp_path / "sim-hierarchy-v1"
+    record(RecordRequest(out=out, recipe="sim-hierarchy-v1", seed=0, workers=2, progress=False))
+    assert fingerprint(out) == "c8611dafe3e7fdd4"  # as recorded in sessions 4 and 5 (docs/sensorshift/table.json)

@@ -109,6 +109,17 @@ def parse_recipe(spec: dict, where: str = "recipe") -> Recipe:
     stray = set(per_object) - set(spec["objects"])
     if stray:
         raise ValueError(f"{where}: [object_strategies] names {sorted(stray)[0]!r}, which is not in objects")
+    from recorders.pybullet_rig.strategies import STRATEGIES
+
+    unknown = [st for st in spec["strategies"] if st not in STRATEGIES]
+    if unknown:
+        raise ValueError(f"{where}: unknown strategy {unknown[0]!r}; known: {', '.join(STRATEGIES)}")
+    for name in spec["objects"]:
+        if not name.lower().endswith(FILE_SUFFIXES):
+            try:
+                thesis_object(name)
+            except KeyError as exc:
+                raise ValueError(f"{where}: {exc.args[0]}") from None
     balance_by = tuple(spec.get("balance_by", ()))
     if set(balance_by) - set(GROUP_FIELDS):
         raise ValueError(f"{where}: balance_by takes {', '.join(GROUP_FIELDS)}; got {list(balance_by)}")

@@ -53,6 +53,12 @@ def test_a_copied_recipe_file_records_with_its_edits(tmp_path):
     copy.write_text("objets = []\n" + text)
     with pytest.raises(ValueError, match="mine.toml: unknown key 'objets'"):
         read_recipe(copy)
+    copy.write_text(text.replace('strategies = ["side"]', 'strategies = ["sideways"]'))
+    with pytest.raises(ValueError, match="mine.toml: unknown strategy 'sideways'"):
+        read_recipe(copy)
+    copy.write_text(text.replace('"pitcher"', '"jug"'))
+    with pytest.raises(ValueError, match="mine.toml: unknown object 'jug'"):
+        read_recipe(copy)
     with pytest.raises(DatasetError, match="nope.toml: no such recipe file"):
         record(RecordRequest(out=tmp_path / "x", recipe=str(tmp_path / "nope.toml")))
     assert not (tmp_path / "x").exists()

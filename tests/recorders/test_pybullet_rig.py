@@ -19,13 +19,6 @@ from recorders.pybullet_rig.trial import OBJECT_GROUP, TrialSettings, run_trial 
 OPEN = np.deg2rad([-80, 0, -80, 0, -80, 0, 0])
 
 
-@pytest.fixture
-def client():
-    c = pybullet.connect(pybullet.DIRECT)
-    yield c
-    pybullet.disconnect(c)
-
-
 def test_urdf_agrees_with_the_hand_description():
     import yourdfpy
 

@@ -26,13 +26,6 @@ from recorders.pybullet_rig.trial import OutcomeTest, TrialSettings, run_trial  
 PHYSICS_ONLY = TrialSettings(sense=False)
 
 
-@pytest.fixture
-def client():
-    c = pybullet.connect(pybullet.DIRECT)
-    yield c
-    pybullet.disconnect(c)
-
-
 def test_every_shipped_recipe_reads_and_names_resolve_to_the_newest_version():
     recipes = shipped()
     assert {"sim-hierarchy-v1", "sim-hierarchy-v2", "sim-real-set-v1", "sim-planner-v1", "sim-pose-v1",

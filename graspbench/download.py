@@ -186,7 +186,7 @@ def _from_hub(repo_id: str, revision: str | None, to, entry: DatasetEntry | None
 
 
 def _regenerate(entry: DatasetEntry, to, workers: int, progress: bool) -> Path:
-    from graspbench.recording import RecordRequest, resolve_rig
+    from graspbench.recording import RecordRequest, record_once
 
     recipe = entry.recipe
     if not recipe:
@@ -194,11 +194,8 @@ def _regenerate(entry: DatasetEntry, to, workers: int, progress: bool) -> Path:
     target = _target(to, entry.id)
     if _complete(target):
         return target
-    work = target.with_name(target.name + ".recording")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    record = resolve_rig(recipe["rig"])
-    record(RecordRequest(out=target, recipe=recipe["recipe"], episodes=recipe.get("episodes"),
-                         seed=recipe.get("seed", 0), workers=workers, resume=work.exists(), progress=progress))
+    record_once(recipe["rig"], RecordRequest(out=target, recipe=recipe["recipe"], episodes=recipe.get("episodes"),
+                                             seed=recipe.get("seed", 0), workers=workers, progress=progress))
     note_source(target, origin={"kind": "regenerated", "catalogue": entry.id, "recipe": recipe,
                                 "published_fingerprint": entry.fingerprint or "none (not published)",
                                 "fingerprint": fingerprint(target)})

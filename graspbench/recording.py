@@ -8,7 +8,7 @@ The core never imports a rig by name.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from graspbench.errors import RegistryError
@@ -49,3 +49,19 @@ def resolve_rig(name: str):
         return rigs[name].load()
     except Exception as exc:
         raise RegistryError(f"rig {name!r}: loading {rigs[name].value} failed ({exc})") from exc
+
+
+def work_folder(out: str | Path) -> Path:
+    """Where a rig keeps a recording's finished trials until the dataset is written (``<out>.recording``)."""
+    out = Path(out)
+    return out.with_name(out.name + ".recording")
+
+
+def record_once(rig: str, request: RecordRequest) -> Path:
+    """The dataset of ``request``: recorded unless complete already; an interrupted recording resumes."""
+    out = Path(request.out)
+    if (out / "meta" / "info.json").is_file():
+        return out
+    out.parent.mkdir(parents=True, exist_ok=True)
+    resolve_rig(rig)(replace(request, resume=work_folder(out).exists()))
+    return out

@@ -35,7 +35,7 @@ def add_arguments(parser) -> None:
 
 def _make(args, out: Path):
     from graspbench.dataset import load
-    from graspbench.recording import RecordRequest, resolve_rig
+    from graspbench.recording import RecordRequest, record_once
     from graspbench.synthetic import write_synthetic_dataset
 
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -43,10 +43,8 @@ def _make(args, out: Path):
         print(f"[1/4] writing {args.episodes} synthetic episodes with lerobot to {out}")
         return write_synthetic_dataset(out, n_episodes=args.episodes, seed=args.seed, progress=True)
     print(f"[1/4] recording {args.episodes} balanced episodes with the {args.rig} rig ({args.recipe}) to {out}")
-    record = resolve_rig(args.rig)
-    record(RecordRequest(out=out, recipe=args.recipe, episodes=args.episodes, seed=args.seed, balanced=True,
-                         workers=args.workers, resume=out.with_name(out.name + ".recording").exists()))
-    return load(out)
+    return load(record_once(args.rig, RecordRequest(out=out, recipe=args.recipe, episodes=args.episodes, seed=args.seed,
+                                                    balanced=True, workers=args.workers)))
 
 
 def run(args) -> int:

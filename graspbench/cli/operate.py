@@ -35,16 +35,11 @@ def add_arguments(parser) -> None:
 
 
 def _scenes(args) -> Path:
-    from graspbench.recording import RecordRequest, resolve_rig
+    from graspbench.recording import RecordRequest, record_once
 
-    path = args.out / "scenes"
-    if (path / "meta" / "info.json").exists():
-        return path
-    work = path.with_name(path.name + ".recording")
-    resolve_rig(args.rig)(RecordRequest(out=path, recipe=args.recipe, episodes=args.scenes * args.max_attempts,
-                                        seed=args.seed, balanced=False, workers=args.workers,
-                                        resume=work.exists(), progress=args.progress))
-    return path
+    return record_once(args.rig, RecordRequest(out=args.out / "scenes", recipe=args.recipe,
+                                               episodes=args.scenes * args.max_attempts, seed=args.seed,
+                                               balanced=False, workers=args.workers, progress=args.progress))
 
 
 def operate(args) -> dict:

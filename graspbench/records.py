@@ -34,6 +34,21 @@ def unit_scores(unit: dict, variant: str | None = None) -> dict[str, float] | No
     return fold_scores(np.asarray(unit["y"]), np.asarray(pred["pred"]), np.asarray(pred["p"]))
 
 
+def unit_values(record: dict, metric: str, variant: str | None = None) -> np.ndarray:
+    """``metric`` of every unit of ``record`` (or of its ``variant``), in unit order; NaN where a
+    unit failed or the metric is undefined (an AUC on a one-class fold)."""
+    m = METRICS[metric]  # one metric, not every one (:func:`unit_scores`): findings read many of these
+    out = []
+    for u in record["units"]:
+        if u["status"] != "ok":
+            out.append(np.nan)
+            continue
+        pred = u["variants"][variant] if variant else u
+        x = np.asarray(pred["pred"]) if m.needs == "label" else np.asarray(pred["p"], float)
+        out.append(m.fn(np.asarray(u["y"]), x))
+    return np.array(out, float)
+
+
 def _by_repeat(units: list[dict], scores: list[dict | None], metric: str) -> list[float]:
     per_repeat = defaultdict(list)
     for u, s in zip(units, scores):

@@ -6,26 +6,14 @@
 - epsilon_cmc: distance between the centroid of the contacts and the object's centre of mass.
 
 A grasp is analytically stable when all three are within thresholds (parameters; the thesis set
-them experimentally).
+them experimentally; the thresholds live in :mod:`graspbench.analytic`, so the core can read
+the label from a recording).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
-
-
-@dataclass(frozen=True)
-class QualityThresholds:
-    min_force: float = 0.2
-    min_torque: float = 0.004  # N.m per unit normal force, with torques about the centre of mass (m)
-    max_cmc: float = 0.025  # m
-
-    def stable(self, quality: np.ndarray) -> bool:
-        eps_f, eps_t, eps_c = quality
-        return bool(eps_f >= self.min_force and eps_t >= self.min_torque and eps_c <= self.max_cmc)
 
 
 def _ball_radius(points: np.ndarray) -> float:

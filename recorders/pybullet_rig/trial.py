@@ -26,10 +26,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from graspbench.analytic import QualityThresholds
 from graspbench.writer import EpisodeMeta
 from recorders.pybullet_rig import quat
 from recorders.pybullet_rig.objects import ObjectSpec, create_body
-from recorders.pybullet_rig.quality import QualityThresholds, grasp_quality
+from recorders.pybullet_rig.quality import grasp_quality
 from recorders.pybullet_rig.ray_bounds import object_bound
 from recorders.pybullet_rig.sim_hand import PALM_COM, SimHand
 from recorders.pybullet_rig.strategies import GraspPlan

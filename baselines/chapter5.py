@@ -29,38 +29,18 @@ from pathlib import Path
 
 import numpy as np
 
-# Table 5.2 (mean (sd) of AUC over 50 hold-outs): KLR full, KLR partial, BN full, BN partial.
-THESIS_TABLE_5_2 = {
-    "hand_over": ((0.97, 0.01), (0.90, 0.01), (0.90, 0.04), (0.86, 0.01)),
-    "pouring": ((0.98, 0.01), (0.90, 0.01), (0.88, 0.02), (0.86, 0.02)),
-    "dishwashing": ((0.98, 0.01), (0.87, 0.02), (0.92, 0.01), (0.86, 0.02)),
-}
-MARGIN = 0.07  # the thesis' hypothesis "full -0.07 > partial"
+from graspbench.evidence import margin_test
+from graspbench.records import unit_values
+from graspbench.reproduce.thesis import TABLE_5_2  # mean (sd) AUC: KLR full, KLR partial, BN full, BN partial
+
 DEFAULT_TASKS = ("sim-tasks-hand-over", "sim-tasks-pouring", "sim-tasks-dishwashing")
 COLUMNS = ("KLR full", "KLR partial", "BN full", "BN partial")
 
 
 def unit_aucs(record: dict, variant: str | None = None) -> np.ndarray:
     """AUC of every scored unit (hold-out) with both classes, of a record or of one of its variants."""
-    from graspbench.records import unit_scores
-
-    scores = (unit_scores(u, variant) for u in record["units"])
-    return np.array([s["roc_auc"] for s in scores if s is not None and np.isfinite(s["roc_auc"])])
-
-
-def margin_test(full: np.ndarray, partial: np.ndarray, margin: float = MARGIN) -> dict:
-    """One-sided Welch t-test of mean(full) - margin > mean(partial)."""
-    import warnings
-
-    from scipy.stats import ttest_ind
-
-    if np.ptp(full) == 0 and np.ptp(partial) == 0:  # no spread at all (tiny sets): the t statistic is undefined
-        holds = bool(full[0] - margin > partial[0])
-        return {"t": float("inf") if holds else float("-inf"), "p": 0.0 if holds else 1.0, "accepted": holds}
-    with warnings.catch_warnings():  # one constant sample warns about precision; Welch's test still holds
-        warnings.filterwarnings("ignore", "Precision loss occurred", RuntimeWarning)
-        t = ttest_ind(full - margin, partial, alternative="greater", equal_var=False)
-    return {"t": float(t.statistic), "p": float(t.pvalue), "accepted": bool(t.pvalue < 0.05)}
+    v = unit_values(record, "roc_auc", variant)
+    return v[np.isfinite(v)]
 
 
 def as_variant_record(record: dict, variant: str) -> dict:
@@ -110,8 +90,8 @@ def table_markdown(rows) -> str:
         cells = [f"{r['aucs'][c][0]:.3f} ({r['aucs'][c][1]:.3f})" for c in COLUMNS]
         tests = [f"{'accepted' if t['accepted'] else 'rejected'} (p = {t['p']:.3g})" for t in (r["klr_test"], r["bn_test"])]
         lines.append(f"| graspbench `{r['task']}` | " + " | ".join(cells + tests) + " |")
-        if r.get("target") in THESIS_TABLE_5_2:  # the thesis' row for the same task, right under it
-            cells = [f"{m:.2f} ({s:.2f})" for m, s in THESIS_TABLE_5_2[r["target"]]]
+        if r.get("target") in TABLE_5_2:  # the thesis' row for the same task, right under it
+            cells = [f"{m:.2f} ({s:.2f})" for m, s in TABLE_5_2[r["target"]]]
             lines.append(f"| thesis table 5.2, {r['target'].replace('_', '-')} | " + " | ".join(cells)
                          + " | accepted | rejected |")
     n = rows[0]["aucs"]["BN full"][2] if rows else 0

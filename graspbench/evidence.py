@@ -54,7 +54,8 @@ class Estimate:
         return self.mean - half, self.mean + half
 
     def text(self) -> str:
-        low, high = self.interval()
+        """``mean [low, high]``; the interval is shown clipped to [0, 1], where every score here lives."""
+        low, high = np.clip(self.interval(), 0.0, 1.0)
         return f"{self.mean:.3f} [{low:.3f}, {high:.3f}]"
 
 

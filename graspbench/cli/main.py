@@ -16,7 +16,7 @@ import sys
 from graspbench.errors import GraspbenchError
 
 SUBCOMMANDS = ("info", "datasets", "download", "show", "validate", "record", "publish", "check", "predictors", "tasks",
-               "evaluate", "compare", "plot", "submit", "leaderboard", "demo", "operate")
+               "evaluate", "compare", "plot", "submit", "leaderboard", "demo", "operate", "reproduce")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -58,6 +58,25 @@ def pose_touch(records: dict, out: Path) -> Path:
     return _save(fig, out / "pose_touch.png")
 
 
+def roc(records: dict, out: Path) -> Path:
+    """Figure 4.12's counterpart: mean ROC over the folds of the three variants, per object."""
+    from graspbench.plots import mean_roc
+
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(OBJECTS), figsize=(12, 2.8), sharey=True)
+    for ax, o in zip(axes, OBJECTS):
+        for v in VARIANTS:
+            fpr, tpr, _ = mean_roc(records[f"sim-pose-touch-{o}-klr-{v}"])
+            ax.plot(fpr, tpr, label=v)
+        ax.plot([0, 1], [0, 1], ":", color="grey")
+        ax.set_title(o, fontsize=9)
+        ax.set_xlabel("false-positive rate")
+    axes[0].set_ylabel("true-positive rate")
+    axes[0].legend(fontsize=7)
+    fig.suptitle("Mean ROC of touch, pose and both (figure 4.12)", fontsize=9)
+    return _save(fig, out / "pose_touch_roc.png")
+
+
 def _fpr(record: dict):
     from graspbench.evidence import Estimate
 
@@ -107,4 +126,5 @@ def _save(fig, path: Path) -> Path:
 
 
 def all_figures(records: dict, out: Path) -> list[Path]:
-    return [hierarchy(records, out), pose_touch(records, out), pose_noise(records, out), partial(records, out)]
+    return [hierarchy(records, out), pose_touch(records, out), roc(records, out), pose_noise(records, out),
+            partial(records, out)]

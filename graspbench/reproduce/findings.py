@@ -38,7 +38,7 @@ class Finding:
     columns: list[str]
     rows: list[list[str]]
     runs: list[str] = field(default_factory=list)  # the run keys it reads
-    figure: str | None = None
+    figure: str | list[str] | None = None  # PNG file name(s) next to the report
     note: str = ""
 
     def to_dict(self) -> dict:
@@ -203,7 +203,7 @@ def finding_pose_touch(records: dict) -> Finding:
                    ["object", "touch", "pose", "touch + pose", "FPR touch", "FPR pose", "FPR touch + pose",
                     "accuracy ≥", "FPR ≤"], rows,
                    [f"sim-pose-touch-{o}-klr-{v}" for o in OBJECTS for v in ("tactile", "pose", "tactile+pose")],
-                   "pose_touch.png", "Thesis (no numbers in the text): " + thesis.POSE_TOUCH_STATED + ".")
+                   ["pose_touch.png", "pose_touch_roc.png"], "Thesis (no numbers in the text): " + thesis.POSE_TOUCH_STATED + ".")
 
 
 def noise_variant(level: float) -> str:

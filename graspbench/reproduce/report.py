@@ -35,8 +35,8 @@ def markdown(findings: list[Finding], runs: list[Run], records: dict, meta: dict
     for f in findings:
         lines += [f'<a id="{f.id}"></a>', f"## {f.title} — {MARK[f.verdict]}", "", f"*Thesis: {f.thesis}.* Claim: {f.claim}.",
                   "", *_table(f.columns, f.rows), ""]
-        if f.figure:
-            lines += [f"![{f.title}]({f.figure})", ""]
+        for name in [f.figure] if isinstance(f.figure, str) else f.figure or []:
+            lines += [f"![{f.title}]({name})", ""]
         lines += [f"**Statistic.** {f.statistic}.", ""]
         if f.note:
             lines += [f"*Note.* {f.note}", ""]

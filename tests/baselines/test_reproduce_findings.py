@@ -73,7 +73,8 @@ def test_the_report_carries_every_verdict_and_its_figures(klr_records, mixed, tm
     for f in findings:
         assert f"## {f.title} — {report.MARK[f.verdict]}" in text and f"[{f.title}](#{f.id})" in text
     assert (tmp_path / "findings.json").stat().st_size > 0
-    for png in (figures.pose_touch(klr_records, tmp_path), figures.pose_noise(klr_records, tmp_path)):
+    for png in (figures.pose_touch(klr_records, tmp_path), figures.roc(klr_records, tmp_path),
+                figures.pose_noise(klr_records, tmp_path)):
         assert png.stat().st_size > 10_000 and f"]({png.name})" in text
 
 

@@ -62,19 +62,28 @@ def roc(records: dict, out: Path) -> Path:
     """Figure 4.12's counterpart: mean ROC over the folds of the three variants, per object."""
     from graspbench.plots import mean_roc
 
-    plt = _plt()
-    fig, axes = plt.subplots(1, len(OBJECTS), figsize=(12, 2.8), sharey=True)
-    for ax, o in zip(axes, OBJECTS):
+    def draw(ax, o):
         for v in VARIANTS:
             fpr, tpr, _ = mean_roc(records[f"sim-pose-touch-{o}-klr-{v}"])
             ax.plot(fpr, tpr, label=v)
         ax.plot([0, 1], [0, 1], ":", color="grey")
+
+    return _per_object(draw, "false-positive rate", "true-positive rate",
+                       "Mean ROC of touch, pose and both (figure 4.12)", out / "pose_touch_roc.png")
+
+
+def _per_object(draw, xlabel: str, ylabel: str, title: str, path: Path) -> Path:
+    """One panel per object in a row, ``draw(ax, object)`` filling each."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(OBJECTS), figsize=(12, 2.8), sharey=True)
+    for ax, o in zip(axes, OBJECTS):
+        draw(ax, o)
         ax.set_title(o, fontsize=9)
-        ax.set_xlabel("false-positive rate")
-    axes[0].set_ylabel("true-positive rate")
+        ax.set_xlabel(xlabel)
+    axes[0].set_ylabel(ylabel)
     axes[0].legend(fontsize=7)
-    fig.suptitle("Mean ROC of touch, pose and both (figure 4.12)", fontsize=9)
-    return _save(fig, out / "pose_touch_roc.png")
+    fig.suptitle(title, fontsize=9)
+    return _save(fig, path)
 
 
 def _fpr(record: dict):
@@ -85,10 +94,9 @@ def _fpr(record: dict):
 
 
 def pose_noise(records: dict, out: Path) -> Path:
-    plt = _plt()
-    fig, axes = plt.subplots(1, len(OBJECTS), figsize=(12, 2.8), sharey=True)
     levels = [0.0, *POSE_NOISE]
-    for ax, o in zip(axes, OBJECTS):
+
+    def draw(ax, o):
         for v in ("pose", "tactile+pose"):
             r = records[f"sim-pose-touch-{o}-klr-{v}"]
             ests = [estimate(r, variant=None if x == 0 else noise_variant(x)) for x in levels]
@@ -96,12 +104,8 @@ def pose_noise(records: dict, out: Path) -> Path:
             ax.plot(levels, [e.mean for e in ests], marker="o", label=v)
             ax.fill_between(levels, lo, hi, alpha=0.2)
         ax.axhline(0.5, color="grey", lw=0.5, ls=":")
-        ax.set_title(o, fontsize=9)
-        ax.set_xlabel("noise (mm = °)")
-    axes[0].set_ylabel("accuracy")
-    axes[0].legend(fontsize=7)
-    fig.suptitle("Noisy pose estimates (figure 4.14)", fontsize=9)
-    return _save(fig, out / "pose_noise.png")
+
+    return _per_object(draw, "noise (mm = °)", "accuracy", "Noisy pose estimates (figure 4.14)", out / "pose_noise.png")
 
 
 def partial(records: dict, out: Path) -> Path:

@@ -191,7 +191,7 @@ def finding_pose_touch(records: dict) -> Finding:
         fpr = {k: 1 - scores(r, "tnr") for k, r in (("t", t), ("p", p), ("tp", tp))}
         lower = min(("t", "p"), key=lambda k: np.nanmean(fpr[k]))
         few = at_least(-fpr["tp"], -fpr[lower], delta=NON_INFERIORITY, test_fraction=tf,
-                       claim=f"{o}: FPR(touch+pose) <= FPR({'touch' if lower == 't' else 'pose'})")
+                       claim=f"{o}: FPR({'touch' if lower == 't' else 'pose'}) - FPR(touch+pose) >= 0")
         claims += [acc, few]
         verdicts.append(combine([acc.verdict, few.verdict]))
         rows.append([o] + [estimate(r).text() for r in (t, p, tp)]

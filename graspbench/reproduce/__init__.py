@@ -38,6 +38,7 @@ def reproduce(name: str = "thesis", *, scale: str = "small", out: str | Path = "
     if out.exists() and not out.is_dir():
         raise DatasetError(f"{out}: exists and is not a folder; pass another --out")
     backend = backend or ("dask" if scale == "full" else "loky")
+    prov = provenance()  # before anything is written: the report names the code as it was when it started
     runs = thesis_runs(scale)
     timings = Timings(out / "timings.json")
     records = run_all(runs, scale, out, timings, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress)
@@ -46,7 +47,6 @@ def reproduce(name: str = "thesis", *, scale: str = "small", out: str | Path = "
     with timings.step("findings and figures"):
         findings = all_findings(records, planner)
         figures.all_figures(records, out)
-    prov = provenance()
     m = prov["machine"]
     datasets = sorted({f"{r['task']['dataset']} ({r['dataset']['fingerprint']})" for r in records.values()})
     meta = {"scale": scale, "command": f"graspbench reproduce {name} --scale {scale} --out {out} --jobs {jobs}",

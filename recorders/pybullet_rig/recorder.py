@@ -30,7 +30,7 @@ import numpy as np
 
 from graspbench import contacts, lift_poses
 from graspbench.errors import DatasetError, GraspbenchError
-from graspbench.recording import RecordRequest
+from graspbench.recording import RecordRequest, work_folder
 from graspbench.validate import validate
 from graspbench.writer import EpisodeMeta, GraspDatasetWriter
 from recorders.pybullet_rig.recipes import FILE_SUFFIXES, Recipe, get_recipe
@@ -245,7 +245,7 @@ def record(request: RecordRequest) -> Path | None:
     if n < 1 or (balanced and n < 2):
         raise DatasetError(f"--episodes {n}: need at least {2 if balanced else 1}")
     out = Path(request.out)
-    work = out.with_name(out.name + ".recording")
+    work = work_folder(out)
     trials = work / "trials"
     manifest = _manifest(recipe, request, n, balanced)
     if out.exists():

@@ -56,7 +56,6 @@ def reproduce(name: str = "thesis", *, scale: str = "small", out: str | Path = "
     return report.write(findings, runs, records, meta, out)
 
 
-
 def _short_hash(git: str | None) -> str:
     if not git:
         return "unknown (not a git checkout)"

@@ -30,6 +30,9 @@ class AdaBoostStability(PipelinePredictor):
         name="adaboost", version="1.0", modalities=("tactile", "joints"), authors=("graspbench developers",),
         license="Apache-2.0", reference=THESIS,
         description="AdaBoost (SAMME) on decision stumps, final-frame tactile moments and joint angles.",
+        capabilities=("modalities",), options={"joints": (True, False)},
+        # Measured on 2 cores: 0.5-1 s per fit; scored on the first repeats of the tasks' splits by default.
+        budget={"rdcv": 10, "holdout": 10, "learning_curve": 5},
     )
 
     def __init__(self, n_estimators=200, learning_rate=1.0, joints=True, random_state=0):

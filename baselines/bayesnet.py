@@ -54,6 +54,7 @@ class BayesNetStability(ClassifierMixin, BaseEstimator):
         license="Apache-2.0", reference=THESIS,
         description="Discrete Bayesian network (Chow-Liu + BIC hill climbing, pgmpy) over table 5.1's variables, "
                     "discretised by KernelPCA + GaussianMixture; answers full and partial observation.",
+        capabilities=("modalities", "predict_proba_partial"),
     )
     param_grid = {"n_states": [3, 5, 8]}
 

@@ -150,6 +150,9 @@ class HMMStability(ClassifierMixin, BaseEstimator):
         name="hmm", version="1.0", modalities=("tactile", "joints", "sequence"), authors=("graspbench developers",),
         license="Apache-2.0", reference="Bekiroglu 2012, sec. 3.1.2 (two HMMs, GMM emissions)",
         description="Stable/unstable GMMHMMs on standardised, PCA-reduced tactile moment and joint sequences.",
+        capabilities=("modalities", "search_predict"), options={"joints": (True, False)},
+        # Measured on 2 cores: 1-4 s per grid point and fold; one repeat of any protocol by default.
+        budget={"*": 1},
     )
 
     # Smaller than the thesis' search (2-6 states, 2-5 mixtures): every point costs two Baum-Welch
@@ -201,7 +204,12 @@ class HMMStability(ClassifierMixin, BaseEstimator):
         return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
 
     def search_predict(self, X, y, folds, grid, method):
-        """Out-of-fold predictions for every grid point; scaler and PCA fitted once per inner fold."""
+        """Out-of-fold predictions for every grid point; scaler and PCA fitted once per inner fold.
+
+        As the harness fits points one by one (``GridSearchCV(error_score=nan)``): a point whose
+        Baum-Welch fit fails on a fold (a degenerate start probability on few sequences) is NaN
+        there, and ranks last; the other points are unaffected.
+        """
         y = np.asarray(y)
         seqs = self._sequences(X)
         out = np.full((len(grid), len(X)), np.nan)
@@ -210,7 +218,10 @@ class HMMStability(ClassifierMixin, BaseEstimator):
             Zt = pca.transform(scaler.transform([seqs[i] for i in train]))
             Zs = pca.transform(scaler.transform([seqs[i] for i in test]))
             for g, params in enumerate(grid):
-                model = self._two_hmm(**params).fit(Zt, y[train])
-                proba = model.predict_proba(Zs)
+                try:
+                    model = self._two_hmm(**params).fit(Zt, y[train])
+                    proba = model.predict_proba(Zs)
+                except ValueError:  # hmmlearn's "startprob_ must sum to 1 (got nan)" and kin
+                    continue
                 out[g, test] = model.classes_[np.argmax(proba, axis=1)] if method == "predict" else proba[:, 1]
         return out

@@ -297,6 +297,7 @@ class KLRStability(ClassifierMixin, BaseEstimator):
         license="Apache-2.0", reference="Bekiroglu 2012, chapter 4 (eq. 4.2-4.7)",
         description="Kernel logistic regression, product kernel on central tactile moments, object-relative pose "
                     "and approach angle; Newton fit, Nystroem past a size threshold.",
+        capabilities=("modalities", "search_predict"), options={"variant": ("tactile", "pose", "tactile+pose")},
     )
 
     # Bandwidths: sigma_t ~ sqrt(30) for 30 standardised moments (so typical pairs are not all ~0),
@@ -337,10 +338,10 @@ class KLRStability(ClassifierMixin, BaseEstimator):
         return self
 
     def _scaled(self, M, scaler=None):
-        scaler = scaler or self.scaler_
         n_tactile = M.shape[1] - POSE_WIDTH
-        if not n_tactile:
+        if not n_tactile:  # the pose variant: nothing to standardise (and no fitted scaler to ask)
             return M
+        scaler = scaler or self.scaler_
         # The fitted scaler's own arithmetic, without its per-call validation (a third of the latency).
         tactile = (M[:, :n_tactile] - scaler.mean_) / scaler.scale_
         return np.concatenate([tactile, M[:, n_tactile:]], axis=1)
@@ -353,7 +354,7 @@ class KLRStability(ClassifierMixin, BaseEstimator):
         return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
 
     def search_predict(self, X, y, folds, grid, method):
-        """Out-of-fold predictions for every grid point (see :mod:`graspbench.search`).
+        """Out-of-fold predictions for every grid point (see :mod:`graspbench.harness.search`).
 
         Per inner fold the features are standardised once and the kernel's distance matrices
         computed once; each (bandwidth) Gram matrix is built once and shared by every c, and the

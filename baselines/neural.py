@@ -34,6 +34,9 @@ class GRUStability(ClassifierMixin, BaseEstimator):
         name="gru", version="1.0", modalities=("tactile", "joints", "sequence"), authors=("graspbench developers",),
         license="Apache-2.0", reference="not in the thesis: a neural sequence baseline",
         description="One-layer GRU (32 units) over standardised tactile-moment and joint sequences, Adam, BCE.",
+        capabilities=("modalities",),
+        # Measured on 2 cores: 1-8 s per fit; one repeat of any protocol by default.
+        budget={"*": 1},
     )
 
     def __init__(self, hidden=32, epochs=40, lr=3e-3, weight_decay=1e-4, batch_size=32, random_state=0):

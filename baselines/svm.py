@@ -41,6 +41,9 @@ class SVMStability(ClassifierMixin, BaseEstimator):
         name="svm", version="1.1", modalities=("tactile", "joints"), authors=("graspbench developers",),
         license="Apache-2.0", reference="Bekiroglu 2012, sec. 3.1.1 (libSVM, RBF, Platt probabilities)",
         description="RBF SVC (gamma 0.03, C 0.4 by default) with Platt scaling on final-frame moments and joints.",
+        capabilities=("modalities", "search_predict"), options={"joints": (True, False)},
+        # The 25-point grid on every unit: scored on the first repeats of the tasks' splits by default.
+        budget={"rdcv": 50, "holdout": 10, "learning_curve": 10},
     )
     param_grid = {"gamma": [0.003, 0.01, 0.03, 0.1, 0.3], "C": [0.1, 0.4, 1.0, 4.0, 10.0]}
 
@@ -97,7 +100,7 @@ class SVMStability(ClassifierMixin, BaseEstimator):
         return self.classes_[(self.decision_function(X) > 0).astype(int)]
 
     def search_predict(self, X, y, folds, grid, method):
-        """Out-of-fold predictions for every grid point (see :mod:`graspbench.search`).
+        """Out-of-fold predictions for every grid point (see :mod:`graspbench.harness.search`).
 
         Per inner fold: features standardised once, squared distances once, the Gram matrix once
         per gamma and shared by every C; labels need one SVC fit per point (no Platt folds).

@@ -34,9 +34,9 @@ from joblib import Parallel, delayed
 from sklearn.model_selection import GridSearchCV
 
 import graspbench
-from graspbench.evaluate import evaluate
-from graspbench.registry import make_predictor
-from graspbench.tasks import TASKS, Task
+from graspbench.harness.evaluate import evaluate
+from graspbench.predictors.registry import make_predictor
+from graspbench.harness.tasks import TASKS, Task
 
 CACHE = Path(__file__).parent / ".cache"
 DATASET = CACHE / "sim-hierarchy-600"
@@ -90,9 +90,9 @@ def default_benchmark(ds, jobs, store):
             if not task.dataset.startswith("sim-hierarchy"):
                 continue
             est = make_predictor(name)
-            if set(graspbench.predictor.predictor_modalities(est)) - set(task.modalities):
+            if set(graspbench.predictors.contract.predictor_modalities(est)) - set(task.modalities):
                 continue
-            repeats = task.protocol.get("repeats_for", {}).get(name)
+            repeats = None  # each card's budget, as `graspbench evaluate` uses it
             start = time.perf_counter()
             record = evaluate(est, task, ds, jobs=jobs, repeats=repeats, split_store=store)
             took = time.perf_counter() - start

@@ -24,8 +24,8 @@ import numpy as np
 import pyarrow.parquet as pq
 
 import graspbench
-from graspbench import schema
-from graspbench.synthetic import write_synthetic_dataset
+from graspbench.data import schema
+from graspbench.data.synthetic import write_synthetic_dataset
 
 CACHE = Path(__file__).parent / ".cache"
 BASE_EPISODES, COPIES = 125, 80

@@ -30,7 +30,7 @@ from baselines.adaboost import AdaBoostStability
 from baselines.hmm import HMMStability
 from baselines.klr import KernelLogisticRegression, KLRStability
 from baselines.svm import SVMStability
-from graspbench.synthetic import write_synthetic_dataset
+from graspbench.data.synthetic import write_synthetic_dataset
 
 
 def per_grasp_ms(predictor, ds, n: int = 60) -> float:

@@ -28,7 +28,8 @@ from dataclasses import replace
 from multiprocessing import get_context
 from pathlib import Path
 
-from graspbench.recording import RecordRequest
+from graspbench.rigs import RecordRequest
+from recorders.pybullet_rig.config import PyBulletRigConfig
 from recorders.pybullet_rig.recipes import get_recipe
 from recorders.pybullet_rig.recorder import _write, run_and_save, simulate
 
@@ -61,7 +62,7 @@ def main() -> None:
 
         request = RecordRequest(out=work / "dataset", progress=False)
         start = time.perf_counter()
-        _write(work / "dataset", list(range(n)), one, recipe, request)
+        _write(work / "dataset", list(range(n)), one, recipe, request, PyBulletRigConfig())
         t_write = time.perf_counter() - start
 
         two = work / "two"

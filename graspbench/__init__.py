@@ -1,21 +1,22 @@
 """graspbench: grasp stability prediction from touch, proprioception and pose.
 
-The core: the grasp-episode schema on LeRobot datasets (:mod:`graspbench.schema`), the writer
+The core: the grasp-episode schema on LeRobot datasets (:mod:`graspbench.data.schema`), the writer
 and loader, validation, the predictor contract, the registry and the CLI. Rigs live in
 ``recorders``, reference predictors in ``baselines``, results in ``leaderboard``; this package
 never imports them by name.
 """
 
-from graspbench.check import check_predictor
-from graspbench.dataset import GraspDataset, Ragged, load
+from graspbench.predictors.checks import check_predictor
+from graspbench.data.dataset import GraspDataset, Ragged
+from graspbench.hub.resolve import load
 from graspbench.errors import DatasetError, GraspbenchError, ModalityError, RegistryError, SchemaError
-from graspbench.hand import HandDescription, PadSpec, sdh_hand
-from graspbench.predictor import PredictorCard
-from graspbench.registry import available_predictors, resolve_predictor
-from graspbench.validate import validate
-from graspbench.writer import EpisodeMeta, GraspDatasetWriter
+from graspbench.data.hand import HandDescription, PadSpec, sdh_hand
+from graspbench.predictors.contract import PredictorCard
+from graspbench.predictors.registry import available_predictors, resolve_predictor
+from graspbench.data.validate import validate
+from graspbench.data.writer import EpisodeMeta, GraspDatasetWriter
 
-__version__ = "0.1.0"
+from graspbench.version import __version__
 
 __all__ = [
     "DatasetError",

@@ -5,6 +5,6 @@ Layout (written by ``graspbench submit``, read by ``graspbench leaderboard build
     leaderboard/records/<task name>-v<version>/<predictor name>-<predictor version>.json
     leaderboard/tasks/<task name>-v<version>.json    # definitions of tasks that graspbench does not ship
 
-The code that files, verifies and renders them lives in ``graspbench.submit``, ``graspbench.verify``
-and ``graspbench.site``; this folder holds data only.
+The code that files, verifies and renders them lives in ``leaderboard.submit``, ``leaderboard.signing``
+and ``leaderboard.site``; this folder holds data only.
 """

@@ -1,7 +1,7 @@
 """One interface for every rig, simulated or real: what a recording loop drives.
 
 A :class:`Rig` connects, describes its hand (the core schema's
-:class:`~graspbench.hand.HandDescription`) and its safe ranges (:class:`Limits`), reads the
+:class:`~graspbench.data.hand.HandDescription`) and its safe ranges (:class:`Limits`), reads the
 latest synchronised :class:`RigFrame` (every stream with its own timestamp) and takes commands.
 The PyBullet rig (:mod:`recorders.pybullet_rig.live`) and the network rig
 (:mod:`recorders.net.client`, hardware behind a bridge) both implement it; a recording loop
@@ -20,7 +20,7 @@ Commands are small dicts, one action each, checked by :func:`check_command` befo
 
 Examples
 --------
->>> from graspbench.hand import sdh_hand
+>>> from graspbench.data.hand import sdh_hand
 >>> limits = Limits(joints={"preshape": (0.0, 1.5708)}, workspace=((-1, -1, 0), (1, 1, 1)), max_torque=5.0)
 >>> check_command({"preshape": 2.0}, limits)
 Traceback (most recent call last):
@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from graspbench.errors import GraspbenchError
-from graspbench.hand import HandDescription
+from graspbench.data.hand import HandDescription
 
 STREAMS = ("tactile", "joints", "wrist", "object")
 N_FLEXION = 6

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+import graspbench
+
 SEED = int(os.environ.get("GRASPBENCH_TEST_SEED", "0"))
 
 
@@ -45,7 +47,7 @@ def seed() -> int:
 @pytest.fixture(scope="session")
 def synthetic_root(tmp_path_factory, seed) -> Path:
     """A 36-episode synthetic dataset written once per session through lerobot. Never modify it."""
-    from graspbench.synthetic import write_synthetic_dataset
+    from graspbench.data.synthetic import write_synthetic_dataset
 
     root = tmp_path_factory.mktemp("datasets") / "synthetic"
     write_synthetic_dataset(root, n_episodes=36, seed=seed)
@@ -67,3 +69,26 @@ def tree_digest(root: Path) -> dict[str, str]:
         if path.is_file():
             out[str(path.relative_to(root))] = hashlib.sha256(path.read_bytes()).hexdigest() + f"@{path.stat().st_mtime_ns}"
     return out
+
+
+def record_rig(tmp_path_factory, name, **kw) -> graspbench.GraspDataset:
+    """A PyBullet recording of ``sim-hierarchy-v1`` made once per test run, whatever the number of
+    pytest-xdist workers: the first worker to ask records it, the others wait for it and read it."""
+    from filelock import FileLock
+
+    from graspbench.rigs import record_once
+
+    base = tmp_path_factory.getbasetemp()
+    shared = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "shared-recordings"
+    shared.mkdir(parents=True, exist_ok=True)
+    out = shared / name
+    with FileLock(str(out) + ".lock"):
+        record_once("pybullet", out, progress=False, recipe="sim-hierarchy-v1", workers=2, **kw)
+    return graspbench.load(out)
+
+
+@pytest.fixture(scope="session")
+def mixed(tmp_path_factory):
+    """80 balanced episodes over all five objects, three scales and three strategies (several rooms' tests)."""
+    pytest.importorskip("pybullet")
+    return record_rig(tmp_path_factory, "mixed-80", episodes=80, seed=11)

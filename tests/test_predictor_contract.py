@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import graspbench
-from graspbench.registry import available_predictors, resolve_predictor
+from graspbench.predictors.registry import available_predictors, resolve_predictor
 
 EXAMPLE = f"{Path(__file__).parents[1] / 'examples' / 'total_pressure.py'}:TotalPressure"
 SPECS = [*available_predictors(), EXAMPLE]

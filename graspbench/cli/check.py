@@ -12,9 +12,9 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from graspbench.check import check_predictor
-    from graspbench.dataset import load
-    from graspbench.registry import resolve_predictor
+    from graspbench.predictors.checks import check_predictor
+    from graspbench.hub.resolve import load
+    from graspbench.predictors.registry import resolve_predictor
 
     cls = resolve_predictor(args.predictor)
     dataset = load(args.dataset) if args.dataset else None

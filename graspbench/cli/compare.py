@@ -12,8 +12,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from graspbench.metrics import METRICS
-    from graspbench.records import compare_table, load, rescore
+    from graspbench.harness.metrics import METRICS
+    from graspbench.harness.results import compare_table, load, rescore
     from graspbench.errors import TaskError
 
     if args.metric and args.metric not in METRICS:

@@ -21,8 +21,8 @@ def source_text(entry) -> str:
 
 
 def run(args) -> int:
-    from graspbench.catalogue import entries
-    from graspbench.download import cached_copy
+    from graspbench.hub.catalogue import entries
+    from graspbench.hub.download import cached_copy
 
     catalogue = entries()
     if args.json:

@@ -17,7 +17,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from graspbench.download import download
+    from graspbench.hub.download import download
 
     path = download(args.spec, revision=args.revision, to=args.to, regenerate=args.regenerate, workers=args.workers,
                     progress=args.progress)

@@ -42,10 +42,10 @@ def _params(pairs: list[str]) -> dict:
 
 
 def run(args) -> int:
-    from graspbench.evaluate import evaluate
-    from graspbench.records import main_score
-    from graspbench.registry import make_predictor
-    from graspbench.tasks import get_task
+    from graspbench.harness.evaluate import evaluate
+    from graspbench.harness.results import main_score
+    from graspbench.predictors.registry import make_predictor
+    from graspbench.harness.tasks import get_task
 
     predictor = make_predictor(args.predictor, **_params(args.set))
     task = get_task(args.task)

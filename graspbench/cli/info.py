@@ -57,9 +57,9 @@ def _entry(args) -> int | None:
     """Describe a catalogued dataset that is not (yet) here; None when ``path`` is a folder or cached."""
     from pathlib import Path
 
-    from graspbench.catalogue import find_entry
+    from graspbench.hub.catalogue import find_entry
     from graspbench.cli.datasets import source_text
-    from graspbench.download import cached_copy
+    from graspbench.hub.download import cached_copy
 
     entry = None if Path(args.path).is_dir() else find_entry(args.path)
     if entry is None or cached_copy(entry.id):
@@ -74,7 +74,7 @@ def _entry(args) -> int | None:
 
 
 def run(args) -> int:
-    from graspbench.dataset import load
+    from graspbench.hub.resolve import load
 
     described = _entry(args)
     if described is not None:

@@ -13,8 +13,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from graspbench.plots import plot_records
-    from graspbench.records import load
+    from graspbench.harness.plots import plot_records
+    from graspbench.harness.results import load
 
     for path in plot_records([load(p) for p in args.records], args.out, fmt=args.format):
         print(path)

@@ -11,7 +11,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from graspbench.registry import available_predictors, resolve_predictor
+    from graspbench.predictors.registry import available_predictors, resolve_predictor
 
     registry = available_predictors()
     if not registry:

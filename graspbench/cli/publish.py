@@ -14,7 +14,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from graspbench.publish import publish
+    from graspbench.hub.publish import publish
 
     print(publish(args.path, args.repo_id, private=args.private, message=args.message))
     return 0

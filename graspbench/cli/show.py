@@ -15,8 +15,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from graspbench.dataset import load
-    from graspbench.show import episode_figure, summary_figure
+    from graspbench.hub.resolve import load
+    from graspbench.data.figures import episode_figure, summary_figure
 
     ds = load(args.path)
     if args.summary:

@@ -14,13 +14,13 @@ def add_arguments(parser) -> None:
     parser.add_argument("--json", action="store_true", help="print the task definitions as JSON")
 
 
-def _protocol(p: dict) -> str:
-    keys = ("repeats", "outer", "inner", "folds", "test_size", "group_by", "sizes_per_class")
-    return p["kind"] + " " + " ".join(f"{k}={p[k]}" for k in keys if k in p)
+def _protocol(protocol) -> str:
+    p = protocol.to_dict()
+    return p.pop("kind") + " " + " ".join(f"{k}={v}" for k, v in p.items() if not isinstance(v, dict))
 
 
 def run(args) -> int:
-    from graspbench.tasks import TASKS, get_task, resolve_data, split_path
+    from graspbench.harness.tasks import TASKS, get_task, resolve_data, split_path
 
     tasks = [get_task(args.task)] if args.task else list(TASKS.values())
     if args.json:

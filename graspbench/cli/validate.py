@@ -14,7 +14,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from graspbench.validate import iter_problems
+    from graspbench.data.validate import iter_problems
 
     count = 0
     for problem in iter_problems(args.path):

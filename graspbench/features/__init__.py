@@ -1,9 +1,11 @@
-"""Features every predictor can use, as scikit-learn transformers over grasp episodes.
+"""scikit-learn transformers from grasp episodes to feature arrays, for every predictor to use.
 
-- :mod:`.moments`: tactile image moments (thesis eq. 3.5) and the normalised central moments of
-  chapter 4.2.1, per pad, with the joint angles, for the final frame or every frame.
-- :mod:`.pose`: the object-relative hand pose and the approach angle to gravity (chapter 4).
-- :mod:`.sequence`: scaling and PCA for frame sequences, fitted on training episodes only.
+:class:`MomentFeatures` (thesis eq. 3.5 and chapter 4's central moments, with the joints),
+:class:`PoseFeatures` (object-relative hand pose), :class:`SequenceScaler` and
+:class:`SequencePCA` for frame sequences, and table 5.1's grasp variables
+(:mod:`graspbench.features.grasp_variables`).
+
+May import: graspbench.data, graspbench.sensing, graspbench.errors, graspbench.utils.
 """
 
 from graspbench.features.moments import MomentFeatures, central_moments, raw_moments

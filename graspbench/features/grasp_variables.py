@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspbench import schema
+from graspbench.data import schema
 from graspbench.features.moments import central_moments
 from graspbench.features.pose import relative_pose
 
@@ -130,7 +130,7 @@ def _widths(block: str, X) -> tuple[int, ...]:
 
 def spatial_pressure(X) -> dict[str, np.ndarray]:
     """pG (6: xx, yy, zz, xy, xz, yz), pC (3) and aNV (3) in the wrist frame; zeros without pressure."""
-    from graspbench.kinematics import texel_geometry
+    from graspbench.sensing.kinematics import texel_geometry
 
     hand = X.hand
     images = X.final_frames([schema.tactile_key(p) for p in hand.pad_names] + [schema.STATE])

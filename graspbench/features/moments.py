@@ -21,7 +21,7 @@ from functools import lru_cache
 import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin
 
-from graspbench import schema
+from graspbench.data import schema
 
 
 @lru_cache(maxsize=16)
@@ -67,7 +67,7 @@ def central_moments(images: np.ndarray, pitch_m: float | None = None) -> np.ndar
 
 
 class MomentFeatures(TransformerMixin, BaseEstimator):
-    """Per-pad moments with the joint angles, from a :class:`~graspbench.dataset.GraspDataset`.
+    """Per-pad moments with the joint angles, from a :class:`~graspbench.data.dataset.GraspDataset`.
 
     Parameters
     ----------

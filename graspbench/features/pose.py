@@ -13,26 +13,8 @@ from __future__ import annotations
 import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin
 
-from graspbench import schema
-
-
-def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    ax, ay, az, aw = a.T
-    bx, by, bz, bw = b.T
-    return np.stack([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz], axis=1)
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    # np.cross costs tens of microseconds of axis bookkeeping per call; this is the same product.
-    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
-
-
-def _rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    u, w = q[:, :3], q[:, 3:4]
-    t = 2 * _cross(u, v)
-    return v + w * t + _cross(u, t)
+from graspbench.data import schema
+from graspbench.sensing.quaternions import qmul, rotate
 
 
 def relative_pose(hand: np.ndarray, obj: np.ndarray) -> np.ndarray:
@@ -40,8 +22,8 @@ def relative_pose(hand: np.ndarray, obj: np.ndarray) -> np.ndarray:
     q_obj = obj[:, 3:] / np.linalg.norm(obj[:, 3:], axis=1, keepdims=True)
     q_hand = hand[:, 3:] / np.linalg.norm(hand[:, 3:], axis=1, keepdims=True)
     inv = q_obj * np.array([-1, -1, -1, 1.0])
-    pos = _rotate(inv, hand[:, :3] - obj[:, :3])
-    q = _qmul(inv, q_hand)
+    pos = rotate(inv, hand[:, :3] - obj[:, :3])
+    q = qmul(inv, q_hand)
     q *= np.where(q[:, 3:] < 0, -1.0, 1.0)  # q and -q are one orientation
     return np.concatenate([pos, q], axis=1)
 
@@ -49,7 +31,7 @@ def relative_pose(hand: np.ndarray, obj: np.ndarray) -> np.ndarray:
 def approach_angle(hand: np.ndarray) -> np.ndarray:
     """Angle (rad) between the palm's approach axis (its z) and gravity (world -z)."""
     q = hand[:, 3:] / np.linalg.norm(hand[:, 3:], axis=1, keepdims=True)
-    z = _rotate(q, np.tile([0.0, 0.0, 1.0], (len(q), 1)))
+    z = rotate(q, np.tile([0.0, 0.0, 1.0], (len(q), 1)))
     return np.arccos(np.clip(-z[:, 2], -1, 1))
 
 

@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from graspbench.hand import HandDescription
+from graspbench.data.hand import HandDescription
 from recorders.net import wire
 from recorders.rig import CommandError, Limits, Rig, RigError, RigFrame, check_command
 

@@ -12,14 +12,18 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from graspbench.errors import DatasetError
-from graspbench.recording import RecordRequest
+from graspbench.rigs import RecordRequest
+
+if TYPE_CHECKING:  # the config imports this module when it records
+    from recorders.net.config import NetRigConfig
 
 TELEOPS = ("keyboard",)
 
 
-def record(request: RecordRequest) -> Path | None:
+def record(request: RecordRequest, config: NetRigConfig) -> Path | None:
     from recorders.net.bridge import TOKEN_ENV
     from recorders.net.client import NetRig
     from recorders.teleop.keys import TerminalKeyboardTeleop, TerminalKeyboardTeleopConfig
@@ -28,22 +32,22 @@ def record(request: RecordRequest) -> Path | None:
 
     if request.out is None:
         raise DatasetError("--rig net records into --out PATH")
-    if not request.address:
+    if not config.address:
         raise DatasetError("--rig net needs --address HOST:PORT of a bridge (python -m recorders.net.bridge)")
-    teleop = request.teleop or "keyboard"
+    teleop = config.teleop or "keyboard"
     if teleop not in TELEOPS:
         raise DatasetError(f"--teleop {teleop}: known {', '.join(TELEOPS)}")
-    if request.token_file:
+    if config.token_file:
         try:
-            token = Path(request.token_file).read_text().strip()
+            token = Path(config.token_file).read_text().strip()
         except OSError as exc:
-            raise DatasetError(f"{request.token_file}: unreadable token file ({exc.strerror})") from None
+            raise DatasetError(f"{config.token_file}: unreadable token file ({exc.strerror})") from None
     else:
         token = os.environ.get(TOKEN_ENV, "")
     if not token:
         raise DatasetError(f"--rig net: no token (--token-file or ${TOKEN_ENV}); the bridge refuses clients without it")
-    robot = GraspRigRobot(GraspRigRobotConfig(rig=NetRig(request.address, token=token)))
+    robot = GraspRigRobot(GraspRigRobotConfig(rig=NetRig(config.address, token=token)))
     keys = TerminalKeyboardTeleop(TerminalKeyboardTeleopConfig())
     config = SessionConfig(out=Path(request.out), objects=tuple(request.objects) or ("object",),
-                           per_object=request.episodes or 10, rig_name="net", extra={"bridge": request.address})
+                           per_object=request.episodes or 10, rig_name="net", extra={"bridge": config.address})
     return run_session(robot, keys, config)

@@ -22,7 +22,7 @@ from scipy.spatial.transform import Rotation
 from scipy.stats import vonmises_fisher
 
 from recorders.pybullet_rig.objects import ObjectSpec
-from recorders.pybullet_rig.strategies import PALM_TOP, palm_frame, support
+from recorders.pybullet_rig.grasp_plan import PALM_TOP, palm_frame, support
 
 
 @dataclass(frozen=True)

@@ -18,10 +18,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from graspbench.hand import HandDescription
+from graspbench.data.hand import HandDescription
 from recorders.pybullet_rig import quat
 from recorders.pybullet_rig.objects import thesis_object
-from recorders.pybullet_rig.strategies import GraspPlan
+from recorders.pybullet_rig.grasp_plan import GraspPlan
 from recorders.pybullet_rig.trial import OBJECT_GROUP, OutcomeTest, TrialSettings, _label, _outcome, _Sim
 from recorders.rig import CommandError, Limits, Rig, RigFrame, check_command
 
@@ -61,7 +61,7 @@ class LivePyBulletRig(Rig):
         return hand_description()
 
     def limits(self) -> Limits:
-        from graspbench.kinematics import joint_limits
+        from graspbench.sensing.kinematics import joint_limits
 
         if self._limits is None:  # asked for at every command (by the bridge and by send): build it once
             self._limits = Limits(joints=joint_limits(self.describe()), workspace=((-0.5, -0.5, -0.2), (0.5, 0.5, 0.6)),

@@ -6,7 +6,7 @@
 - epsilon_cmc: distance between the centroid of the contacts and the object's centre of mass.
 
 A grasp is analytically stable when all three are within thresholds (parameters; the thesis set
-them experimentally; the thresholds live in :mod:`graspbench.analytic`, so the core can read
+them experimentally; the thresholds live in :mod:`graspbench.data.analytic`, so the core can read
 the label from a recording).
 """
 

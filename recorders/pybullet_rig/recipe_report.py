@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from graspbench.dataset import load
-from graspbench.validate import validate
+from graspbench import load
+from graspbench.data.validate import validate
 from recorders.pybullet_rig.trial import STAGES_IN_ORDER
 
 # Thesis table 3.11 as the thesis text keeps it (the PDF's extraction lost the other rows), and its prose.
@@ -69,7 +69,7 @@ def summarise(root: Path, seconds: int | None) -> dict:
 
 def _task_positives(eps) -> dict[str, int]:
     """Positives per task label (hand-over, pouring, dishwashing) for a recording with task labels."""
-    from graspbench.schema import TASK_NAMES
+    from graspbench.data.schema import TASK_NAMES
 
     labels = np.stack(eps["task_labels"].to_numpy())
     if (labels < 0).all():

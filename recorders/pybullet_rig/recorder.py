@@ -25,17 +25,21 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, replace
 from multiprocessing import get_context
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from graspbench import contacts, lift_poses
+from graspbench.data import contacts, lift_poses
 from graspbench.errors import DatasetError, GraspbenchError
-from graspbench.recording import RecordRequest, work_folder
-from graspbench.validate import validate
-from graspbench.writer import EpisodeMeta, GraspDatasetWriter
+from graspbench.rigs import RecordRequest, work_folder
+from graspbench.data.validate import validate
+from graspbench.data.writer import EpisodeMeta, GraspDatasetWriter
 from recorders.pybullet_rig.recipes import FILE_SUFFIXES, Recipe, get_recipe
 from recorders.pybullet_rig.sim_hand import hand_description
 from recorders.pybullet_rig.strategies import plan_grasp
+
+if TYPE_CHECKING:  # the config imports this module when it records
+    from recorders.pybullet_rig.config import PyBulletRigConfig
 
 log = logging.getLogger(__name__)
 DEFAULT_RECIPE = "sim-hierarchy-v1"  # pinned: the shipped tasks' dataset, and balanced overall (a small demo works)
@@ -196,9 +200,9 @@ class _Progress:
         self.bar.close()
 
 
-def _effective_recipe(request: RecordRequest) -> Recipe:
+def effective_recipe(request: RecordRequest, config: PyBulletRigConfig) -> Recipe:
     try:
-        recipe = get_recipe(request.recipe or DEFAULT_RECIPE)
+        recipe = get_recipe(config.recipe or DEFAULT_RECIPE)
     except (KeyError, ValueError) as exc:
         raise DatasetError(str(exc).strip("'\"")) from None
     files = [o for o in request.objects if o.lower().endswith(FILE_SUFFIXES)]
@@ -206,14 +210,14 @@ def _effective_recipe(request: RecordRequest) -> Recipe:
         missing = [f for f in files if not Path(f).is_file()]
         if missing:
             raise DatasetError(f"{missing[0]}: no such object file")
-        combos = [(str(Path(f).resolve()), s, st) for st in (request.strategies or ("spherical",))
-                  for s in (request.scales or (1.0,)) for f in files]
+        combos = [(str(Path(f).resolve()), s, st) for st in (config.strategies or ("spherical",))
+                  for s in (config.scales or (1.0,)) for f in files]
         return replace(recipe, name=f"{recipe.name}+files", combos=tuple(combos))
-    if request.objects or request.scales or request.strategies:
+    if request.objects or config.scales or config.strategies:
         combos = [c for c in recipe.combos
                   if (not request.objects or c[0] in request.objects)
-                  and (not request.scales or c[1] in request.scales)
-                  and (not request.strategies or c[2] in request.strategies)]
+                  and (not config.scales or c[1] in config.scales)
+                  and (not config.strategies or c[2] in config.strategies)]
         if not combos:
             raise DatasetError(f"recipe {recipe.id}: no (object, scale, strategy) left after the --objects/--scales/--strategies filters")
         recipe = replace(recipe, combos=tuple(combos))
@@ -225,23 +229,20 @@ def _manifest(recipe: Recipe, request: RecordRequest, n: int, balanced: bool) ->
             "episodes": n, "balanced": balanced, "settings": repr(recipe.settings)}
 
 
-def episode_count(recipe: Recipe, request: RecordRequest) -> int:
+def episode_count(recipe: Recipe, request: RecordRequest, config: PyBulletRigConfig) -> int:
     """``--episodes``, else the thesis' size with ``--thesis-size``, else the recipe's default."""
     if request.episodes:
         return request.episodes
-    return recipe.thesis_episodes if request.thesis_size and recipe.thesis_episodes else recipe.default_episodes
+    return recipe.thesis_episodes if config.thesis_size and recipe.thesis_episodes else recipe.default_episodes
 
 
-def record(request: RecordRequest) -> Path | None:
-    """Record a dataset as ``request`` says (see the module docstring), or print the fidelity report."""
-    recipe = _effective_recipe(request)
-    if request.fidelity:
-        from recorders.pybullet_rig.fidelity import fidelity_report, format_report
-
-        print(format_report(fidelity_report(recipe, request.seed, request.fidelity, progress=request.progress)))
-        return None
-    n = episode_count(recipe, request)
-    balanced = recipe.balanced if request.balanced is None else request.balanced
+def record(request: RecordRequest, config: PyBulletRigConfig) -> Path | None:
+    """Record a dataset as ``request`` and ``config`` say (see the module docstring)."""
+    recipe = effective_recipe(request, config)
+    if request.out is None:
+        raise DatasetError("--out is required (unless --fidelity N only reports)")
+    n = episode_count(recipe, request, config)
+    balanced = recipe.balanced if config.balanced is None else config.balanced
     if n < 1 or (balanced and n < 2):
         raise DatasetError(f"--episodes {n}: need at least {2 if balanced else 1}")
     out = Path(request.out)
@@ -265,12 +266,12 @@ def record(request: RecordRequest) -> Path | None:
 
     done = _scan(trials)
     progress = _Progress(request.progress)
-    workers = 1 if request.gui else max(1, request.workers)
+    workers = 1 if config.gui else max(1, config.workers)
     try:
-        kept = _run(recipe, request, n, balanced, trials, done, progress, workers)
+        kept = _run(recipe, request, config, n, balanced, trials, done, progress, workers)
     finally:
         progress.close()
-    path = _write(out, kept, trials, recipe, request)
+    path = _write(out, kept, trials, recipe, request, config)
     shutil.rmtree(work)
     return path
 
@@ -291,7 +292,7 @@ def _short_group(done, n, prefix, recipe, groups) -> str:
     return "of one class"
 
 
-def _run(recipe, request, n, balanced, trials, done, progress, workers) -> list[int]:
+def _run(recipe, request, config, n, balanced, trials, done, progress, workers) -> list[int]:
     groups = balance_groups(recipe)
     executor = None
     client = None
@@ -304,11 +305,11 @@ def _run(recipe, request, n, balanced, trials, done, progress, workers) -> list[
                 short = _short_group(done, n, prefix, recipe, groups)
                 raise DatasetError(f"gave up after {prefix} trials: too few {short} for a balanced set of {n}")
             batch = _next_batch(done, n, balanced, prefix, 2 * workers, recipe.group, groups)
-            if request.scheduler:
+            if config.scheduler:
                 if client is None:
                     from distributed import Client
 
-                    client = Client(request.scheduler)
+                    client = Client(config.scheduler)
                 futures = client.map(run_and_save, [recipe] * len(batch), [request.seed] * len(batch), batch,
                                      [str(trials)] * len(batch), pure=False)
                 from distributed import as_completed as dask_completed
@@ -320,9 +321,9 @@ def _run(recipe, request, n, balanced, trials, done, progress, workers) -> list[
                 futures = [executor.submit(run_and_save, recipe, request.seed, i, str(trials)) for i in batch]
                 results = (f.result() for f in as_completed(futures))
             else:
-                if request.gui:
+                if config.gui:
                     _client(gui=True)
-                results = (_inline(recipe, request, i, trials) for i in batch)
+                results = (_inline(recipe, request, config, i, trials) for i in batch)
             for index, label, contact, _ in results:
                 done[index] = label if contact and label != "failed" else "skip"
                 progress.update(done)
@@ -333,8 +334,8 @@ def _run(recipe, request, n, balanced, trials, done, progress, workers) -> list[
             client.close()
 
 
-def _inline(recipe, request, index, trials):
-    if request.gui:
+def _inline(recipe, request, config, index, trials):
+    if config.gui:
         start = time.perf_counter()
         result = simulate(recipe, request.seed, index, gui=True)
         _save(trials / f"{index:07d}.npz", result)
@@ -342,7 +343,8 @@ def _inline(recipe, request, index, trials):
     return run_and_save(recipe, request.seed, index, str(trials))
 
 
-def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: RecordRequest) -> Path:
+def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: RecordRequest,
+           config: PyBulletRigConfig) -> Path:
     tmp = out.with_name(out.name + ".writing")
     shutil.rmtree(tmp, ignore_errors=True)  # a write cut short: the checkpoints are still there
     from tqdm import tqdm
@@ -350,12 +352,12 @@ def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: Re
     from graspbench import __version__
 
     recorded = {"rig": "pybullet", "recipe": recipe.id, "seed": request.seed, "episodes": len(kept),
-                "balanced": recipe.balanced if request.balanced is None else request.balanced,
+                "balanced": recipe.balanced if config.balanced is None else config.balanced,
                 "trials_run": len(_scan(trials)), "graspbench": __version__,
                 "outcome_test": recipe.settings.outcome.kind, "about": recipe.description}
     with GraspDatasetWriter.create(tmp, hand_description(), repo_id=f"local/{out.name}", recorded=recorded,
                                    fps=recipe.settings.physics.fps, robot_type="graspbench_sdh_pybullet") as writer:
-        contacts.write_sensor(tmp, recipe.settings.tactile)
+        contacts.write_sensor(tmp, recipe.settings.tactile.to_params())
         without_contacts = 0
         poses = {}
         for episode, index in enumerate(tqdm(kept, desc="writing episodes", unit="ep", disable=not request.progress)):

@@ -11,10 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from graspbench.hand import HandDescription, sdh_hand
+from graspbench.data.hand import HandDescription, sdh_hand
 from recorders.pybullet_rig import quat
 from recorders.pybullet_rig.ray_bounds import RayBound
-from graspbench.tactile_model import PadContacts, TactileModel, texel_grid
+from graspbench.data.contacts import PadContacts
+from graspbench.sensing.tactile_model import TactileModel, contact_loads, texel_grid
 
 ASSET = Path(__file__).parent / "assets" / "sdh.urdf"
 URDF_POINTER = "package://recorders/pybullet_rig/assets/sdh.urdf"
@@ -125,7 +126,7 @@ class SimHand:
 
         ``bound`` (:func:`~recorders.pybullet_rig.ray_bounds.object_bound` of ``obj``) skips the rays
         that cannot reach it; the images are the same without it, only slower. When ``felt`` is a
-        list, the frame's :class:`~graspbench.tactile_model.PadContacts` is appended to it: what
+        list, the frame's :class:`~graspbench.data.contacts.PadContacts` is appended to it: what
         the sensor-shift track renders through other sensor models.
         """
         p, c = self.p, self.client
@@ -179,4 +180,4 @@ class SimHand:
         contacts = PadContacts(forces, gaps, points, noise_state)
         if felt is not None:
             felt.append(contacts)
-        return dict(zip(self.description.pad_names, model.render_all(pads, contacts.loads(pads, model.skin_m), rng)))
+        return dict(zip(self.description.pad_names, model.render_all(pads, contact_loads(contacts, pads, model.skin_m), rng)))

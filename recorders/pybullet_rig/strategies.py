@@ -29,42 +29,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from recorders.pybullet_rig.grasp_plan import PALM_TOP, GraspPlan, palm_frame, quat_from_matrix, support
 from recorders.pybullet_rig.objects import ObjectSpec
 
-PALM_TOP = 0.04  # palm surface above the wrist frame, along the palm normal (see assets/sdh.urdf)
 PRESHAPES = {"parallel": 0.0, "ball": np.pi / 3, "opposed": np.pi / 2}
-
-
-@dataclass(frozen=True)
-class GraspPlan:
-    strategy: str
-    level: int
-    approach: np.ndarray  # unit vector from the hand towards the object, world frame
-    wrist_position: np.ndarray
-    wrist_quaternion: np.ndarray  # (x, y, z, w)
-    preshape: np.ndarray  # 7 joint angles: six flexion, then the preshape ("7th") joint
-    object_orientation: tuple = (0.0, 0.0, 0.0, 1.0)  # (x, y, z, w) of the object about its centre
-    approach_until_contact: bool = False  # planner: move in along the approach until touching, then back off
-    back_off_m: float = 0.0  # how far to back off after the contact
-
-
-def _quat_from_matrix(m: np.ndarray) -> np.ndarray:
-    return Rotation.from_matrix(m).as_quat()
-
-
-def palm_frame(approach: np.ndarray, closing: np.ndarray) -> np.ndarray:
-    """Rotation whose z is ``approach`` and whose x is ``closing`` made orthogonal to it."""
-    z = approach / np.linalg.norm(approach)
-    x = closing - z * (closing @ z)
-    if np.linalg.norm(x) < 1e-6:
-        x = np.cross(z, [0.0, 1.0, 0.0] if abs(z[1]) < 0.9 else [1.0, 0.0, 0.0])
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
-
-
-def support(mesh_vertices: np.ndarray, direction: np.ndarray) -> float:
-    """How far the object reaches from its centre along ``direction``."""
-    return float(np.max(mesh_vertices @ direction))
 
 
 def _plan(obj: ObjectSpec, vertices, approach, closing, preshape, strategy, level, rng, gap_range, lateral_m):
@@ -73,7 +41,7 @@ def _plan(obj: ObjectSpec, vertices, approach, closing, preshape, strategy, leve
     reach = support(vertices, -approach)
     offset = rotation[:, :2] @ rng.normal(0.0, lateral_m, 2)  # off-centre placement, in the palm plane
     wrist = -approach * (reach + gap + PALM_TOP) + offset
-    return GraspPlan(strategy, level, approach, wrist, _quat_from_matrix(rotation), preshape)
+    return GraspPlan(strategy, level, approach, wrist, quat_from_matrix(rotation), preshape)
 
 
 def _open_fingers(rng) -> np.ndarray:
@@ -151,7 +119,7 @@ def planner(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, 
     target = rot.apply(hyp.face_centre) + rng.normal(0.0, sigma)
     wrist = target - approach * (standoff_m + PALM_TOP)
     preshape = np.append(np.deg2rad([-80.0, 0.0] * 3), PRESHAPES["parallel"])
-    return GraspPlan("planner", 3, approach, wrist, _quat_from_matrix(palm_frame(approach, closing)), preshape,
+    return GraspPlan("planner", 3, approach, wrist, quat_from_matrix(palm_frame(approach, closing)), preshape,
                      object_orientation=tuple(q), approach_until_contact=True, back_off_m=back_off_m + offset)
 
 

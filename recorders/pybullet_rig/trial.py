@@ -26,15 +26,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from graspbench.analytic import QualityThresholds
-from graspbench.writer import EpisodeMeta
+from graspbench.data.analytic import QualityThresholds
+from graspbench.data.writer import EpisodeMeta
 from recorders.pybullet_rig import quat
 from recorders.pybullet_rig.objects import ObjectSpec, create_body
 from recorders.pybullet_rig.quality import grasp_quality
 from recorders.pybullet_rig.ray_bounds import object_bound
 from recorders.pybullet_rig.sim_hand import PALM_COM, SimHand
-from recorders.pybullet_rig.strategies import GraspPlan
-from graspbench.tactile_model import TactileModel
+from recorders.pybullet_rig.grasp_plan import GraspPlan
+from graspbench.sensing.tactile_model import TactileModel
 
 OBJECT_GROUP = 2  # collision filter group of the grasped object; pad rays see nothing else
 
@@ -89,8 +89,8 @@ class TrialResult:
     meta: EpisodeMeta
     analytic_stable: bool
     contact: bool
-    felt: list = field(default_factory=list)  # one PadContacts per frame (graspbench.contacts stores them)
-    lift_poses: dict = field(default_factory=dict)  # tracked poses before and after the lift (graspbench.lift_poses)
+    felt: list = field(default_factory=list)  # one PadContacts per frame (graspbench.data.contacts stores them)
+    lift_poses: dict = field(default_factory=dict)  # tracked poses before and after the lift (graspbench.data.lift_poses)
 
 
 def _relative(hand_pose: np.ndarray, obj_pos, obj_orn) -> tuple[np.ndarray, np.ndarray]:

@@ -30,7 +30,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from graspbench.errors import GraspbenchError
-from graspbench.writer import EpisodeMeta, GraspDatasetWriter
+from graspbench.data.writer import EpisodeMeta, GraspDatasetWriter
 from recorders.pybullet_rig import quat
 from recorders.rig import CommandError, RigError
 
@@ -238,7 +238,7 @@ class OperatorSession:
             if times.exists():
                 (target / STREAMS_DIR).mkdir(exist_ok=True)
                 shutil.copyfile(times, target / STREAMS_DIR / f"episode_{first + i:06d}.npz")
-        from graspbench.validate import validate
+        from graspbench.data.validate import validate
 
         problems = [p for p in validate(target) if "only one class" not in p.message]
         if problems:

@@ -11,7 +11,7 @@ import pytest
 pytest.importorskip("pgmpy")
 
 from baselines.bayesnet import BayesNetStability, learn_network  # noqa: E402
-from graspbench.synthetic import write_synthetic_dataset  # noqa: E402
+from graspbench.data.synthetic import write_synthetic_dataset  # noqa: E402
 
 # A known network over the stability node and three variables: S -> A, S -> B, B -> C.
 TRUE_EDGES = {("S", "A"), ("S", "B"), ("B", "C")}
@@ -100,13 +100,13 @@ def test_the_discretisation_is_fitted_on_training_episodes_only(synthetic):
 
 
 def test_the_harness_scores_the_bn_on_full_and_partial_observation(synthetic):
-    from graspbench.evaluate import evaluate
-    from graspbench.records import main_score
-    from graspbench.tasks import Task
+    from graspbench.harness.evaluate import evaluate
+    from graspbench.harness.results import main_score
+    from graspbench.harness.tasks import Task
 
     ds, _ = synthetic
-    task = Task("bn-partial", 1, "synthetic", protocol={"kind": "holdout", "repeats": 3, "test_size": 0.2, "inner": 2,
-                                                        "partial_modalities": ["object", "pose"]}, main_score="roc_auc")
+    task = Task("bn-partial", 1, "synthetic", protocol={"kind": "holdout", "repeats": 3, "test_size": 0.2, "inner": 2},
+                partial_modalities=("object", "pose"), main_score="roc_auc")
     record = evaluate(BayesNetStability(), task, ds)
     assert record["failed"] == [] and record["run"]["partial_modalities"] == ["object", "pose"]
     partial = record["variant_summary"]["partial_observation"][""]["roc_auc"]["mean"]

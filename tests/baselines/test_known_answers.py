@@ -80,14 +80,14 @@ def test_two_hmm_classifier_separates_sequences_of_two_known_hmms(topology):
 
 @pytest.fixture(scope="module")
 def synthetic_120(tmp_path_factory, seed):
-    from graspbench.synthetic import write_synthetic_dataset
+    from graspbench.data.synthetic import write_synthetic_dataset
 
     return write_synthetic_dataset(tmp_path_factory.mktemp("s120") / "s", n_episodes=120, seed=seed, frames=(2, 3))
 
 
 @pytest.mark.parametrize("cls", [AdaBoostStability, SVMStability, GRUStability])
 def test_baselines_recover_the_synthetic_rule(cls, synthetic_120):
-    """The synthetic episodes' label is a noisy rule of contact strength and closure (graspbench.synthetic)."""
+    """The synthetic episodes' label is a noisy rule of contact strength and closure (graspbench.data.synthetic)."""
     ds = synthetic_120
     scores = cross_val_score(cls(), ds, ds.labels, cv=StratifiedKFold(5, shuffle=True, random_state=0))
     majority = max(ds.labels.mean(), 1 - ds.labels.mean())

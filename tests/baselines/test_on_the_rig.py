@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from sklearn.model_selection import StratifiedKFold, cross_val_score
 
-from graspbench.registry import available_predictors, resolve_predictor
-from tests.baselines.conftest import record_rig
+from graspbench.predictors.registry import available_predictors, resolve_predictor
+from tests.conftest import record_rig
 
 pytest.importorskip("pybullet")
 BASELINES = [n for n in available_predictors() if n in ("adaboost", "svm", "hmm", "klr", "gru")]

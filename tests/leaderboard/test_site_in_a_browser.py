@@ -13,9 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from graspbench.site import build_site, records_in
-from graspbench.submit import submit
-from graspbench.tasks import Task
+from leaderboard.site import build_site, records_in
+from leaderboard.submit import submit
+from graspbench.harness.tasks import Task
 
 ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")

@@ -7,13 +7,14 @@ import pytest
 
 pybullet = pytest.importorskip("pybullet")
 
-from graspbench.hand import sdh_hand  # noqa: E402
+from graspbench.data.hand import sdh_hand  # noqa: E402
 from recorders.pybullet_rig.objects import THESIS_REAL_SHAPES, THESIS_SIMULATED, thesis_object  # noqa: E402
 from recorders.pybullet_rig.recipes import get_recipe  # noqa: E402
 from recorders.pybullet_rig.recorder import simulate  # noqa: E402
 from recorders.pybullet_rig.sim_hand import ASSET, SimHand, hand_description  # noqa: E402
-from recorders.pybullet_rig.strategies import PALM_TOP, GraspPlan, _quat_from_matrix, palm_frame, support  # noqa: E402
-from graspbench.tactile_model import TactileModel  # noqa: E402
+from recorders.pybullet_rig.grasp_plan import PALM_TOP, GraspPlan, palm_frame, support  # noqa: E402
+from recorders.pybullet_rig.grasp_plan import quat_from_matrix as _quat_from_matrix  # noqa: E402
+from graspbench.sensing.tactile_model import TactileModel  # noqa: E402
 from recorders.pybullet_rig.trial import OBJECT_GROUP, TrialSettings, run_trial  # noqa: E402
 
 OPEN = np.deg2rad([-80, 0, -80, 0, -80, 0, 0])
@@ -196,8 +197,8 @@ def test_the_ray_bound_keeps_every_segment_that_meets_the_shape():
 
 
 def test_dataset_kinematics_put_the_pads_where_pybullet_has_them(client):
-    """graspbench.kinematics (yourdfpy on the stored hand description) agrees with the simulation's pads."""
-    from graspbench.kinematics import pad_transforms
+    """graspbench.sensing.kinematics (yourdfpy on the stored hand description) agrees with the simulation's pads."""
+    from graspbench.sensing.kinematics import pad_transforms
     from recorders.pybullet_rig import quat
 
     hand = SimHand(pybullet, client, [0.1, -0.2, 0.3], quat.from_axis_angle([1, 1, 0], 0.8))

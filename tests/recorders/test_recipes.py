@@ -14,12 +14,13 @@ pybullet = pytest.importorskip("pybullet")
 from scipy.spatial.transform import Rotation  # noqa: E402
 
 from graspbench.errors import DatasetError  # noqa: E402
-from graspbench.recording import RecordRequest  # noqa: E402
+from graspbench.rigs import RecordRequest, record  # noqa: E402
+from recorders.pybullet_rig.config import PyBulletRigConfig  # noqa: E402
 from recorders.pybullet_rig import exploration  # noqa: E402
 from recorders.pybullet_rig.objects import thesis_object  # noqa: E402
 from recorders.pybullet_rig.planner import ORIENTATIONS, decompose, hypotheses, planned_grasps, surface_points  # noqa: E402
 from recorders.pybullet_rig.recipes import RECIPE_DIR, get_recipe, read_recipe, shipped  # noqa: E402
-from recorders.pybullet_rig.recorder import episode_count, quotas, record, select  # noqa: E402
+from recorders.pybullet_rig.recorder import episode_count, quotas, select  # noqa: E402
 from recorders.pybullet_rig.strategies import plan_grasp  # noqa: E402
 from recorders.pybullet_rig.trial import OutcomeTest, TrialSettings, run_trial  # noqa: E402
 
@@ -53,7 +54,7 @@ def test_a_copied_recipe_file_records_with_its_edits(tmp_path):
     with pytest.raises(ValueError, match="mine.toml: unknown object 'jug'"):
         read_recipe(copy)
     with pytest.raises(DatasetError, match="nope.toml: no such recipe file"):
-        record(RecordRequest(out=tmp_path / "x", recipe=str(tmp_path / "nope.toml")))
+        record("pybullet", tmp_path / "x", recipe=str(tmp_path / "nope.toml"))
     assert not (tmp_path / "x").exists()
 
 
@@ -175,14 +176,14 @@ def test_a_per_object_balanced_recording_shows_its_balance_in_info(tmp_path, cap
     from graspbench.cli.main import main
 
     out = tmp_path / "pose"
-    record(RecordRequest(out=out, recipe="sim-pose-v1", episodes=8, seed=2, workers=2, progress=False))
+    record("pybullet", out, episodes=8, seed=2, progress=False, recipe="sim-pose-v1", workers=2)
     assert main(["info", str(out), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["labels_by_object"] == {f"{o}@1.00": {"stable": 1, "unstable": 1}
                                            for o in ("box", "cylindrical_bottle", "oval_bottle", "spray_bottle")}
     assert summary["labels_by_strategy"] == {"explore": {"stable": 4, "unstable": 4}}
     assert main(["validate", str(out)]) == 0
-    from graspbench import lift_poses
+    from graspbench.data import lift_poses
 
     assert lift_poses.read(out).index.tolist() == list(range(8))
     assert main(["info", str(out)]) == 0
@@ -191,7 +192,7 @@ def test_a_per_object_balanced_recording_shows_its_balance_in_info(tmp_path, cap
 
 
 def test_every_recipe_has_a_catalogue_entry_that_regenerates_it_at_its_default_size():
-    from graspbench.catalogue import SHIPPED
+    from graspbench.hub.catalogue import SHIPPED
 
     by_recipe = {e.recipe["recipe"]: e for e in SHIPPED if e.recipe.get("rig") == "pybullet"}
     for rid, recipe in shipped().items():
@@ -199,7 +200,7 @@ def test_every_recipe_has_a_catalogue_entry_that_regenerates_it_at_its_default_s
 
 
 def test_lift_poses_are_kept_before_and_after_the_lift(client):
-    from graspbench import lift_poses
+    from graspbench.data import lift_poses
 
     obj = thesis_object("cylindrical_bottle")
     recipe = get_recipe("sim-pose-v1")
@@ -214,16 +215,17 @@ def test_lift_poses_are_kept_before_and_after_the_lift(client):
 
 def test_thesis_size_is_one_flag_away():
     recipe = get_recipe("sim-pose-v1")
-    assert episode_count(recipe, RecordRequest(out=None)) == 160
-    assert episode_count(recipe, RecordRequest(out=None, thesis_size=True)) == 584
-    assert episode_count(recipe, RecordRequest(out=None, thesis_size=True, episodes=10)) == 10
+    thesis = PyBulletRigConfig(thesis_size=True)
+    assert episode_count(recipe, RecordRequest(out=None), PyBulletRigConfig()) == 160
+    assert episode_count(recipe, RecordRequest(out=None), thesis) == 584
+    assert episode_count(recipe, RecordRequest(out=None, episodes=10), thesis) == 10
 
 
 @pytest.mark.slow
 def test_the_v1_recipe_file_still_records_the_published_sim_hierarchy_bytes(tmp_path):
     """sim-hierarchy-v1 (the shipped tasks' data) must not move when recipes or strategies change: about 4 min."""
-    from graspbench.fingerprint import fingerprint
+    from graspbench.data.fingerprint import fingerprint
 
     out = tmp_path / "sim-hierarchy-v1"
-    record(RecordRequest(out=out, recipe="sim-hierarchy-v1", seed=0, workers=2, progress=False))
+    record("pybullet", out, seed=0, progress=False, recipe="sim-hierarchy-v1", workers=2)
     assert fingerprint(out) == "c8611dafe3e7fdd4"  # as recorded in sessions 4 and 5 (docs/sensorshift/table.json)

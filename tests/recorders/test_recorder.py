@@ -16,14 +16,13 @@ pytest.importorskip("pybullet")
 
 import graspbench  # noqa: E402
 from graspbench.errors import DatasetError  # noqa: E402
-from graspbench.recording import RecordRequest, resolve_rig  # noqa: E402
+from graspbench.rigs import record  # noqa: E402
 
 EPISODES, SEED = 8, 3
 
 
 def _record(out, **kw):
-    record = resolve_rig("pybullet")
-    return record(RecordRequest(out=out, recipe="sim-hierarchy-v1", episodes=EPISODES, seed=SEED, progress=False, **kw))
+    return record("pybullet", out, episodes=EPISODES, seed=SEED, progress=False, **{"recipe": "sim-hierarchy-v1", **kw})
 
 
 @pytest.fixture(scope="module")
@@ -103,9 +102,8 @@ def test_a_users_mesh_file_can_be_recorded(tmp_path):
 
     mesh = tmp_path / "capsule.obj"
     mesh.write_text(trimesh.exchange.obj.export_obj(trimesh.creation.capsule(height=0.1, radius=0.03)))
-    record = resolve_rig("pybullet")
-    out = record(RecordRequest(out=tmp_path / "mine", objects=(str(mesh),), strategies=("side",), episodes=2,
-                               balanced=False, progress=False))
+    out = record("pybullet", tmp_path / "mine", objects=(str(mesh),), episodes=2, progress=False, strategies=("side",),
+                 balanced=False)
     ds = graspbench.load(out)
     assert len(ds) == 2 and set(ds.episodes.object_id) == {"capsule@1.00"}
     problems = [str(p) for p in graspbench.validate(out)]
@@ -135,8 +133,8 @@ def test_the_card_of_a_fresh_recording_counts_what_is_in_it(reference):
 
 
 def test_regenerating_a_catalogued_dataset_records_it_from_its_recipe(reference, tmp_path, monkeypatch):
-    from graspbench.download import download
-    from graspbench.fingerprint import fingerprint
+    from graspbench.hub.download import download
+    from graspbench.data.fingerprint import fingerprint
 
     catalogue = tmp_path / "catalogue.json"
     catalogue.write_text(json.dumps([{"name": "tiny-hierarchy", "version": 1, "description": "eight trials",

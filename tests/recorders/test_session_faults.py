@@ -16,7 +16,7 @@ pytest.importorskip("pybullet")
 
 import graspbench  # noqa: E402
 from graspbench.errors import GraspbenchError  # noqa: E402
-from graspbench.validate import validate  # noqa: E402
+from graspbench.data.validate import validate  # noqa: E402
 from recorders.net.bridge import Bridge, _rig  # noqa: E402
 from recorders.net.client import NetRig  # noqa: E402
 from recorders.rig import RigFrame  # noqa: E402

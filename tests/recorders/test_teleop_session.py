@@ -9,7 +9,7 @@ import pytest
 pytest.importorskip("pybullet")
 
 import graspbench  # noqa: E402
-from graspbench.validate import validate  # noqa: E402
+from graspbench.data.validate import validate  # noqa: E402
 from recorders.net.bridge import Bridge, _rig  # noqa: E402
 from recorders.net.client import NetRig  # noqa: E402
 from recorders.rig import CommandError  # noqa: E402

@@ -1,0 +1,50 @@
+"""The content fingerprint of a dataset: what tasks, records and the catalogue pin a dataset by.
+
+It covers ``meta/info.json`` and every data file, by path relative to the root, so a copy anywhere
+(a download, an extracted archive, a Hub snapshot) has the fingerprint of its original. The card,
+statistics and episode index are left out: they are derived from those files.
+
+Examples
+--------
+>>> from graspbench.data.synthetic import write_synthetic_dataset
+>>> import tempfile, shutil, pathlib
+>>> tmp = pathlib.Path(tempfile.mkdtemp())
+>>> _ = write_synthetic_dataset(tmp / "a", n_episodes=4)
+>>> _ = shutil.copytree(tmp / "a", tmp / "b")
+>>> fingerprint(tmp / "a") == fingerprint(tmp / "b")
+True
+"""
+
+from __future__ import annotations
+
+import hashlib
+from functools import lru_cache
+from pathlib import Path
+
+
+
+def disk_state(root: Path) -> tuple:
+    """What a dataset's bytes are identified by cheaply: the paths, sizes and mtimes of its metadata and data files."""
+    files = [root / "meta" / "info.json", *sorted((root / "data").glob("chunk-*/file-*.parquet"))]
+    return (str(root.resolve()), *((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files))
+
+
+
+def fingerprint(root: str | Path) -> str:
+    """sha256 (first 16 hex digits) of ``meta/info.json`` and every data file, in path order.
+
+    Hashed once per on-disk state (paths, sizes, mtimes): a run asks for it several times.
+    """
+    return _fingerprint(disk_state(Path(root)))
+
+
+@lru_cache(maxsize=8)
+def _fingerprint(state: tuple) -> str:
+    root = Path(state[0])
+    h = hashlib.sha256()
+    for path in [root / "meta" / "info.json", *sorted((root / "data").rglob("*.parquet"))]:
+        h.update(str(path.relative_to(root)).encode())
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+    return h.hexdigest()[:16]

@@ -1,0 +1,146 @@
+"""Result records: every fold's predictions with their provenance, scored and re-scorable.
+
+A record is one JSON file (``graspbench/result-v1``). It stores, per unit of the task's splits, the
+test episodes, their labels, the predicted classes and P(stable) (and the same under every
+test-time variant, such as pose noise), the hyperparameters the inner loop chose and the fit and
+predict times, or the failure message. Scores are *derived*: :func:`rescore` recomputes them from
+the stored predictions, so a new metric applies to old records without re-running anything.
+
+Summaries follow the protocol: with several repeats, a repeat's score is the mean of its folds and
+the spread is over repeats; with one repeat, over folds. Learning-curve units are summarised per
+training size (``tag``).
+"""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from graspbench.utils.files import write_text_atomic
+from graspbench.errors import DatasetError
+from graspbench.harness.metrics import METRICS, corrected_ttest, fold_scores, summarise
+
+FORMAT = "graspbench/result-v1"
+
+
+def unit_scores(unit: dict, variant: str | None = None) -> dict[str, float] | None:
+    """Every metric of one unit (``None`` for a failed unit)."""
+    if unit["status"] != "ok":
+        return None
+    pred = unit["variants"][variant] if variant else unit
+    return fold_scores(np.asarray(unit["y"]), np.asarray(pred["pred"]), np.asarray(pred["p"]))
+
+
+def unit_values(record: dict, metric: str, variant: str | None = None) -> np.ndarray:
+    """``metric`` of every unit of ``record`` (or of its ``variant``), in unit order; NaN where a
+    unit failed or the metric is undefined (an AUC on a one-class fold)."""
+    m = METRICS[metric]  # one metric, not every one (:func:`unit_scores`): findings read many of these
+    out = []
+    for u in record["units"]:
+        if u["status"] != "ok":
+            out.append(np.nan)
+            continue
+        pred = u["variants"][variant] if variant else u
+        x = np.asarray(pred["pred"]) if m.needs == "label" else np.asarray(pred["p"], float)
+        out.append(m.fn(np.asarray(u["y"]), x))
+    return np.array(out, float)
+
+
+def _by_repeat(units: list[dict], scores: list[dict | None], metric: str) -> list[float]:
+    per_repeat = defaultdict(list)
+    for u, s in zip(units, scores):
+        if s is not None:
+            per_repeat[u["repeat"]].append(s[metric])
+    if len(per_repeat) > 1:
+        return [float(np.nanmean(v)) for _, v in sorted(per_repeat.items())]
+    return [x for v in per_repeat.values() for x in v]  # one repeat: the spread is over folds
+
+
+def summary(record: dict, variant: str | None = None) -> dict:
+    """``{tag: {metric: {mean, std, low, high, n}}}`` from the stored predictions.
+
+    Learning curves are summarised per training size (their tags); every other protocol over all
+    its units under ``""``, and, where units carry a tag (the object a LOGO fold leaves out), per tag too.
+    """
+    units = record["units"]
+    scores = [unit_scores(u, variant) for u in units]
+    tags = sorted({u["tag"] for u in units if u["tag"]}, key=lambda t: (len(t), t))
+    groups = {} if record["task"]["protocol"].get("kind") == "learning_curve" else {"": list(range(len(units)))}
+    groups.update({tag: [i for i, u in enumerate(units) if u["tag"] == tag] for tag in tags})
+    out = {}
+    for tag, members in groups.items():
+        chosen = [units[i] for i in members]
+        out[tag] = {m: summarise(_by_repeat(chosen, [scores[i] for i in members], m)) for m in METRICS}
+    return out
+
+
+def rescore(record: dict) -> dict:
+    """The record with ``summary`` (and each variant's) recomputed from its predictions."""
+    record = dict(record)
+    record["summary"] = summary(record)
+    variants = sorted({v for u in record["units"] if u["status"] == "ok" for v in u.get("variants", {})})
+    record["variant_summary"] = {v: summary(record, v) for v in variants}
+    record["failed"] = [{"unit": u["unit"], "repeat": u["repeat"], "fold": u["fold"], "message": u["message"]}
+                        for u in record["units"] if u["status"] != "ok"]
+    return record
+
+
+def main_score(record: dict, tag: str | None = None) -> dict:
+    s = record["summary"]
+    return s[tag if tag is not None else next(iter(s))][record["task"]["main_score"]]
+
+
+def save(record: dict, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return write_text_atomic(path, json.dumps(record, indent=1, allow_nan=True))
+
+
+def load(path: str | Path) -> dict:
+    path = Path(path)
+    try:
+        record = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: no such result record") from None
+    except (OSError, ValueError) as exc:
+        raise DatasetError(f"{path}: unreadable result record ({exc})") from None
+    if not isinstance(record, dict) or record.get("format") != FORMAT:
+        raise DatasetError(f"{path}: not a graspbench result record (format {FORMAT!r} expected)")
+    return record
+
+
+def paired(a: dict, b: dict, metric: str | None = None) -> dict:
+    """Corrected resampled t-test of record ``a`` against ``b`` (same task, same splits) on ``metric``."""
+    if a["splits"]["digest"] != b["splits"]["digest"]:
+        raise DatasetError(f"{a['predictor']['name']} and {b['predictor']['name']}: different splits, not comparable")
+    metric = metric or a["task"]["main_score"]
+    sa = {u["unit"]: unit_scores(u) for u in a["units"]}
+    sb = {u["unit"]: unit_scores(u) for u in b["units"]}
+    common = sorted(k for k in sa if sa[k] is not None and sb.get(k) is not None)
+    return corrected_ttest([sa[k][metric] for k in common], [sb[k][metric] for k in common],
+                           test_fraction=a["splits"]["test_fraction"])
+
+
+def compare_table(records: list[dict], metric: str | None = None, alpha: float = 0.05) -> str:
+    """Records of one task, best first; ``*`` marks a significant difference from the best (corrected t-test)."""
+    tasks = {r["task"]["id"] for r in records}
+    if len(tasks) != 1:
+        raise DatasetError(f"records of different tasks cannot be compared: {', '.join(sorted(tasks))}")
+    metric = metric or records[0]["task"]["main_score"]
+    tag = next(iter(records[0]["summary"]))
+    rows = sorted(records, key=lambda r: -np.nan_to_num(r["summary"][tag][metric]["mean"], nan=-np.inf)
+                  * (1 if METRICS[metric].greater_is_better else -1))
+    best = rows[0]
+    lines = [f"task {tasks.pop()}  metric {metric}  (* differs from the best at p<{alpha}, corrected resampled t-test)",
+             f"{'predictor':<28}{'mean':>8}{'std':>8}{'95% interval':>18}{'p vs best':>11}{'failed':>8}"]
+    for r in rows:
+        s = r["summary"][tag][metric]
+        p = "" if r is best else paired(best, r, metric)["p"]
+        mark = "*" if p != "" and p < alpha else " "
+        lines.append(f"{r['predictor']['name']:<28}{s['mean']:>8.3f}{s['std']:>8.3f}"
+                     f"{'[' + format(s['low'], '.3f') + ', ' + format(s['high'], '.3f') + ']':>18}"
+                     f"{'' if p == '' else format(p, '.3g'):>10}{mark}{len(r['failed']):>8}")
+    return "\n".join(lines)

@@ -1,0 +1,140 @@
+"""Statistics that turn result records into a finding's verdict: held, not held or inconclusive.
+
+Scores of resampled splits are not independent (training sets overlap), so every interval here
+uses Nadeau & Bengio's (2003) corrected variance, s^2 (1/J + n_test/n_train), as
+:func:`graspbench.harness.metrics.corrected_ttest` does, with a t distribution on J - 1 degrees of
+freedom. A comparison of two records on the *same* splits is paired per unit; of two records on
+different episodes (level 1 against level 2, say), the two corrected variances add (Welch).
+
+A claim "A > B" is *held* when the one-sided 95 % lower bound of A - B is above 0, *not held* when
+the upper bound is below 0, else *inconclusive*. A claim "A >= B" (at least as good) is a
+non-inferiority test with margin ``delta``: held when the lower bound is above -delta, not held
+when the upper bound is below 0. :func:`margin_test` is the thesis' own test of table 5.2.
+
+Examples
+--------
+>>> e = Estimate.of([0.8, 0.82, 0.78, 0.81, 0.79], test_fraction=0.2)
+>>> round(e.mean, 3), e.n
+(0.8, 5)
+>>> greater(Estimate.of([0.9] * 5 + [0.92], test_fraction=0.2), e).verdict
+'held'
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+HELD, NOT_HELD, INCONCLUSIVE = "held", "not held", "inconclusive"
+ONE_SIDED = 0.95
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A mean score with its corrected standard error over ``n`` resampled units."""
+
+    mean: float
+    se: float
+    n: int
+
+    @classmethod
+    def of(cls, scores, *, test_fraction: float) -> Estimate:
+        v = np.asarray([s for s in scores if s is not None and np.isfinite(s)], float)
+        if not len(v):
+            return cls(float("nan"), float("nan"), 0)
+        ratio = test_fraction / (1 - test_fraction) if len(v) > 1 else 0.0
+        var = v.var(ddof=1) if len(v) > 1 else 0.0
+        return cls(float(v.mean()), float(np.sqrt((1 / len(v) + ratio) * var)), int(len(v)))
+
+    def interval(self, level: float = 0.95) -> tuple[float, float]:
+        half = _t(level, self.n) * self.se
+        return self.mean - half, self.mean + half
+
+    def text(self) -> str:
+        """``mean [low, high]``; the interval is shown clipped to [0, 1], where every score here lives."""
+        low, high = np.clip(self.interval(), 0.0, 1.0)
+        return f"{self.mean:.3f} [{low:.3f}, {high:.3f}]"
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A - B with its one-sided bounds and the verdict of the claim it was asked about."""
+
+    claim: str
+    diff: float
+    se: float
+    df: int
+    low: float  # one-sided 95 % lower bound of A - B
+    high: float  # one-sided 95 % upper bound
+    verdict: str
+
+    def text(self) -> str:
+        return f"{self.claim}: Δ = {self.diff:+.3f} (one-sided 95 % bounds {self.low:+.3f} / {self.high:+.3f}, df {self.df})"
+
+
+def _t(level: float, n: int) -> float:
+    return float(stats.t.ppf(1 - (1 - level) / 2, df=max(n - 1, 1)))
+
+
+def _bounds(diff: float, se: float, df: int) -> tuple[float, float]:
+    q = float(stats.t.ppf(ONE_SIDED, df=max(df, 1)))
+    return diff - q * se, diff + q * se
+
+
+def _difference(a: Estimate | np.ndarray, b: Estimate | np.ndarray, test_fraction: float | None):
+    if isinstance(a, Estimate):  # unpaired: different episodes, the corrected variances add
+        return a.mean - b.mean, float(np.hypot(a.se, b.se)), min(a.n, b.n) - 1
+    d = Estimate.of(np.asarray(a, float) - np.asarray(b, float), test_fraction=test_fraction)
+    return d.mean, d.se, d.n - 1
+
+
+def greater(a, b, *, test_fraction: float | None = None, claim: str = "A > B") -> Comparison:
+    """Is A better than B? ``a``/``b``: two :class:`Estimate` (unpaired) or per-unit scores on the same splits."""
+    diff, se, df = _difference(a, b, test_fraction)
+    low, high = _bounds(diff, se, df)
+    verdict = HELD if low > 0 else NOT_HELD if high < 0 else INCONCLUSIVE
+    return Comparison(claim, diff, se, df, low, high, verdict)
+
+
+def at_least(a, b, *, delta: float = 0.02, test_fraction: float | None = None, claim: str = "A >= B") -> Comparison:
+    """Is A at least as good as B (non-inferiority with margin ``delta``)?"""
+    diff, se, df = _difference(a, b, test_fraction)
+    low, high = _bounds(diff, se, df)
+    verdict = HELD if low > -delta else NOT_HELD if high < 0 else INCONCLUSIVE
+    return Comparison(claim, diff, se, df, low, high, verdict)
+
+
+def combine(verdicts) -> str:
+    """One verdict from several (per object, per task): held if all hold, not held if any fails."""
+    verdicts = list(verdicts)
+    if verdicts and all(v == HELD for v in verdicts):
+        return HELD
+    if any(v == NOT_HELD for v in verdicts):
+        return NOT_HELD
+    return INCONCLUSIVE
+
+
+def wilson(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a proportion k / n."""
+    if n == 0:
+        return float("nan"), float("nan")
+    z = float(stats.norm.ppf(1 - (1 - level) / 2))
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return float(centre - half), float(centre + half)
+
+
+def margin_test(full: np.ndarray, partial: np.ndarray, margin: float = 0.07) -> dict:
+    """The thesis' one-sided Welch t-test of mean(full) - margin > mean(partial) at 0.05 (table 5.2)."""
+    full, partial = np.asarray(full, float), np.asarray(partial, float)
+    if np.ptp(full) == 0 and np.ptp(partial) == 0:  # no spread at all (tiny sets): the t statistic is undefined
+        holds = bool(full[0] - margin > partial[0])
+        return {"t": float("inf") if holds else float("-inf"), "p": 0.0 if holds else 1.0, "accepted": holds}
+    with warnings.catch_warnings():  # one constant sample warns about precision; Welch's test still holds
+        warnings.filterwarnings("ignore", "Precision loss occurred", RuntimeWarning)
+        t = stats.ttest_ind(full - margin, partial, alternative="greater", equal_var=False)
+    return {"t": float(t.statistic), "p": float(t.pvalue), "accepted": bool(t.pvalue < 0.05)}

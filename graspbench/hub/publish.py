@@ -1,0 +1,55 @@
+"""``graspbench publish``: push a validated dataset, with its card, to a Hugging Face Hub dataset repo.
+
+The dataset is validated first, and given a card if it has none (graspbench's writer writes one;
+an existing card is the author's and is uploaded as it is); the upload is
+``huggingface_hub``'s ``create_repo`` + ``upload_folder``, then the tag LeRobot reads a dataset's
+format version from (``v3.0``), as ``LeRobotDataset.push_to_hub`` does. Before any network: a
+dataset that fails validation, a missing token or ``HF_HUB_OFFLINE`` is a one-line error.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from graspbench.data.card import write_card
+from graspbench.errors import DatasetError, GraspbenchError
+from graspbench.data.validate import validate
+
+IGNORE = ["*.recording/*", "*.writing/*", "*.tmp", ".cache/*"]
+
+
+def publish(path: str | Path, repo_id: str, *, private: bool = False, token: str | None = None,
+            message: str = "graspbench publish") -> str:
+    """Upload ``path`` to the dataset repo ``repo_id``; returns the commit URL."""
+    from huggingface_hub import HfApi, constants, get_token
+    from huggingface_hub.errors import HfHubHTTPError, OfflineModeIsEnabled
+
+    path = Path(path)
+    problems = validate(path)
+    if problems:
+        raise DatasetError(f"{path}: not published, it fails validation: {problems[0]}")
+    if constants.HF_HUB_OFFLINE:
+        raise GraspbenchError(f"cannot publish {path} to {repo_id}: HF_HUB_OFFLINE is set")
+    token = token or get_token()
+    if not token:
+        raise GraspbenchError(f"cannot publish {path} to {repo_id}: no Hugging Face token "
+                              f"(`huggingface-cli login` or set HF_TOKEN)")
+    if not (path / "README.md").is_file():
+        write_card(path, name=repo_id)
+    from lerobot.datasets.lerobot_dataset import CODEBASE_VERSION
+
+    api = HfApi(token=token)
+    endpoint = os.environ.get("HF_ENDPOINT", constants.ENDPOINT)
+    try:
+        api.create_repo(repo_id, repo_type="dataset", private=private, exist_ok=True)
+        commit = api.upload_folder(folder_path=path, repo_id=repo_id, repo_type="dataset", commit_message=message,
+                                   ignore_patterns=IGNORE)
+        api.create_tag(repo_id, tag=CODEBASE_VERSION, repo_type="dataset", exist_ok=True)
+    except OfflineModeIsEnabled:
+        raise GraspbenchError(f"cannot publish {path} to {repo_id}: HF_HUB_OFFLINE is set") from None
+    except HfHubHTTPError as exc:
+        raise GraspbenchError(f"the Hub at {endpoint} refused {repo_id}: {str(exc).splitlines()[0]}") from None
+    except OSError as exc:  # requests' ConnectionError is an OSError
+        raise GraspbenchError(f"cannot reach the Hub at {endpoint} to publish {repo_id}: {type(exc).__name__}") from None
+    return str(commit)

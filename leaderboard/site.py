@@ -1,0 +1,194 @@
+"""The leaderboard page: a static site rendered from result records only (``graspbench leaderboard build``).
+
+``index.html`` holds one table per track, as each task's file declares it (its ``[track]`` title,
+in the tracks' order; tasks of no known track under "Other tasks"): a row per predictor, a column per task with the
+main score's mean and 95% interval, the best entry of each task in bold and ``*`` where an entry
+differs from it significantly (the harness's corrected resampled t-test on the same splits), the
+modalities the predictor reads and a link to its card. Every header sorts its table (a few lines
+of inline script). Each (predictor, task) has a page with its card, every metric, the chosen
+hyperparameters, failed folds, provenance, what the sandbox isolated, and its ROC curve, P(stable)
+distributions and reliability diagram (:mod:`graspbench.harness.plots`). Nothing is fetched from the
+internet and nothing needs a server: the files open from disk. Scores are read from the records'
+summaries; the site computes none (the significance marks are the records' own paired test).
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import re
+import shutil
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from graspbench.harness.results import load as load_record
+from graspbench.harness.results import main_score, paired
+from graspbench.harness.tasks import all_tasks, tracks
+
+OTHER = "Other tasks"
+
+
+STYLE = """body{font-family:system-ui,sans-serif;margin:2em;max-width:110em;color:#222}
+table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #ccc;padding:.3em .6em;text-align:right}
+th{background:#f2f2f2;cursor:pointer;user-select:none}td.name,th.name{text-align:left}
+td.best{font-weight:bold}.sig{color:#b00}small{color:#666}img{max-width:32em;margin:.5em;border:1px solid #ddd}"""
+
+SORT = """<script>
+document.querySelectorAll("table.board").forEach(function (table) {
+  table.querySelectorAll("th").forEach(function (th, col) {
+    th.addEventListener("click", function () {
+      var body = table.tBodies[0], rows = Array.from(body.rows);
+      var desc = th.dataset.order !== "desc";
+      rows.sort(function (a, b) {
+        var x = a.cells[col].dataset.sort, y = b.cells[col].dataset.sort;
+        var nx = parseFloat(x), ny = parseFloat(y);
+        var c = (isNaN(nx) || isNaN(ny)) ? String(x).localeCompare(String(y)) : nx - ny;
+        return desc ? -c : c;
+      });
+      rows.forEach(function (r) { body.appendChild(r); });
+      table.querySelectorAll("th").forEach(function (h) { delete h.dataset.order; });
+      th.dataset.order = desc ? "desc" : "asc";
+    });
+  });
+});
+</script>"""
+
+
+def _page(title: str, body: str) -> str:
+    return (f"<!doctype html><html lang=en><head><meta charset=utf-8><title>{html.escape(title)}</title>"
+            f"<style>{STYLE}</style></head><body>{body}</body></html>\n")
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9.-]+", "-", text).strip("-")
+
+
+def _track(record: dict, known: dict) -> str:
+    """The title of the track the record's task declares (its task file's ``[track]``), else "Other tasks"."""
+    track = record["task"].get("track") or ""
+    if not track:  # a record of a task version from before tracks were declared: look its id up
+        task = all_tasks().get(record["task"]["id"])
+        track = task.track if task else ""
+    return known[track].title if track in known else (track or OTHER)
+
+
+def _entry_name(record: dict) -> str:
+    card = record["predictor"]["card"]
+    return f"{card['name']} {card['version']}"
+
+
+def _entry_file(record: dict) -> str:
+    return f"entries/{_slug(record['task']['id'].removeprefix('graspbench/'))}--{_slug(_entry_name(record))}.html"
+
+
+def _marks(records: list[dict]) -> dict[int, str]:
+    """Per record (by id): "best", "*" (differs from the best at p < 0.05) or ""."""
+    ranked = sorted(records, key=lambda r: -np.nan_to_num(main_score(r)["mean"], nan=-np.inf))
+    best = ranked[0]
+    out = {id(best): "best"}
+    for r in ranked[1:]:
+        if r["splits"]["digest"] != best["splits"]["digest"]:  # another dataset version: no paired test
+            out[id(r)] = "other splits"
+            continue
+        p = paired(best, r)["p"]
+        out[id(r)] = "*" if np.isfinite(p) and p < 0.05 else ""
+    return out
+
+
+def _board(track: str, records: list[dict]) -> str:
+    tasks = sorted({r["task"]["id"] for r in records})
+    by_entry: dict[str, dict[str, dict]] = defaultdict(dict)
+    for r in records:
+        by_entry[_entry_name(r)][r["task"]["id"]] = r
+    marks = {}
+    for task in tasks:
+        marks.update(_marks([r for r in records if r["task"]["id"] == task]))
+    metric = records[0]["task"]["main_score"]
+    head = "".join(f"<th title='{html.escape(t)}'>{html.escape(t.removeprefix('graspbench/'))}<br><small>{metric}</small></th>"
+                   for t in tasks)
+    rows = []
+    for entry, per_task in sorted(by_entry.items()):
+        first = next(iter(per_task.values()))
+        cells = []
+        for t in tasks:
+            r = per_task.get(t)
+            if r is None:
+                cells.append("<td data-sort='-1'>&ndash;</td>")
+                continue
+            s = main_score(r)
+            mark = marks[id(r)]
+            sig = {"*": "<span class=sig>*</span>",
+                   "other splits": " <small>(other splits: not compared)</small>"}.get(mark, "")
+            cells.append(f"<td class='{'best' if mark == 'best' else ''}' data-sort='{s['mean']:.6f}'>"
+                         f"<a href='{_entry_file(r)}'>{s['mean']:.3f}</a>{sig}<br>"
+                         f"<small>[{s['low']:.3f}, {s['high']:.3f}]</small></td>")
+        mods = ", ".join(first["predictor"]["card"]["modalities"])
+        rows.append(f"<tr><td class=name data-sort='{html.escape(entry)}'><a href='{_entry_file(first)}'>"
+                    f"{html.escape(entry)}</a></td>{''.join(cells)}<td class=name data-sort='{mods}'>{mods}</td></tr>")
+    return (f"<h2>{html.escape(track)}</h2><table class=board><thead><tr><th class=name>predictor</th>{head}"
+            f"<th class=name>modalities</th></tr></thead><tbody>{''.join(rows)}</tbody></table>")
+
+
+def _entry_page(record: dict, out: Path) -> str:
+    from graspbench.harness.plots import plot_records
+
+    name = _entry_name(record)
+    page = out / _entry_file(record)
+    figures_dir = page.with_suffix("")
+    figures = plot_records([record], figures_dir)
+    card = record["predictor"]["card"]
+    card_rows = "".join(f"<tr><td class=name>{html.escape(k)}</td><td class=name>{html.escape(str(v))}</td></tr>"
+                        for k, v in card.items())
+    summary = next(iter(record["summary"].values()))
+    metric_rows = "".join(f"<tr><td class=name>{m}</td><td>{s['mean']:.4f}</td><td>{s['std']:.4f}</td>"
+                          f"<td>[{s['low']:.4f}, {s['high']:.4f}]</td><td>{s['n']}</td></tr>" for m, s in summary.items())
+    params = defaultdict(int)
+    for u in record["units"]:
+        if u["status"] == "ok":
+            params[json.dumps(u.get("params", {}), sort_keys=True)] += 1
+    param_rows = "".join(f"<tr><td class=name>{html.escape(p)}</td><td>{n}</td></tr>" for p, n in
+                         sorted(params.items(), key=lambda kv: -kv[1]))
+    prov = record.get("provenance", {})
+    sub = record.get("submission", {})
+    imgs = "".join(f"<img alt='{p.stem.rsplit('-', 1)[-1]}' src='{figures_dir.name}/{p.name}'>" for p in figures)
+    body = (f"<p><a href='../index.html'>&larr; leaderboard</a></p><h1>{html.escape(name)}</h1>"
+            f"<p>task <b>{html.escape(record['task']['id'])}</b> on dataset fingerprint "
+            f"<code>{record['dataset']['fingerprint']}</code>, {record['splits']['units']} units over "
+            f"{record['splits']['repeats']} repeats; {len(record['failed'])} failed folds</p>"
+            f"<h2>Figures</h2>{imgs}"
+            f"<h2>Scores</h2><table><tr><th class=name>metric</th><th>mean</th><th>std</th><th>95% interval</th>"
+            f"<th>n</th></tr>{metric_rows}</table>"
+            f"<h2>Card</h2><table>{card_rows}</table>"
+            f"<h2>Chosen hyperparameters</h2><table><tr><th class=name>params</th><th>folds</th></tr>{param_rows}</table>"
+            f"<h2>Provenance</h2><pre>{html.escape(json.dumps({'provenance': prov, 'submission': sub, 'verification': record.get('verification', {}).get('digest')}, indent=1))}</pre>")
+    page.write_text(_page(f"{name} on {record['task']['id']}", body))
+    return str(page)
+
+
+def records_in(folder: str | Path) -> list[dict]:
+    return [load_record(p) for p in sorted(Path(folder).rglob("*.json")) if "tasks" not in p.relative_to(folder).parts]
+
+
+def build_site(records: list[dict], out: str | Path, *, title: str = "graspbench leaderboard") -> Path:
+    """Write the site for ``records`` into ``out`` (replacing an older build there); returns index.html."""
+    out = Path(out)
+    staging = out.with_name(out.name + ".building")
+    shutil.rmtree(staging, ignore_errors=True)
+    (staging / "entries").mkdir(parents=True)
+    known = tracks()
+    grouped: dict[str, list[dict]] = defaultdict(list)
+    for r in records:
+        grouped[_track(r, known)].append(r)
+        _entry_page(r, staging)
+    order = [t.title for t in known.values()] + sorted(set(grouped) - {t.title for t in known.values()} - {OTHER}) + [OTHER]
+    boards = "".join(_board(name, grouped[name]) for name in order if name in grouped)
+    intro = (f"<h1>{html.escape(title)}</h1><p>{len(records)} records. Each cell: mean main score over repeats and its "
+             f"95% interval; <b>bold</b>: the best entry of the task; <span class=sig>*</span>: differs from the best "
+             f"at p &lt; 0.05 (corrected resampled t-test on the same splits). Click a header to sort.</p>")
+    (staging / "index.html").write_text(_page(title, intro + (boards or "<p>No records yet.</p>") + SORT))
+    if out.exists():
+        shutil.rmtree(out)
+    staging.replace(out)
+    return out / "index.html"

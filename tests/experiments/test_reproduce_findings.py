@@ -1,0 +1,116 @@
+"""The reproduction's verdicts on real harness records of the PyBullet rig's grasps."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from graspbench.data.analytic import analytic_labels
+from graspbench.harness.evaluate import evaluate
+from graspbench.harness.statistics import HELD, INCONCLUSIVE, NOT_HELD, combine, wilson
+from graspbench.predictors.registry import make_predictor
+from experiments.reproduce import figures, report
+from experiments.reproduce.findings import (estimate, finding_analytic, finding_pose_noise, finding_pose_touch,
+                                           noise_variant)
+from experiments.reproduce.plan import OBJECTS, POSE_NOISE
+from graspbench.harness.tasks import Task
+
+pytest.importorskip("pybullet")
+
+
+@pytest.fixture(scope="module")
+def klr_records(mixed, tmp_path_factory):
+    """KLR on touch, pose and both over the whole recording, with pose noise, reused for every object."""
+    task = Task("pose-touch-mixed", 1, mixed.root.name, {}, ("tactile", "pose", "joints", "sequence"),
+                {"kind": "rdcv", "repeats": 2, "outer": 5, "inner": 3})
+    store = tmp_path_factory.mktemp("splits")
+    records = {}
+    for variant in ("tactile", "pose", "tactile+pose"):
+        r = evaluate(make_predictor("klr", variant=variant), task, mixed, split_store=store,
+                     pose_noise=list(POSE_NOISE) if variant != "tactile" else None)
+        for o in OBJECTS:
+            records[f"sim-pose-touch-{o}-klr-{variant}"] = r
+    return records
+
+
+def test_the_pose_touch_verdicts_follow_their_per_object_parts(klr_records):
+    f = finding_pose_touch(klr_records)
+    assert f.verdict in (HELD, NOT_HELD, INCONCLUSIVE) and len(f.rows) == len(OBJECTS)
+    assert f.verdict == combine(v for row in f.rows for v in row[-2:])
+    tp = klr_records["sim-pose-touch-box-klr-tactile+pose"]
+    fpr = np.mean([np.mean(np.asarray(u["pred"])[np.asarray(u["y"]) == 0] == 1) for u in tp["units"]])
+    assert f.rows[0][6] == f"{fpr:.3f}"  # the false-positive rate read from the stored predictions
+    assert all(f"{o}: accuracy(touch+pose) >=" in f.statistic for o in OBJECTS)
+
+
+def test_the_pose_noise_verdict_reads_the_noisy_variants_of_the_same_folds(klr_records):
+    f = finding_pose_noise(klr_records)
+    assert f.verdict == combine(row[-1] for row in f.rows)
+    pose = klr_records["sim-pose-touch-box-klr-pose"]
+    top = noise_variant(POSE_NOISE[-1])
+    direct = np.mean([np.mean(np.asarray(u["variants"][top]["pred"]) == np.asarray(u["y"])) for u in pose["units"]])
+    assert estimate(pose, variant=top).mean == pytest.approx(direct)
+    assert len(f.rows[0][1].split(" / ")) == len(POSE_NOISE) + 1
+    if estimate(pose, variant=top).mean >= estimate(pose).mean:  # pose-only did not fall: the finding cannot hold
+        assert f.verdict != HELD
+
+
+def test_table_3_11s_rate_is_counted_from_the_recorded_quality(mixed):
+    f = finding_analytic(mixed)
+    stable = analytic_labels(mixed.episode_field("quality")) == 1
+    k, n = int((mixed.labels[stable] == 0).sum()), int(stable.sum())
+    assert n > 0 and f.rows[-1][0] == "all" and f.rows[-1][2].startswith(f"{k} / {n}")
+    low, high = wilson(k, n)
+    assert f.verdict == (HELD if low > 0.05 else NOT_HELD if high < 0.05 else INCONCLUSIVE)
+
+
+def test_the_report_carries_every_verdict_and_its_figures(klr_records, mixed, tmp_path):
+    findings = [finding_pose_touch(klr_records), finding_pose_noise(klr_records), finding_analytic(mixed)]
+    meta = {"scale": "test", "command": "graspbench reproduce thesis", "date": "today", "version": "0", "git": "abc",
+            "machine": "here", "datasets": [mixed.root.name], "wall_min": 0.1}
+    path = report.write(findings, [], {}, meta, tmp_path)
+    text = path.read_text()
+    for f in findings:
+        assert f"## {f.title} — {report.MARK[f.verdict]}" in text and f"[{f.title}](#{f.id})" in text
+    assert (tmp_path / "findings.json").stat().st_size > 0
+    for png in (figures.pose_touch(klr_records, tmp_path), figures.roc(klr_records, tmp_path),
+                figures.pose_noise(klr_records, tmp_path)):
+        assert png.stat().st_size > 10_000 and f"]({png.name})" in text
+
+
+def _on_mixed(mixed, store, predictor, protocol, modalities=("tactile", "joints", "sequence"), partial=(), **params):
+    task = Task(f"reproduce-{predictor}", 1, mixed.root.name, {}, modalities, protocol, partial_modalities=partial)
+    return evaluate(make_predictor(predictor, **params), task, mixed, split_store=store)
+
+
+def test_one_record_at_every_level_claims_no_trend(mixed, tmp_path):
+    from experiments.reproduce.findings import finding_hierarchy, finding_hmm_topology, finding_known_unknown
+    from experiments.reproduce.plan import hierarchy_tasks
+
+    rdcv = {"kind": "rdcv", "repeats": 2, "outer": 5, "inner": 3}
+    one = {p: _on_mixed(mixed, tmp_path, p, rdcv) for p in ("svm", "adaboost")}
+    nodes = [t.removeprefix("graspbench/").removesuffix("-v1") for tids in hierarchy_tasks().values() for t in tids]
+    same = {f"{n}-{p}": one[p] for n in nodes + ["sim-known-object", "sim-unknown-object", "sim-natural-object",
+                                                 "sim-primitive-to-natural"] for p in one}
+    for f in (finding_hierarchy(same), finding_known_unknown(same)):
+        assert f.verdict == INCONCLUSIVE, f.statistic  # Δ = 0 everywhere: neither held nor reversed
+    same.update({"sim-hierarchy-L1-hmm-lr": one["svm"], "sim-hierarchy-L1-hmm-erg": one["svm"]})
+    assert finding_hmm_topology(same).verdict == HELD  # identical folds: left-to-right is not worse
+
+
+def test_table_5_2s_comparison_pairs_the_bn_and_klr_hold_outs(mixed, tmp_path):
+    from experiments.reproduce.findings import finding_partial
+    from experiments.reproduce.plan import CHAPTER5_TASKS
+
+    holdout = {"kind": "holdout", "repeats": 2, "test_size": 0.25, "inner": 3}
+    mods, partial = ("object", "pose", "joints", "tactile"), ("object", "pose")
+    runs = {"bn": _on_mixed(mixed, tmp_path, "bn", holdout, mods, partial),
+            "klr-full": _on_mixed(mixed, tmp_path, "klr", holdout, mods, partial),
+            "klr-partial": _on_mixed(mixed, tmp_path, "klr", holdout, mods, partial, variant="pose")}
+    for r in runs.values():
+        r["task"]["target"] = "hand_over"  # the thesis row it is printed next to
+    f = finding_partial({f"{name}-{k}": r for name in CHAPTER5_TASKS for k, r in runs.items()})
+    assert f.verdict == combine(row[-1] for row in f.rows)
+    loss_klr = np.nanmean(estimate(runs["klr-full"]).mean - estimate(runs["klr-partial"]).mean)
+    loss_bn = estimate(runs["bn"]).mean - estimate(runs["bn"], variant="partial_observation").mean
+    assert f.rows[0][5].startswith(f"{loss_klr - loss_bn:+.3f}")

@@ -1,0 +1,63 @@
+"""The reproduction's plan: every run is a valid `graspbench evaluate` command on a shipped task."""
+
+import shlex
+
+import pytest
+
+from graspbench.cli.main import build_parser, main
+from graspbench.errors import TaskError
+from graspbench.predictors.registry import available_predictors
+from experiments.reproduce.plan import SCALES, hierarchy_tasks, thesis_runs
+from graspbench.harness.tasks import TASKS
+
+
+@pytest.mark.parametrize("scale", SCALES)
+def test_every_run_is_an_evaluate_command_the_cli_accepts(scale):
+    runs = thesis_runs(scale)
+    assert len({r.key for r in runs}) == len(runs)
+    for r in runs:
+        args = build_parser().parse_args(shlex.split(r.command())[1:] + ["--out", "record.json"])
+        assert args.command == "evaluate" and args.task == r.task and args.predictor == r.predictor
+        assert r.task in TASKS and r.predictor in available_predictors()
+        assert args.repeats == r.repeats
+        if r.repeats is not None:
+            assert r.repeats <= TASKS[r.task].protocol.repeats_total
+
+
+def test_the_small_scale_runs_a_prefix_of_the_full_scales_repeats():
+    small = {r.key: r for r in thesis_runs("small")}
+    full = {r.key: r for r in thesis_runs("full")}
+    assert set(small) <= set(full)
+    for key, r in small.items():
+        assert (r.repeats is None) == (full[key].repeats is None)
+        assert r.repeats is None or r.repeats <= full[key].repeats
+        assert (r.task, r.predictor, r.params, r.pose_noise) == (full[key].task, full[key].predictor,
+                                                                full[key].params, full[key].pose_noise)
+    every_node = [t for tids in hierarchy_tasks().values() for t in tids]
+    assert len(every_node) == 14
+    assert {r.task for r in full.values() if r.predictor == "hmm"} >= set(every_node)  # table 3.9 at full scale
+
+
+def test_an_unknown_scale_or_reproduction_is_a_one_line_error(capsys):
+    with pytest.raises(TaskError, match="--scale 'huge'"):
+        thesis_runs("huge")
+    with pytest.raises(SystemExit) as stop:
+        main(["reproduce", "chapter9"])
+    assert stop.value.code == 2 and "invalid choice: 'chapter9'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("scale", SCALES)
+def test_runs_compared_fold_by_fold_have_the_same_repeats(scale):
+    runs = {r.key: r for r in thesis_runs(scale)}
+    for name in ("sim-tasks-hand-over", "sim-tasks-pouring", "sim-tasks-dishwashing"):
+        assert runs[f"{name}-bn"].repeats == runs[f"{name}-klr-full"].repeats == runs[f"{name}-klr-partial"].repeats
+    for o in ("box", "bottle"):
+        assert len({runs[f"sim-pose-touch-{o}-klr-{v}"].repeats for v in ("tactile", "pose", "tactile+pose")}) == 1
+    assert runs["sim-hierarchy-L3-cylinder-side-hmm-lr"].repeats == runs["sim-hierarchy-L3-cylinder-side-hmm-erg"].repeats
+
+
+def test_an_out_that_is_a_file_is_refused_before_anything_runs(tmp_path, capsys):
+    taken = tmp_path / "report"
+    taken.write_text("mine")
+    assert main(["reproduce", "thesis", "--out", str(taken), "--quiet"]) == 2
+    assert "exists and is not a folder" in capsys.readouterr().err and taken.read_text() == "mine"

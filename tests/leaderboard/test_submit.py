@@ -1,0 +1,203 @@
+"""graspbench submit: the sandbox ends faulty submissions cleanly, records are signed, tampering is caught."""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import shutil
+import re
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from graspbench.errors import SubmissionError
+from graspbench.harness.results import load, save
+from leaderboard.sandbox import isolation
+from leaderboard.submit import submit
+from graspbench.harness.tasks import Task
+from leaderboard.signing import sign
+from leaderboard.audit import verify_leaderboard
+from tests.conftest import tree_digest
+from tests.graspbench.hub.loopback_server import LoopbackServer
+
+ROOT = Path(__file__).resolve().parents[2]
+TINY = Task("tiny-submission", 1, "synthetic", protocol={"kind": "rdcv", "repeats": 2, "outer": 3, "inner": 2}, seed=0,
+            description="two repeats of 3 x 2 folds on the synthetic test dataset")
+ISOLATED = isolation()["network"].startswith("none")
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    return tmp_path_factory.mktemp("splits")
+
+
+def _faulty(tmp_path: Path, kind: str, body: str) -> str:
+    """A submission that behaves like the example except, on the benchmark's data (not on
+    check_predictor's small dataset), in its fit."""
+    path = tmp_path / f"faulty_{kind}.py"
+    path.write_text(textwrap.dedent(f'''
+        import sys
+        sys.path.insert(0, {str(ROOT / "examples")!r})
+        from total_pressure import TotalPressure
+        from graspbench import PredictorCard
+
+        class Faulty(TotalPressure):
+            card = PredictorCard(name="faulty-{kind}", version="1.0", modalities=("tactile", "joints"),
+                                 authors=("a tester",), license="MIT")
+
+            def fit(self, X, y):
+                if "graspbench-check" not in str(X.root):
+        ''') + textwrap.indent(textwrap.dedent(body), " " * 12) + "        return super().fit(X, y)\n")
+    return f"{path}:Faulty"
+
+
+FAULTS = {
+    "raise": ('raise RuntimeError("the submission broke")\n', "folds failed .*RuntimeError: the submission broke", {}),
+    "hang": ("import time; time.sleep(3600)\n", "exceeded the wall-clock limit of 25 s", {"time_limit": 25}),
+    "memory": ("import numpy as np; hog = [np.ones(50_000_000) for _ in range(20)]\n",
+               "exceeded the memory limit of 3000 MB", {"memory_limit_mb": 3000}),
+    "fork": ("import subprocess; kids = [subprocess.Popen(['sleep', '60']) for _ in range(80)]; import time; time.sleep(60)\n",
+             "started more than 64 processes", {}),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(FAULTS))
+def test_a_faulty_submission_ends_cleanly_and_changes_nothing(kind, synthetic_root, store, tmp_path):
+    body, message, limits = FAULTS[kind]
+    board = tmp_path / "board"
+    board.mkdir()
+    before, data_before = tree_digest(board), tree_digest(synthetic_root)
+    with pytest.raises(SubmissionError, match=message):
+        submit(_faulty(tmp_path, kind, body), [TINY], data=synthetic_root, leaderboard=board, split_store=store, **limits)
+    assert tree_digest(board) == before and tree_digest(synthetic_root) == data_before
+
+
+@pytest.mark.skipif(not ISOLATED, reason=f"no network namespace here: {isolation()['network']}")
+def test_a_submission_cannot_reach_the_network(synthetic_root, store, tmp_path):
+    with LoopbackServer() as server:
+        body = f'import urllib.request; urllib.request.urlopen("{server.url}/leak", timeout=5)\n'
+        with pytest.raises(SubmissionError, match="folds failed .*(unreachable|refused)"):
+            submit(_faulty(tmp_path, "network", body), [TINY], data=synthetic_root, leaderboard=tmp_path / "board",
+                   split_store=store)
+    assert server.log == []
+
+
+@pytest.mark.skipif(not ISOLATED, reason=f"no read-only mounts here: {isolation()['data']}")
+def test_a_submission_cannot_write_to_the_data_or_the_leaderboard(synthetic_root, store, tmp_path):
+    board = tmp_path / "board"
+    board.mkdir()
+    before, data_before, splits_before = tree_digest(board), tree_digest(synthetic_root), tree_digest(store)
+    for target in (synthetic_root / "meta" / "info.json", board / "records.json", store / "x.npz"):
+        body = f'open({str(target)!r}, "w").write("overwritten")\n'
+        with pytest.raises(SubmissionError, match="folds failed .*Read-only file system"):
+            submit(_faulty(tmp_path, "write", body), [TINY], data=synthetic_root, leaderboard=board, split_store=store)
+    assert tree_digest(board) == before and tree_digest(synthetic_root) == data_before
+    assert tree_digest(store) == splits_before
+
+
+@pytest.fixture(scope="module")
+def board(synthetic_root, store, tmp_path_factory):
+    board = tmp_path_factory.mktemp("board")
+    (path,) = submit(f"{ROOT / 'examples' / 'total_pressure.py'}:TotalPressure", [TINY], data=synthetic_root,
+                     leaderboard=board, split_store=store)
+    return board, path
+
+
+def test_a_submission_is_filed_signed_and_verifies(board, synthetic_root):
+    folder, path = board
+    assert path == folder / "records" / "tiny-submission-v1" / "example-total-pressure-1.0.json"
+    record = load(path)
+    example = ROOT / "examples" / "total_pressure.py"
+    assert record["submission"]["code"] == {str(example): hashlib.sha256(example.read_bytes()).hexdigest()}
+    assert record["submission"]["isolation"] == isolation()
+    assert (folder / "tasks" / "tiny-submission-v1.json").is_file()  # a task that is not shipped travels along
+    assert verify_leaderboard(folder, data=str(synthetic_root)) == []
+
+
+def _tampered(board, tmp_path, edit) -> list[str]:
+    folder, path = board
+    copy_ = tmp_path / "copy"
+    shutil.copytree(folder, copy_)
+    target = copy_ / path.relative_to(folder)
+    record = load(target)
+    edit(record)
+    save(record, target)
+    return verify_leaderboard(copy_)
+
+
+def test_a_changed_score_is_caught(board, tmp_path):
+    def edit(r):
+        r["summary"][""]["accuracy"]["mean"] += 0.05
+
+    problems = _tampered(board, tmp_path, edit)
+    assert any("summary changed since the record was signed" in p for p in problems)
+    assert any("summary does not follow from the stored predictions" in p for p in problems)
+
+
+def test_a_changed_prediction_is_caught(board, tmp_path):
+    def edit(r):
+        r["units"][3]["p"][0] = 1.0 - r["units"][3]["p"][0]
+
+    problems = _tampered(board, tmp_path, edit)
+    assert re.search(r"units\[3\] changed since the record was signed \(repeat \d, fold \d", problems[0])
+    assert [p for p in problems[1:] if "summary" not in p] == []  # the stored scores no longer follow either
+
+
+def test_a_record_of_another_task_version_is_caught(board, tmp_path):
+    def edit(r):
+        r["task"]["protocol"]["outer"] = 5
+        r["verification"] = sign(r)["verification"]  # digests re-forged: the task definition still disagrees
+
+    problems = _tampered(board, tmp_path, edit)
+    assert any("task graspbench/tiny-submission-v1 differs from its current definition in protocol" in p for p in problems)
+
+
+def test_a_record_of_another_dataset_is_caught(board, tmp_path):
+    from graspbench.data.synthetic import write_synthetic_dataset
+
+    other = write_synthetic_dataset(tmp_path / "other", n_episodes=12, seed=99).root
+    problems = verify_leaderboard(board[0], data=str(other))
+    assert problems and "dataset fingerprint" in problems[0]
+
+
+def test_rerunning_a_submission_reproduces_its_scores(board, synthetic_root):
+    assert verify_leaderboard(board[0], data=str(synthetic_root), rerun=True) == []
+
+
+def test_a_newcomer_writes_a_predictor_from_the_readme_and_it_is_ranked(synthetic_root, store, tmp_path):
+    from leaderboard.site import build_site, records_in
+
+    readme = (ROOT / "docs" / "predictors.md").read_text()
+    code = readme.split("<!-- submitter-guide-example -->", 1)[1].split("```python", 1)[1].split("```", 1)[0]
+    (tmp_path / "my_predictor.py").write_text(code)
+    board = tmp_path / "board"
+    submit(f"{tmp_path / 'my_predictor.py'}:MeanPressure", [TINY], data=synthetic_root, leaderboard=board, split_store=store)
+    submit("adaboost", [TINY], data=synthetic_root, leaderboard=board, split_store=store)
+    index = build_site(records_in(board / "records"), tmp_path / "site").read_text()
+    assert "my-mean-pressure 0.1" in index and "adaboost" in index
+    rows = re.findall(r"<tr><td class=name data-sort='([^']+)'>", index)
+    assert sorted(rows) == ["adaboost 1.0", "my-mean-pressure 0.1"]
+    assert json.loads((board / "tasks" / "tiny-submission-v1.json").read_text())["name"] == "tiny-submission"
+
+
+def test_a_submission_without_authors_or_licence_is_refused(synthetic_root, store, tmp_path):
+    path = tmp_path / "anonymous.py"
+    path.write_text((ROOT / "examples" / "total_pressure.py").read_text()
+                    .replace('authors=("graspbench developers",),', "").replace('license="Apache-2.0",', ""))
+    with pytest.raises(SubmissionError, match="incomplete card: card.authors is empty; card.license is empty"):
+        submit(f"{path}:TotalPressure", [TINY], data=synthetic_root, leaderboard=tmp_path / "board", split_store=store)
+    assert not (tmp_path / "board" / "records").exists()
+
+
+def test_the_site_does_not_compare_records_drawn_on_other_splits(board, tmp_path):
+    from leaderboard.site import build_site
+
+    record = load(board[1])
+    other = copy.deepcopy(record)
+    other["predictor"]["card"]["name"] = "on-another-dataset"
+    other["splits"]["digest"] = "0" * 16
+    other["summary"][""]["accuracy"]["mean"] = -1.0  # ranked below the original
+    index = build_site([record, other], tmp_path / "site").read_text()
+    assert "other splits: not compared" in index and "example-total-pressure 1.0" in index

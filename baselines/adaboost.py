@@ -27,10 +27,15 @@ THESIS = "Bekiroglu, Learning to Assess Grasp Stability from Vision, Touch and P
 
 class AdaBoostStability(PipelinePredictor):
     card = PredictorCard(
-        name="adaboost", version="1.0", modalities=("tactile", "joints"), authors=("graspbench developers",),
-        license="Apache-2.0", reference=THESIS,
+        name="adaboost",
+        version="1.0",
+        modalities=("tactile", "joints"),
+        authors=("graspbench developers",),
+        license="Apache-2.0",
+        reference=THESIS,
         description="AdaBoost (SAMME) on decision stumps, final-frame tactile moments and joint angles.",
-        capabilities=("modalities",), options={"joints": (True, False)},
+        capabilities=("modalities",),
+        options={"joints": (True, False)},
         # Measured on 2 cores: 0.5-1 s per fit; scored on the first repeats of the tasks' splits by default.
         budget={"rdcv": 10, "holdout": 10, "learning_curve": 5},
     )
@@ -64,8 +69,12 @@ class AdaBoostStability(PipelinePredictor):
         return make_pipeline(
             MomentFeatures(representation="raw", joints=self.joints),
             StandardScaler(),
-            AdaBoostClassifier(DecisionTreeClassifier(max_depth=1), n_estimators=self.n_estimators,
-                               learning_rate=self.learning_rate, random_state=self.random_state),
+            AdaBoostClassifier(
+                DecisionTreeClassifier(max_depth=1),
+                n_estimators=self.n_estimators,
+                learning_rate=self.learning_rate,
+                random_state=self.random_state,
+            ),
         )
 
 
@@ -76,7 +85,10 @@ def _compile(pipeline):
     feature, threshold, sign_left, sign_right = [], [], [], []
     for est in boost.estimators_:
         tree = est.tree_
-        to_sign = lambda node: 1.0 if est.classes_[np.argmax(tree.value[node])] == classes[1] else -1.0  # noqa: E731
+
+        def to_sign(node, est=est, tree=tree):
+            return 1.0 if est.classes_[np.argmax(tree.value[node])] == classes[1] else -1.0
+
         if tree.node_count == 1:  # a stump that never split votes one way
             feature.append(0), threshold.append(np.inf), sign_left.append(to_sign(0)), sign_right.append(to_sign(0))
         else:
@@ -84,5 +96,12 @@ def _compile(pipeline):
             sign_left.append(to_sign(tree.children_left[0])), sign_right.append(to_sign(tree.children_right[0]))
     weight = boost.estimator_weights_[: len(boost.estimators_)]
     scale = np.where(scaler.scale_ is None, 1.0, scaler.scale_)
-    return (features, scaler.mean_, scale, np.array(feature), np.array(threshold),
-            (np.array(sign_left), np.array(sign_right)), weight / weight.sum())
+    return (
+        features,
+        scaler.mean_,
+        scale,
+        np.array(feature),
+        np.array(threshold),
+        (np.array(sign_left), np.array(sign_right)),
+        weight / weight.sum(),
+    )

@@ -50,16 +50,28 @@ TARGET = "S"
 
 class BayesNetStability(ClassifierMixin, BaseEstimator):
     card = PredictorCard(
-        name="bn", version="1.0", modalities=("object", "pose", "joints", "tactile"), authors=("graspbench developers",),
-        license="Apache-2.0", reference=THESIS,
+        name="bn",
+        version="1.0",
+        modalities=("object", "pose", "joints", "tactile"),
+        authors=("graspbench developers",),
+        license="Apache-2.0",
+        reference=THESIS,
         description="Discrete Bayesian network (Chow-Liu + BIC hill climbing, pgmpy) over table 5.1's variables, "
-                    "discretised by KernelPCA + GaussianMixture; answers full and partial observation.",
+        "discretised by KernelPCA + GaussianMixture; answers full and partial observation.",
         capabilities=("modalities", "predict_proba_partial"),
     )
     param_grid = {"n_states": [3, 5, 8]}
 
-    def __init__(self, variables=("obcl", "npos", "rad", "fcon", "iC"), n_states=5, n_components=3,
-                 max_indegree=3, equivalent_sample_size=5.0, select=False, random_state=0):
+    def __init__(
+        self,
+        variables=("obcl", "npos", "rad", "fcon", "iC"),
+        n_states=5,
+        n_components=3,
+        max_indegree=3,
+        equivalent_sample_size=5.0,
+        select=False,
+        random_state=0,
+    ):
         self.variables = variables
         self.n_states = n_states
         self.n_components = n_components
@@ -82,12 +94,16 @@ class BayesNetStability(ClassifierMixin, BaseEstimator):
         self.discretisers_ = {}
         states = {TARGET: y}
         for name, block in values.items():
-            self.discretisers_[name] = _Discretiser(VARIABLES[name].categorical, self.n_states, self.n_components,
-                                                    self.random_state).fit(block)
+            self.discretisers_[name] = _Discretiser(
+                VARIABLES[name].categorical, self.n_states, self.n_components, self.random_state
+            ).fit(block)
             states[name] = self.discretisers_[name].transform(block)
-        self.network_ = learn_network(pd.DataFrame(states), self._state_names(),
-                                      max_indegree=self.max_indegree,
-                                      equivalent_sample_size=self.equivalent_sample_size)
+        self.network_ = learn_network(
+            pd.DataFrame(states),
+            self._state_names(),
+            max_indegree=self.max_indegree,
+            equivalent_sample_size=self.equivalent_sample_size,
+        )
         return self
 
     def _state_names(self) -> dict[str, list[int]]:
@@ -131,8 +147,9 @@ class BayesNetStability(ClassifierMixin, BaseEstimator):
         return out
 
 
-def select_variables(bn: BayesNetStability, X, y, *, keep=("obcl", "npos"), per_group: int = 2,
-                     threshold: float = 0.95) -> list[str]:
+def select_variables(
+    bn: BayesNetStability, X, y, *, keep=("obcl", "npos"), per_group: int = 2, threshold: float = 0.95
+) -> list[str]:
     """The thesis' HITON-style selection (5.3.2), on the training episodes it is given.
 
     The Markov blanket of S in a network learned on all of ``bn.variables`` (plus ``keep``), then
@@ -183,7 +200,12 @@ class _Discretiser:
     """Two-step discretisation of one variable: KernelPCA (when multi-dimensional), then a GMM's states."""
 
     def __init__(self, categorical, n_states, n_components, random_state):
-        self.categorical, self.n_states, self.n_components, self.random_state = categorical, n_states, n_components, random_state
+        self.categorical, self.n_states, self.n_components, self.random_state = (
+            categorical,
+            n_states,
+            n_components,
+            random_state,
+        )
 
     def fit(self, block):
         if self.categorical:
@@ -193,15 +215,22 @@ class _Discretiser:
         block = np.asarray(block, float).reshape(len(block), -1)
         steps = [StandardScaler()]
         if block.shape[1] > 1:
-            steps.append(KernelPCA(n_components=min(self.n_components, block.shape[1]), kernel="rbf",
-                                   gamma=1.0 / block.shape[1], random_state=self.random_state))
+            steps.append(
+                KernelPCA(
+                    n_components=min(self.n_components, block.shape[1]),
+                    kernel="rbf",
+                    gamma=1.0 / block.shape[1],
+                    random_state=self.random_state,
+                )
+            )
         self.projection_ = make_pipeline(*steps).fit(block)
         z = self.projection_.transform(block)
         k = max(1, min(self.n_states, len(np.unique(z, axis=0))))
         with warnings.catch_warnings():  # an EM that stops at max_iter still gives usable states
             warnings.simplefilter("ignore", ConvergenceWarning)
-            self.mixture_ = GaussianMixture(k, covariance_type="full", reg_covar=1e-4,
-                                            random_state=self.random_state).fit(z)
+            self.mixture_ = GaussianMixture(
+                k, covariance_type="full", reg_covar=1e-4, random_state=self.random_state
+            ).fit(z)
         self.n_states_ = k
         return self
 
@@ -235,8 +264,14 @@ class FittedNetwork:
         return np.array([factor.values[names.index(s)] for s in self.states])
 
 
-def learn_network(data: pd.DataFrame, state_names: dict[str, list], *, target: str = TARGET, max_indegree: int = 3,
-                  equivalent_sample_size: float = 5.0) -> FittedNetwork:
+def learn_network(
+    data: pd.DataFrame,
+    state_names: dict[str, list],
+    *,
+    target: str = TARGET,
+    max_indegree: int = 3,
+    equivalent_sample_size: float = 5.0,
+) -> FittedNetwork:
     """Structure (Chow-Liu tree, then BIC hill climbing from it) and BDeu tables from discrete ``data``."""
     import logging
 
@@ -253,14 +288,20 @@ def learn_network(data: pd.DataFrame, state_names: dict[str, list], *, target: s
     if data.shape[1] > 1:
         tree = TreeSearch(data, root_node=target, n_jobs=1).estimate(estimator_type="chow-liu", show_progress=False)
         tree.add_nodes_from(data.columns)  # a variable with no mutual information is left out of the tree
-        search = HillClimbSearch(scoring_method="bic-d", start_dag=tree, max_indegree=max_indegree, return_type="dag",
-                                 show_progress=False).fit(data)
+        search = HillClimbSearch(
+            scoring_method="bic-d", start_dag=tree, max_indegree=max_indegree, return_type="dag", show_progress=False
+        ).fit(data)
         edges = list(search.causal_graph_.edges())
     else:
         edges = []
     model = DiscreteBayesianNetwork(edges)
     model.add_nodes_from(data.columns)
-    model.fit(data, estimator=DiscreteBayesianEstimator(
-        state_names={k: v for k, v in state_names.items() if k in data.columns}, prior_type="BDeu",
-        equivalent_sample_size=equivalent_sample_size))
+    model.fit(
+        data,
+        estimator=DiscreteBayesianEstimator(
+            state_names={k: v for k, v in state_names.items() if k in data.columns},
+            prior_type="BDeu",
+            equivalent_sample_size=equivalent_sample_size,
+        ),
+    )
     return FittedNetwork(model, target)

@@ -47,8 +47,16 @@ def _left_right_hmm(sequences, n_states, n_mix, random_state, n_iter, tol):
     from hmmlearn.hmm import GMMHMM
 
     d = sequences[0].shape[1]
-    model = GMMHMM(n_components=n_states, n_mix=n_mix, covariance_type="diag", n_iter=n_iter, tol=tol,
-                   random_state=random_state, init_params="", params="stmcw")
+    model = GMMHMM(
+        n_components=n_states,
+        n_mix=n_mix,
+        covariance_type="diag",
+        n_iter=n_iter,
+        tol=tol,
+        random_state=random_state,
+        init_params="",
+        params="stmcw",
+    )
     model.startprob_ = np.eye(n_states)[0]
     trans = np.zeros((n_states, n_states))
     for k in range(n_states):
@@ -64,8 +72,13 @@ def _left_right_hmm(sequences, n_states, n_mix, random_state, n_iter, tol):
     for k in range(n_states):
         frames = np.concatenate(segments[k])
         # k-means++ seeding without Lloyd iterations: EM refines the mixture anyway, and Baum-Welch after it.
-        gmm = GaussianMixture(min(n_mix, len(frames)), covariance_type="diag", random_state=random_state,
-                              reg_covar=1e-3, init_params="k-means++").fit(frames)
+        gmm = GaussianMixture(
+            min(n_mix, len(frames)),
+            covariance_type="diag",
+            random_state=random_state,
+            reg_covar=1e-3,
+            init_params="k-means++",
+        ).fit(frames)
         m = gmm.n_components
         means[k, :m], covars[k, :m], weights[k, :m] = gmm.means_, gmm.covariances_, gmm.weights_
         if m < n_mix:  # too few frames for every component: duplicate the fitted ones, weightless
@@ -80,15 +93,23 @@ def _ergodic_hmm(n_states, n_mix, random_state, n_iter, tol):
     from hmmlearn.hmm import GMMHMM
 
     # hmmlearn initialises GMMHMM means by k-means over all frames: the thesis' ergodic set-up.
-    return GMMHMM(n_components=n_states, n_mix=n_mix, covariance_type="diag", n_iter=n_iter, tol=tol,
-                  random_state=random_state, covars_prior=1e-2)
+    return GMMHMM(
+        n_components=n_states,
+        n_mix=n_mix,
+        covariance_type="diag",
+        n_iter=n_iter,
+        tol=tol,
+        random_state=random_state,
+        covars_prior=1e-2,
+    )
 
 
 class TwoHMMClassifier(ClassifierMixin, BaseEstimator):
     """Two-HMM classifier on lists of ``(T_i, d)`` arrays (already featurised)."""
 
-    def __init__(self, n_states=3, n_mix=2, topology="left-right", n_iter=10, tol=1e-4, prior_stable=0.5,
-                 random_state=0):
+    def __init__(
+        self, n_states=3, n_mix=2, topology="left-right", n_iter=10, tol=1e-4, prior_stable=0.5, random_state=0
+    ):
         self.n_states = n_states
         self.n_mix = n_mix
         self.topology = topology
@@ -147,10 +168,15 @@ class HMMStability(ClassifierMixin, BaseEstimator):
     """The thesis' temporal predictor on episodes: moments + joints sequences -> two HMMs."""
 
     card = PredictorCard(
-        name="hmm", version="1.0", modalities=("tactile", "joints", "sequence"), authors=("graspbench developers",),
-        license="Apache-2.0", reference="Bekiroglu 2012, sec. 3.1.2 (two HMMs, GMM emissions)",
+        name="hmm",
+        version="1.0",
+        modalities=("tactile", "joints", "sequence"),
+        authors=("graspbench developers",),
+        license="Apache-2.0",
+        reference="Bekiroglu 2012, sec. 3.1.2 (two HMMs, GMM emissions)",
         description="Stable/unstable GMMHMMs on standardised, PCA-reduced tactile moment and joint sequences.",
-        capabilities=("modalities", "search_predict"), options={"joints": (True, False)},
+        capabilities=("modalities", "search_predict"),
+        options={"joints": (True, False)},
         # Measured on 2 cores: 1-4 s per grid point and fold; one repeat of any protocol by default.
         budget={"*": 1},
     )

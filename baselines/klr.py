@@ -53,15 +53,16 @@ def kernel_distances(A: np.ndarray, B: np.ndarray, *, n_tactile: int, variant: s
         d["tactile"] = cdist(A[:, :n_tactile], B[:, :n_tactile], "sqeuclidean")
     if variant != "tactile":
         p0 = n_tactile
-        d["position"] = cdist(A[:, p0:p0 + 3], B[:, p0:p0 + 3], "sqeuclidean")
+        d["position"] = cdist(A[:, p0 : p0 + 3], B[:, p0 : p0 + 3], "sqeuclidean")
         # |q1.q2| for unit quaternions from ||q1 - q2||^2 = 2 - 2 q1.q2.
-        d["quaternion"] = np.abs(1 - cdist(A[:, p0 + 3:p0 + 7], B[:, p0 + 3:p0 + 7], "sqeuclidean") / 2)
-        d["angle"] = cdist(A[:, p0 + 7:p0 + 8], B[:, p0 + 7:p0 + 8], "sqeuclidean")
+        d["quaternion"] = np.abs(1 - cdist(A[:, p0 + 3 : p0 + 7], B[:, p0 + 3 : p0 + 7], "sqeuclidean") / 2)
+        d["angle"] = cdist(A[:, p0 + 7 : p0 + 8], B[:, p0 + 7 : p0 + 8], "sqeuclidean")
     return d
 
 
-def kernel_from_distances(d: dict[str, np.ndarray], *, sigma_t: float, sigma_p: float, sigma_o: float,
-                          sigma_a: float) -> np.ndarray:
+def kernel_from_distances(
+    d: dict[str, np.ndarray], *, sigma_t: float, sigma_p: float, sigma_o: float, sigma_a: float
+) -> np.ndarray:
     """K of eq. 4.4 from :func:`kernel_distances`: Gaussians, and the antipodal vMF pair on quaternions."""
     K = None
     for name, sigma in (("tactile", sigma_t), ("position", sigma_p), ("angle", sigma_a)):
@@ -74,11 +75,25 @@ def kernel_from_distances(d: dict[str, np.ndarray], *, sigma_t: float, sigma_p: 
     return K
 
 
-def product_kernel(A: np.ndarray, B: np.ndarray, *, n_tactile: int, variant: str, sigma_t: float, sigma_p: float,
-                   sigma_o: float, sigma_a: float) -> np.ndarray:
+def product_kernel(
+    A: np.ndarray,
+    B: np.ndarray,
+    *,
+    n_tactile: int,
+    variant: str,
+    sigma_t: float,
+    sigma_p: float,
+    sigma_o: float,
+    sigma_a: float,
+) -> np.ndarray:
     """K(A, B) of eq. 4.4 for feature rows laid out as [tactile | position(3) | quaternion(4) | angle(1)]."""
-    return kernel_from_distances(kernel_distances(A, B, n_tactile=n_tactile, variant=variant), sigma_t=sigma_t,
-                                 sigma_p=sigma_p, sigma_o=sigma_o, sigma_a=sigma_a)
+    return kernel_from_distances(
+        kernel_distances(A, B, n_tactile=n_tactile, variant=variant),
+        sigma_t=sigma_t,
+        sigma_p=sigma_p,
+        sigma_o=sigma_o,
+        sigma_a=sigma_a,
+    )
 
 
 class _Ops:
@@ -137,8 +152,16 @@ def klr_objective(v: np.ndarray, K: np.ndarray, y: np.ndarray, c: float, ops: _O
     return ops.softplus_sum(f) - float(y @ f) + c * float(v @ f)
 
 
-def newton_klr(K: np.ndarray, y: np.ndarray, c: float, *, backend: str = "numpy", tol: float = 1e-10,
-               max_iter: int = 100, v0: np.ndarray | None = None) -> np.ndarray:
+def newton_klr(
+    K: np.ndarray,
+    y: np.ndarray,
+    c: float,
+    *,
+    backend: str = "numpy",
+    tol: float = 1e-10,
+    max_iter: int = 100,
+    v0: np.ndarray | None = None,
+) -> np.ndarray:
     """Minimise eq. 4.3 over v by damped Newton steps.
 
     The Newton step solves (W K + 2c I) dv = p - y + 2c v with W = diag(p(1-p)). With S = W^1/2 the
@@ -174,8 +197,9 @@ def newton_klr(K: np.ndarray, y: np.ndarray, c: float, *, backend: str = "numpy"
     return ops.numpy(v)
 
 
-def newton_primal(Phi: np.ndarray, y: np.ndarray, c: float, *, backend: str = "numpy", tol: float = 1e-10,
-                  max_iter: int = 100) -> np.ndarray:
+def newton_primal(
+    Phi: np.ndarray, y: np.ndarray, c: float, *, backend: str = "numpy", tol: float = 1e-10, max_iter: int = 100
+) -> np.ndarray:
     """Minimise -loglik(Phi w) + c ||w||^2 by Newton's method (the Nystroem form of eq. 4.3)."""
     ops = _Ops(backend)
     Phi, y = ops.array(Phi), ops.array(y)
@@ -195,8 +219,20 @@ def newton_primal(Phi: np.ndarray, y: np.ndarray, c: float, *, backend: str = "n
 class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
     """KLR on array input with the product kernel of eq. 4.4 (see the module docstring)."""
 
-    def __init__(self, variant="tactile+pose", n_tactile=30, c=0.01, sigma_t=1.0, sigma_p=0.02, sigma_o=10.0,
-                 sigma_a=0.3, nystroem_threshold=2000, n_landmarks=500, backend="numpy", random_state=0):
+    def __init__(
+        self,
+        variant="tactile+pose",
+        n_tactile=30,
+        c=0.01,
+        sigma_t=1.0,
+        sigma_p=0.02,
+        sigma_o=10.0,
+        sigma_a=0.3,
+        nystroem_threshold=2000,
+        n_landmarks=500,
+        backend="numpy",
+        random_state=0,
+    ):
         self.variant = variant
         self.n_tactile = n_tactile
         self.c = c
@@ -210,8 +246,16 @@ class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
         self.random_state = random_state
 
     def _kernel(self, A, B):
-        return product_kernel(A, B, n_tactile=self.n_tactile, variant=self.variant, sigma_t=self.sigma_t,
-                              sigma_p=self.sigma_p, sigma_o=self.sigma_o, sigma_a=self.sigma_a)
+        return product_kernel(
+            A,
+            B,
+            n_tactile=self.n_tactile,
+            variant=self.variant,
+            sigma_t=self.sigma_t,
+            sigma_p=self.sigma_p,
+            sigma_o=self.sigma_o,
+            sigma_a=self.sigma_a,
+        )
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -223,8 +267,10 @@ class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
         check_classification_targets(y)
         self.classes_, y01 = np.unique(y, return_inverse=True)
         if len(self.classes_) != 2:
-            raise ValueError(f"Only binary classification is supported. KLR (eq. 4.2) got {len(self.classes_)} "
-                             f"class(es): {self.classes_.tolist()}")
+            raise ValueError(
+                f"Only binary classification is supported. KLR (eq. 4.2) got {len(self.classes_)} "
+                f"class(es): {self.classes_.tolist()}"
+            )
         y01 = y01.astype(float)
         _Ops(self.backend)  # refuse an unknown backend before any work
         if len(X) <= self.nystroem_threshold:
@@ -237,8 +283,9 @@ class KernelLogisticRegression(ClassifierMixin, BaseEstimator):
             evals, evecs = np.linalg.eigh(self._kernel(self.landmarks_, self.landmarks_))
             keep = evals > 1e-10 * evals.max()
             self.projection_ = evecs[:, keep] / np.sqrt(evals[keep])  # K_mm^-1/2 on its range
-            self.w_ = newton_primal(self._kernel(X, self.landmarks_) @ self.projection_, y01, self.c,
-                                    backend=self.backend)
+            self.w_ = newton_primal(
+                self._kernel(X, self.landmarks_) @ self.projection_, y01, self.c, backend=self.backend
+            )
         return self
 
     def decision_function(self, X):
@@ -293,17 +340,32 @@ class KLRStability(ClassifierMixin, BaseEstimator):
     """
 
     card = PredictorCard(
-        name="klr", version="1.1", modalities=("tactile", "pose"), authors=("graspbench developers",),
-        license="Apache-2.0", reference="Bekiroglu 2012, chapter 4 (eq. 4.2-4.7)",
+        name="klr",
+        version="1.1",
+        modalities=("tactile", "pose"),
+        authors=("graspbench developers",),
+        license="Apache-2.0",
+        reference="Bekiroglu 2012, chapter 4 (eq. 4.2-4.7)",
         description="Kernel logistic regression, product kernel on central tactile moments, object-relative pose "
-                    "and approach angle; Newton fit, Nystroem past a size threshold.",
-        capabilities=("modalities", "search_predict"), options={"variant": ("tactile", "pose", "tactile+pose")},
+        "and approach angle; Newton fit, Nystroem past a size threshold.",
+        capabilities=("modalities", "search_predict"),
+        options={"variant": ("tactile", "pose", "tactile+pose")},
     )
 
     # Bandwidths: sigma_t ~ sqrt(30) for 30 standardised moments (so typical pairs are not all ~0),
     # 5 cm for positions, sigma_o = 4 for quaternions (cosh(4 d)/cosh 4 halves by d = 0.83), 0.5 rad.
-    def __init__(self, variant="tactile+pose", c=0.01, sigma_t=5.0, sigma_p=0.05, sigma_o=4.0, sigma_a=0.5,
-                 nystroem_threshold=2000, n_landmarks=500, random_state=0):
+    def __init__(
+        self,
+        variant="tactile+pose",
+        c=0.01,
+        sigma_t=5.0,
+        sigma_p=0.05,
+        sigma_o=4.0,
+        sigma_a=0.5,
+        nystroem_threshold=2000,
+        n_landmarks=500,
+        random_state=0,
+    ):
         self.variant = variant
         self.c = c
         self.sigma_t = sigma_t
@@ -316,17 +378,29 @@ class KLRStability(ClassifierMixin, BaseEstimator):
 
     @property
     def param_grid(self) -> dict:
-        bandwidth = ("sigma_a", [0.1, 0.2, 0.5, 1.0, 2.0]) if self.variant == "pose" else \
-            ("sigma_t", [1.25, 2.5, 5.0, 10.0, 20.0])
+        bandwidth = (
+            ("sigma_a", [0.1, 0.2, 0.5, 1.0, 2.0])
+            if self.variant == "pose"
+            else ("sigma_t", [1.25, 2.5, 5.0, 10.0, 20.0])
+        )
         return {"c": [0.001, 0.003, 0.01, 0.03, 0.1], bandwidth[0]: bandwidth[1]}
 
     def modalities(self) -> set[str]:
         return {"tactile+pose": {"tactile", "pose"}, "tactile": {"tactile"}, "pose": {"pose"}}[self.variant]
 
     def _model(self, n_tactile, **params):
-        kw = dict(variant=self.variant, n_tactile=n_tactile, c=self.c, sigma_t=self.sigma_t, sigma_p=self.sigma_p,
-                  sigma_o=self.sigma_o, sigma_a=self.sigma_a, nystroem_threshold=self.nystroem_threshold,
-                  n_landmarks=self.n_landmarks, random_state=self.random_state)
+        kw = dict(
+            variant=self.variant,
+            n_tactile=n_tactile,
+            c=self.c,
+            sigma_t=self.sigma_t,
+            sigma_p=self.sigma_p,
+            sigma_o=self.sigma_o,
+            sigma_a=self.sigma_a,
+            nystroem_threshold=self.nystroem_threshold,
+            n_landmarks=self.n_landmarks,
+            random_state=self.random_state,
+        )
         return KernelLogisticRegression(**{**kw, **params})
 
     def fit(self, X, y):

@@ -31,8 +31,12 @@ def _batch(seqs, torch):
 
 class GRUStability(ClassifierMixin, BaseEstimator):
     card = PredictorCard(
-        name="gru", version="1.0", modalities=("tactile", "joints", "sequence"), authors=("graspbench developers",),
-        license="Apache-2.0", reference="not in the thesis: a neural sequence baseline",
+        name="gru",
+        version="1.0",
+        modalities=("tactile", "joints", "sequence"),
+        authors=("graspbench developers",),
+        license="Apache-2.0",
+        reference="not in the thesis: a neural sequence baseline",
         description="One-layer GRU (32 units) over standardised tactile-moment and joint sequences, Adam, BCE.",
         capabilities=("modalities",),
         # Measured on 2 cores: 1-8 s per fit; one repeat of any protocol by default.
@@ -74,7 +78,7 @@ class GRUStability(ClassifierMixin, BaseEstimator):
         for _ in range(self.epochs):
             order = torch.randperm(len(seqs), generator=gen).tolist()
             for start in range(0, len(order), self.batch_size):
-                idx = order[start:start + self.batch_size]
+                idx = order[start : start + self.batch_size]
                 opt.zero_grad()
                 loss = loss_fn(self.net_(_batch([seqs[i] for i in idx], torch)), target[idx])
                 loss.backward()

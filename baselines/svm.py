@@ -1,7 +1,8 @@
 """RBF SVM with Platt-scaled probabilities over final-frame moments and joints (thesis 3.1.1).
 
 Thesis defaults gamma = 0.03, C = 0.4; ``param_grid`` is the 5 x 5 grid the harness's inner loop
-searches (outside the harness: ``GridSearchCV(SVMStability(), SVMStability.param_grid)``). The SVM is libSVM's (``SVC``) on a precomputed RBF Gram matrix of the standardised
+searches (outside the harness: ``GridSearchCV(SVMStability(), SVMStability.param_grid)``).
+The SVM is libSVM's (``SVC``) on a precomputed RBF Gram matrix of the standardised
 features, with Platt's sigmoid fitted on held-out folds of the training episodes
 (``CalibratedClassifierCV(method="sigmoid", ensemble=False)``, which scikit-learn 1.9 recommends
 over ``SVC(probability=True)``). As in libSVM and ``SVC(probability=True)``, ``predict`` is the
@@ -38,10 +39,15 @@ from graspbench.features import MomentFeatures
 
 class SVMStability(ClassifierMixin, BaseEstimator):
     card = PredictorCard(
-        name="svm", version="1.1", modalities=("tactile", "joints"), authors=("graspbench developers",),
-        license="Apache-2.0", reference="Bekiroglu 2012, sec. 3.1.1 (libSVM, RBF, Platt probabilities)",
+        name="svm",
+        version="1.1",
+        modalities=("tactile", "joints"),
+        authors=("graspbench developers",),
+        license="Apache-2.0",
+        reference="Bekiroglu 2012, sec. 3.1.1 (libSVM, RBF, Platt probabilities)",
         description="RBF SVC (gamma 0.03, C 0.4 by default) with Platt scaling on final-frame moments and joints.",
-        capabilities=("modalities", "search_predict"), options={"joints": (True, False)},
+        capabilities=("modalities", "search_predict"),
+        options={"joints": (True, False)},
         # The 25-point grid on every unit: scored on the first repeats of the tasks' splits by default.
         budget={"rdcv": 50, "holdout": 10, "learning_curve": 10},
     )
@@ -63,8 +69,12 @@ class SVMStability(ClassifierMixin, BaseEstimator):
 
     def _calibrated(self, C):
         # Platt scaling (thesis 3.1.1, [85]): a sigmoid on the SVM output fitted on held-out folds.
-        return CalibratedClassifierCV(SVC(kernel="precomputed", C=C), method="sigmoid", ensemble=False,
-                                      cv=StratifiedKFold(3, shuffle=True, random_state=self.random_state))
+        return CalibratedClassifierCV(
+            SVC(kernel="precomputed", C=C),
+            method="sigmoid",
+            ensemble=False,
+            cv=StratifiedKFold(3, shuffle=True, random_state=self.random_state),
+        )
 
     def fit(self, X, y):
         y = np.asarray(y)

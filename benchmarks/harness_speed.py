@@ -35,8 +35,8 @@ from sklearn.model_selection import GridSearchCV
 
 import graspbench
 from graspbench.harness.evaluate import evaluate
-from graspbench.predictors.registry import make_predictor
 from graspbench.harness.tasks import TASKS, Task
+from graspbench.predictors.registry import make_predictor
 
 CACHE = Path(__file__).parent / ".cache"
 DATASET = CACHE / "sim-hierarchy-600"
@@ -45,9 +45,27 @@ DATASET = CACHE / "sim-hierarchy-600"
 def dataset() -> graspbench.GraspDataset:
     if not DATASET.exists():
         print(f"recording {DATASET} (600 balanced sim-hierarchy trials, 2 workers) ...", flush=True)
-        subprocess.run([sys.executable, "-m", "graspbench.cli.main", "record", "--rig", "pybullet", "--recipe",
-                        "sim-hierarchy-v1", "--episodes", "600", "--workers", "2", "--seed", "0", "--out", str(DATASET)],
-                       check=True)
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "graspbench.cli.main",
+                "record",
+                "--rig",
+                "pybullet",
+                "--recipe",
+                "sim-hierarchy-v1",
+                "--episodes",
+                "600",
+                "--workers",
+                "2",
+                "--seed",
+                "0",
+                "--out",
+                str(DATASET),
+            ],
+            check=True,
+        )
     return graspbench.load(DATASET)
 
 
@@ -67,13 +85,18 @@ def harness_vs_naive(name, ds, task, jobs, store):
     fresh = graspbench.load(ds.root)  # the naive run starts from a freshly opened dataset too
     X = task.select(fresh)
     start = time.perf_counter()
-    naive = Parallel(n_jobs=jobs)(delayed(naive_unit)(est, X, y, splits.train(u), splits.test(u), splits.inner_folds(u))
-                                  for u in range(len(splits)))
+    naive = Parallel(n_jobs=jobs)(
+        delayed(naive_unit)(est, X, y, splits.train(u), splits.test(u), splits.inner_folds(u))
+        for u in range(len(splits))
+    )
     t_naive = time.perf_counter() - start
     ours = [float(np.mean(np.array(u["pred"]) == np.array(u["y"]))) for u in record["units"]]
     identical = ours == [float(s) for s in naive]
-    print(f"{name}: harness {t_harness:.1f} s, naive {t_naive:.1f} s, speedup {t_naive / t_harness:.2f}, "
-          f"accuracy {np.mean(ours):.4f} (naive {np.mean(naive):.4f}), fold scores identical: {identical}", flush=True)
+    print(
+        f"{name}: harness {t_harness:.1f} s, naive {t_naive:.1f} s, speedup {t_naive / t_harness:.2f}, "
+        f"accuracy {np.mean(ours):.4f} (naive {np.mean(naive):.4f}), fold scores identical: {identical}",
+        flush=True,
+    )
     return t_harness, t_naive, identical
 
 
@@ -99,8 +122,11 @@ def default_benchmark(ds, jobs, store):
             total += took
             per_predictor[name] = per_predictor.get(name, 0.0) + took
             s = next(iter(record["summary"].values()))["accuracy"]
-            print(f"  {name:<9}{task.id:<50}{took:8.1f} s  accuracy {s['mean']:.3f} +- {s['std']:.3f} "
-                  f"({record['splits']['units']} folds, {len(record['failed'])} failed)", flush=True)
+            print(
+                f"  {name:<9}{task.id:<50}{took:8.1f} s  accuracy {s['mean']:.3f} +- {s['std']:.3f} "
+                f"({record['splits']['units']} folds, {len(record['failed'])} failed)",
+                flush=True,
+            )
     for name, took in per_predictor.items():
         print(f"default benchmark, {name}: {took / 60:.1f} min", flush=True)
     return total
@@ -113,8 +139,10 @@ def cluster_speedup(ds, store, repeats):
         start = time.perf_counter()
         evaluate(make_predictor("hmm"), task, ds, jobs=workers, backend="dask", repeats=repeats, split_store=store)
         times[workers] = time.perf_counter() - start
-        print(f"hmm on {task.id}, R={repeats}, dask LocalCluster with {workers} worker(s): {times[workers]:.1f} s",
-              flush=True)
+        print(
+            f"hmm on {task.id}, R={repeats}, dask LocalCluster with {workers} worker(s): {times[workers]:.1f} s",
+            flush=True,
+        )
     return times[1] / times[2]
 
 
@@ -129,8 +157,9 @@ def main() -> None:
     args = parser.parse_args()
     ds = dataset()
     store = Path(tempfile.mkdtemp(prefix="graspbench-harness-speed-"))
-    task = Task("bench-600", 1, "sim-hierarchy-600", protocol={"kind": "rdcv", "repeats": args.repeats,
-                                                                "outer": 5, "inner": 5})
+    task = Task(
+        "bench-600", 1, "sim-hierarchy-600", protocol={"kind": "rdcv", "repeats": args.repeats, "outer": 5, "inner": 5}
+    )
     print(f"{len(ds)} grasps, R={args.repeats}, 5 outer x 5 inner, 5 x 5 grids, {args.jobs} cores", flush=True)
     speedup = identical = cluster = "not-run"
     if not args.skip_naive:
@@ -140,8 +169,10 @@ def main() -> None:
     if not args.skip_cluster:
         cluster = f"{cluster_speedup(ds, store, args.cluster_repeats):.2f}"
     minutes = f"{default_benchmark(ds, args.jobs, store) / 60:.1f}" if args.default else "not-run"
-    print(f"speedup_vs_naive={speedup} scores_identical={identical} "
-          f"default_benchmark_min={minutes} cluster_speedup={cluster}")
+    print(
+        f"speedup_vs_naive={speedup} scores_identical={identical} "
+        f"default_benchmark_min={minutes} cluster_speedup={cluster}"
+    )
 
 
 if __name__ == "__main__":

@@ -101,8 +101,10 @@ def main() -> None:
     print(f"dataset: {n_episodes} episodes, {n_frames} frames, feature matrix {X.shape}")
     print(f"pyarrow read of {len(columns) + 1} columns: median {pa_ * 1000:.1f} ms over {args.repeats} runs")
     print(f"graspbench load -> final-frame matrix:  median {gb * 1000:.1f} ms over {args.repeats} runs")
-    print(f"ratio={pa_ / gb:.3f} graspbench_ms={gb * 1000:.1f} pyarrow_ms={pa_ * 1000:.1f} "
-          f"episodes={n_episodes} frames={n_frames} repeats={args.repeats}")
+    print(
+        f"ratio={pa_ / gb:.3f} graspbench_ms={gb * 1000:.1f} pyarrow_ms={pa_ * 1000:.1f} "
+        f"episodes={n_episodes} frames={n_frames} repeats={args.repeats}"
+    )
 
 
 if __name__ == "__main__":

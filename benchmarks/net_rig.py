@@ -58,9 +58,14 @@ def main(argv=None) -> int:
     from recorders.net.client import NetRig
 
     token = secrets.token_hex(16)
-    bridge = subprocess.Popen([sys.executable, "-m", "recorders.net.bridge", "--port", "0", "--hz", str(args.hz)],
-                              cwd=ROOT, env={**os.environ, "GRASPBENCH_BRIDGE_TOKEN": token},
-                              stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    bridge = subprocess.Popen(
+        [sys.executable, "-m", "recorders.net.bridge", "--port", "0", "--hz", str(args.hz)],
+        cwd=ROOT,
+        env={**os.environ, "GRASPBENCH_BRIDGE_TOKEN": token},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
     try:
         line = bridge.stdout.readline()
         while line and not line.startswith("bridge: serving"):
@@ -87,9 +92,13 @@ def main(argv=None) -> int:
     dropped = stats["gaps"] + stats["skipped_by_bridge"] + stats["overrun"] + stats["bad"]
     print(f"asked {args.hz:g} Hz for {args.seconds:g} s; {n} frames, {touching} with the hand pressing the object")
     print(f"in-process rig (no network), as fast as it goes: {local:8.1f} frames/s")
-    print(f"over loopback through the bridge process:        {hz:8.1f} frames/s  ({hz / args.hz:.3f} of the asked rate)")
-    print(f"lost: {stats['gaps']} sequence gaps, {stats['skipped_by_bridge']} ticks the bridge skipped, "
-          f"{stats['overrun']} queue overruns, {stats['bad']} malformed")
+    print(
+        f"over loopback through the bridge process:        {hz:8.1f} frames/s  ({hz / args.hz:.3f} of the asked rate)"
+    )
+    print(
+        f"lost: {stats['gaps']} sequence gaps, {stats['skipped_by_bridge']} ticks the bridge skipped, "
+        f"{stats['overrun']} queue overruns, {stats['bad']} malformed"
+    )
     print(f"latency ms: median {np.median(latency):.2f}, p99 {np.percentile(latency, 99):.2f}, max {latency.max():.2f}")
     print(f"hz={hz:.1f} dropped={dropped} p99_latency_ms={np.percentile(latency, 99):.2f}")
     return 0

@@ -64,16 +64,24 @@ def main() -> None:
         fit_s = {}
         data = {}
         for n in (500, 2000, 8000):
-            X = np.concatenate([rng.normal(size=(n, 30)), rng.normal(0, 0.05, (n, 3)), rng.normal(size=(n, 4)),
-                                rng.uniform(0, 3, (n, 1))], axis=1)
+            X = np.concatenate(
+                [
+                    rng.normal(size=(n, 30)),
+                    rng.normal(0, 0.05, (n, 3)),
+                    rng.normal(size=(n, 4)),
+                    rng.uniform(0, 3, (n, 1)),
+                ],
+                axis=1,
+            )
             X[:, 33:37] /= np.linalg.norm(X[:, 33:37], axis=1, keepdims=True)
             data[n] = X, (X[:, 0] + rng.normal(0, 1, n) > 0).astype(int)
         for backend in ("numpy", "torch"):
             for n, (X, yy) in data.items():
                 start = time.perf_counter()
                 # Threshold below 2000 so that 2000 and 8000 are both past it (exact at 2000 costs O(n^3)).
-                KernelLogisticRegression(sigma_t=5.0, sigma_p=0.05, sigma_o=4.0, nystroem_threshold=1999,
-                                         backend=backend).fit(X, yy)
+                KernelLogisticRegression(
+                    sigma_t=5.0, sigma_p=0.05, sigma_o=4.0, nystroem_threshold=1999, backend=backend
+                ).fit(X, yy)
                 fit_s[backend, n] = time.perf_counter() - start
         X, yy = data[2000]
         start = time.perf_counter()
@@ -87,13 +95,18 @@ def main() -> None:
         print(f"{name:9s} one-shot, raw final frame -> probability: {ms:.3f} ms per grasp (median)")
     print(f"hmm       100-frame sequence -> probability:        {hmm_ms:.3f} ms per grasp (median)")
     for backend in ("numpy", "torch"):
-        print(f"klr fit ({backend}, Nystroem, 500 landmarks): "
-              + ", ".join(f"n={n}: {fit_s[backend, n]:.2f} s" for n in data))
+        print(
+            f"klr fit ({backend}, Nystroem, 500 landmarks): "
+            + ", ".join(f"n={n}: {fit_s[backend, n]:.2f} s" for n in data)
+        )
     print(f"klr fit, exact Newton at n=2000 (numpy): {exact_2000:.2f} s")
-    print(f"oneshot_ms_max={max(results.values()):.3f} hmm_ms={hmm_ms:.3f} klr_growth={growth:.3f} "
-          + " ".join(f"{k}_ms={v:.3f}" for k, v in results.items())
-          + " " + " ".join(f"klr_fit_s_{b}_{n}={s:.3f}" for (b, n), s in fit_s.items())
-          + f" klr_exact_fit_s_2000={exact_2000:.3f}")
+    print(
+        f"oneshot_ms_max={max(results.values()):.3f} hmm_ms={hmm_ms:.3f} klr_growth={growth:.3f} "
+        + " ".join(f"{k}_ms={v:.3f}" for k, v in results.items())
+        + " "
+        + " ".join(f"klr_fit_s_{b}_{n}={s:.3f}" for (b, n), s in fit_s.items())
+        + f" klr_exact_fit_s_2000={exact_2000:.3f}"
+    )
 
 
 if __name__ == "__main__":

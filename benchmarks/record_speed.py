@@ -83,10 +83,12 @@ def main() -> None:
     print(f"lerobot dataset write + validate: {t_write:7.2f} s  {n / t_write:.2f} episodes/s")
     print(f"two workers, trials + checkpoint: {t_two:7.2f} s  {n / t_two:.2f} trials/s")
     print(f"importing lerobot (once per run, not counted above): {t_import:.2f} s")
-    print(f"trials_per_s={recorded_rate:.3f} physics_ratio={recorded_rate / physics_rate:.3f} "
-          f"two_worker_speedup={t_trials / t_two:.3f} trial_phase_per_s={n / t_trials:.3f} "
-          f"sensing_ratio={t_physics / t_trials:.3f} "
-          f"physics_trials_per_s={physics_rate:.3f} write_episodes_per_s={n / t_write:.3f} trials={n}")
+    print(
+        f"trials_per_s={recorded_rate:.3f} physics_ratio={recorded_rate / physics_rate:.3f} "
+        f"two_worker_speedup={t_trials / t_two:.3f} trial_phase_per_s={n / t_trials:.3f} "
+        f"sensing_ratio={t_physics / t_trials:.3f} "
+        f"physics_trials_per_s={physics_rate:.3f} write_episodes_per_s={n / t_write:.3f} trials={n}"
+    )
 
 
 if __name__ == "__main__":

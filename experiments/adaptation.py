@@ -49,8 +49,12 @@ def fit_bn(train, y, seed: int = 0):
     folds = list(StratifiedKFold(5, shuffle=True, random_state=seed).split(np.zeros(len(y)), y))
     scores = {}
     for n_states in BayesNetStability.param_grid["n_states"]:
-        aucs = [roc_auc_score(y[te], BayesNetStability(n_states=n_states).fit(train[tr], y[tr]).predict_proba(train[te])[:, 1])
-                for tr, te in folds]
+        aucs = [
+            roc_auc_score(
+                y[te], BayesNetStability(n_states=n_states).fit(train[tr], y[tr]).predict_proba(train[te])[:, 1]
+            )
+            for tr, te in folds
+        ]
         scores[n_states] = float(np.mean(aucs))
     best = max(scores, key=scores.get)  # first on ties, as GridSearchCV
     return BayesNetStability(n_states=best).fit(train, y), scores
@@ -62,7 +66,7 @@ def scenes(dataset, per_scene: int) -> list[np.ndarray]:
     out = []
     for object_id in sorted(set(ids)):
         where = np.flatnonzero(ids == object_id)
-        out += [where[i:i + per_scene] for i in range(0, len(where) - per_scene + 1, per_scene)]
+        out += [where[i : i + per_scene] for i in range(0, len(where) - per_scene + 1, per_scene)]
     return out
 
 
@@ -99,9 +103,13 @@ def run(train, scene_data, per_scene: int = 8, threshold: float = 0.5, target: s
         results.append(r)
     lifted = [r for r in results if r["lifted"] is not None]
     summary = {
-        "target": target, "scenes": len(results), "per_scene": per_scene, "threshold": threshold,
+        "target": target,
+        "scenes": len(results),
+        "per_scene": per_scene,
+        "threshold": threshold,
         "bn_n_states": model.n_states,
-        "bn_cv_auc": grid, "hypotheses_success_rate": float(y.mean()),
+        "bn_cv_auc": grid,
+        "hypotheses_success_rate": float(y.mean()),
         "first_hypothesis_success_rate": float(np.mean([r["first_success"] for r in results])) if results else None,
         "adapted_success_rate": float(np.mean([r["success"] for r in lifted])) if lifted else None,
         "scenes_with_no_accepted_grasp": len(results) - len(lifted),
@@ -112,11 +120,15 @@ def run(train, scene_data, per_scene: int = 8, threshold: float = 0.5, target: s
     for r in results:
         by_object.setdefault(r["object_id"].split("@")[0], []).append(r)
     summary["by_object"] = {
-        name: {"scenes": len(rs), "first": float(np.mean([r["first_success"] for r in rs])),
-               "adapted": float(np.mean([r["success"] for r in rs if r["success"] is not None]))
-               if any(r["success"] is not None for r in rs) else None,
-               "rejected_partial": float(np.mean([r["rejected_partial"] for r in rs])),
-               "rejected_full": float(np.mean([r["rejected_full"] for r in rs]))}
+        name: {
+            "scenes": len(rs),
+            "first": float(np.mean([r["first_success"] for r in rs])),
+            "adapted": float(np.mean([r["success"] for r in rs if r["success"] is not None]))
+            if any(r["success"] is not None for r in rs)
+            else None,
+            "rejected_partial": float(np.mean([r["rejected_partial"] for r in rs])),
+            "rejected_full": float(np.mean([r["rejected_full"] for r in rs])),
+        }
         for name, rs in sorted(by_object.items())
     }
     return {"summary": summary, "scenes": results}

@@ -29,9 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-from graspbench.harness.statistics import margin_test
-from graspbench.harness.results import unit_values
 from experiments.reproduce.thesis import TABLE_5_2  # mean (sd) AUC: KLR full, KLR partial, BN full, BN partial
+from graspbench.harness.results import unit_values
+from graspbench.harness.statistics import margin_test
 
 DEFAULT_TASKS = ("sim-tasks-hand-over", "sim-tasks-pouring", "sim-tasks-dishwashing")
 COLUMNS = ("KLR full", "KLR partial", "BN full", "BN partial")
@@ -70,13 +70,26 @@ def run(task_ids, data=None, out="chapter5", jobs=2, progress=True) -> Path:
         records = {}
         for name, predictor in runs.items():  # a record already in --out is reused: rerunning only redraws
             path = out / "records" / f"{task.name}-{name}.json"
-            records[name] = json.loads(path.read_text()) if path.exists() else \
-                evaluate(predictor, task, dataset, out=path, jobs=jobs, progress=progress)
-        aucs = {"KLR full": unit_aucs(records["klr"]), "KLR partial": unit_aucs(records["klr-partial"]),
-                "BN full": unit_aucs(records["bn"]), "BN partial": unit_aucs(records["bn"], PARTIAL)}
-        rows.append({"task": task.id, "target": task.target, "aucs": {k: (float(v.mean()), float(v.std(ddof=1)), len(v)) for k, v in aucs.items()},
-                     "klr_test": margin_test(aucs["KLR full"], aucs["KLR partial"]),
-                     "bn_test": margin_test(aucs["BN full"], aucs["BN partial"])})
+            records[name] = (
+                json.loads(path.read_text())
+                if path.exists()
+                else evaluate(predictor, task, dataset, out=path, jobs=jobs, progress=progress)
+            )
+        aucs = {
+            "KLR full": unit_aucs(records["klr"]),
+            "KLR partial": unit_aucs(records["klr-partial"]),
+            "BN full": unit_aucs(records["bn"]),
+            "BN partial": unit_aucs(records["bn"], PARTIAL),
+        }
+        rows.append(
+            {
+                "task": task.id,
+                "target": task.target,
+                "aucs": {k: (float(v.mean()), float(v.std(ddof=1)), len(v)) for k, v in aucs.items()},
+                "klr_test": margin_test(aucs["KLR full"], aucs["KLR partial"]),
+                "bn_test": margin_test(aucs["BN full"], aucs["BN partial"]),
+            }
+        )
         _figures(task, dataset, records, out)
     (out / "table.json").write_text(json.dumps(rows, indent=1))
     (out / "table.md").write_text(table_markdown(rows))
@@ -84,16 +97,23 @@ def run(task_ids, data=None, out="chapter5", jobs=2, progress=True) -> Path:
 
 
 def table_markdown(rows) -> str:
-    lines = ["| task | " + " | ".join(COLUMNS) + " | KLR: full −0.07 > partial | BN: full −0.07 > partial |",
-             "|---|" + "---|" * (len(COLUMNS) + 2)]
+    lines = [
+        "| task | " + " | ".join(COLUMNS) + " | KLR: full −0.07 > partial | BN: full −0.07 > partial |",
+        "|---|" + "---|" * (len(COLUMNS) + 2),
+    ]
     for r in rows:
         cells = [f"{r['aucs'][c][0]:.3f} ({r['aucs'][c][1]:.3f})" for c in COLUMNS]
-        tests = [f"{'accepted' if t['accepted'] else 'rejected'} (p = {t['p']:.3g})" for t in (r["klr_test"], r["bn_test"])]
+        tests = [
+            f"{'accepted' if t['accepted'] else 'rejected'} (p = {t['p']:.3g})" for t in (r["klr_test"], r["bn_test"])
+        ]
         lines.append(f"| graspbench `{r['task']}` | " + " | ".join(cells + tests) + " |")
         if r.get("target") in TABLE_5_2:  # the thesis' row for the same task, right under it
             cells = [f"{m:.2f} ({s:.2f})" for m, s in TABLE_5_2[r["target"]]]
-            lines.append(f"| thesis table 5.2, {r['target'].replace('_', '-')} | " + " | ".join(cells)
-                         + " | accepted | rejected |")
+            lines.append(
+                f"| thesis table 5.2, {r['target'].replace('_', '-')} | "
+                + " | ".join(cells)
+                + " | accepted | rejected |"
+            )
     n = rows[0]["aucs"]["BN full"][2] if rows else 0
     return "\n".join(lines) + f"\n\nAUC mean (sd) over {n} hold-outs of 20%; t-tests one-sided Welch at 0.05.\n"
 
@@ -105,8 +125,12 @@ def _figures(task, dataset, records, out: Path) -> None:
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 5))
-    curves = [("KLR full", records["klr"], "red"), ("KLR partial", records["klr-partial"], "violet"),
-              ("BN full", records["bn"], "blue"), ("BN partial", as_variant_record(records["bn"], PARTIAL), "green")]
+    curves = [
+        ("KLR full", records["klr"], "red"),
+        ("KLR partial", records["klr-partial"], "violet"),
+        ("BN full", records["bn"], "blue"),
+        ("BN partial", as_variant_record(records["bn"], PARTIAL), "green"),
+    ]
     for label, record, color in curves:
         fpr, tpr, sd = mean_roc(record)
         ax.plot(fpr, tpr, color=color, label=label)
@@ -213,8 +237,9 @@ def plot_haptic_likelihood(model, episodes, path: Path, variable: str = "iC", ti
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", action="append",
-                        help="task id with partial_modalities (default: the three sim-tasks-* tasks)")
+    parser.add_argument(
+        "--task", action="append", help="task id with partial_modalities (default: the three sim-tasks-* tasks)"
+    )
     parser.add_argument("--data", help="dataset folder (default: the task's cached dataset)")
     parser.add_argument("--out", default="chapter5", help="folder for records, table and figures")
     parser.add_argument("--jobs", type=int, default=2)

@@ -37,8 +37,8 @@ from sklearn.base import clone
 from sklearn.model_selection import StratifiedKFold
 
 from graspbench.harness.metrics import get_metric
-from graspbench.predictors.contract import predictor_modalities
 from graspbench.harness.search import select
+from graspbench.predictors.contract import predictor_modalities
 
 
 @dataclass(frozen=True)
@@ -62,8 +62,12 @@ class LoopResult:
         return self.scenes - self.successes
 
     def to_dict(self) -> dict:
-        return {**asdict(self), "drops_per_100_lifts": self.drops_per_100_lifts,
-                "attempts_per_success": self.attempts_per_success, "unsolved": self.unsolved}
+        return {
+            **asdict(self),
+            "drops_per_100_lifts": self.drops_per_100_lifts,
+            "attempts_per_success": self.attempts_per_success,
+            "unsolved": self.unsolved,
+        }
 
 
 def replay(p_stable, holds, *, threshold: float | None, oracle: bool = False) -> LoopResult:
@@ -88,7 +92,7 @@ def scenes_of(episodes, max_attempts: int) -> list[np.ndarray]:
     out = []
     for _, rows in episodes.reset_index(drop=True).groupby("object_id", sort=True):
         order = rows.index.to_numpy()
-        out += [order[i:i + max_attempts] for i in range(0, len(order) - max_attempts + 1, max_attempts)]
+        out += [order[i : i + max_attempts] for i in range(0, len(order) - max_attempts + 1, max_attempts)]
     return out
 
 

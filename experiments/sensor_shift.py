@@ -32,9 +32,13 @@ from pathlib import Path
 import numpy as np
 
 PREDICTORS = ("adaboost", "svm-raw", "svm-central", "svm-metric", "klr-central")
-_ABOUT = {"adaboost": "AdaBoost, raw moments + joints", "svm-raw": "SVM, raw moments + joints",
-          "svm-central": "SVM, central moments + joints", "svm-metric": "SVM, raw moments in mm and N + joints",
-          "klr-central": "KLR, central moments"}
+_ABOUT = {
+    "adaboost": "AdaBoost, raw moments + joints",
+    "svm-raw": "SVM, raw moments + joints",
+    "svm-central": "SVM, central moments + joints",
+    "svm-metric": "SVM, raw moments in mm and N + joints",
+    "klr-central": "KLR, central moments",
+}
 
 
 def make_predictor(name: str):
@@ -42,25 +46,31 @@ def make_predictor(name: str):
     from baselines.klr import KLRStability
     from baselines.svm import SVMStability
 
-    return {"adaboost": lambda: AdaBoostStability(), "svm-raw": lambda: SVMStability(),
-            "svm-central": lambda: SVMStability(representation="central"),
-            "svm-metric": lambda: SVMStability(units="metric"),
-            "klr-central": lambda: KLRStability(variant="tactile")}[name]()
+    return {
+        "adaboost": lambda: AdaBoostStability(),
+        "svm-raw": lambda: SVMStability(),
+        "svm-central": lambda: SVMStability(representation="central"),
+        "svm-metric": lambda: SVMStability(units="metric"),
+        "klr-central": lambda: KLRStability(variant="tactile"),
+    }[name]()
 
 
 def shift_tasks(presets=None, **protocol):
     """The shipped ``sim-sensor-shift-*`` tasks (or, for tests, the same over fewer presets and folds)."""
-    from graspbench.sensing.sensors import PRESETS
-    from graspbench.sensing.rerender import RANDOMISED
     from graspbench.harness.tasks import SensorShift, get_task
+    from graspbench.sensing.rerender import RANDOMISED
+    from graspbench.sensing.sensors import PRESETS
 
     presets = list(presets or PRESETS)
     out = []
     for a in (*presets, RANDOMISED):
         task = get_task(f"sim-sensor-shift-{a}")
         if protocol or presets != list(PRESETS):
-            task = replace(task, protocol={**task.protocol.to_dict(), **protocol},
-                           sensor_shift=SensorShift(task.sensor_shift.train, tuple(presets)))
+            task = replace(
+                task,
+                protocol={**task.protocol.to_dict(), **protocol},
+                sensor_shift=SensorShift(task.sensor_shift.train, tuple(presets)),
+            )
         out.append(task)
     return out
 
@@ -71,10 +81,10 @@ def _accuracy(record: dict, variant: str | None = None) -> tuple[float, float]:
 
 
 def run(data=None, out="docs/sensorshift", jobs=2, predictors=PREDICTORS, tasks=None, progress=True) -> Path:
-    from graspbench.harness.evaluate import evaluate
     from graspbench.data.fingerprint import fingerprint
-    from graspbench.sensing.rerender import RANDOMISED
+    from graspbench.harness.evaluate import evaluate
     from graspbench.harness.tasks import resolve_data
+    from graspbench.sensing.rerender import RANDOMISED
 
     tasks = tasks or shift_tasks()
     out = Path(out)
@@ -87,8 +97,11 @@ def run(data=None, out="docs/sensorshift", jobs=2, predictors=PREDICTORS, tasks=
         for task in tasks:
             path = out / "records" / f"{task.name}-{name}.json"
             record = json.loads(path.read_text()) if path.exists() else None
-            if record is None or record["dataset"]["fingerprint"] != fingerprint(dataset.root) \
-                    or record["task"]["protocol"] != task.protocol.to_dict():
+            if (
+                record is None
+                or record["dataset"]["fingerprint"] != fingerprint(dataset.root)
+                or record["task"]["protocol"] != task.protocol.to_dict()
+            ):
                 record = evaluate(make_predictor(name), task, dataset, out=path, jobs=jobs, progress=progress)
             trained = task.sensor_shift.train
             acc[trained] = {b: _accuracy(record, None if b == trained else f"sensor_{b}") for b in tests}
@@ -96,9 +109,13 @@ def run(data=None, out="docs/sensorshift", jobs=2, predictors=PREDICTORS, tasks=
             if failed:
                 acc[trained]["failed_units"] = failed
         rows[name] = acc
-    table = {"dataset": {"path": str(dataset.root), "fingerprint": fingerprint(dataset.root), "episodes": len(dataset)},
-             "sensors": tests, "randomised": RANDOMISED, "accuracy": rows,
-             "repeats": {n: _repeats(out, tasks[0], n) for n in predictors}}
+    table = {
+        "dataset": {"path": str(dataset.root), "fingerprint": fingerprint(dataset.root), "episodes": len(dataset)},
+        "sensors": tests,
+        "randomised": RANDOMISED,
+        "accuracy": rows,
+        "repeats": {n: _repeats(out, tasks[0], n) for n in predictors},
+    }
     (out / "table.json").write_text(json.dumps(table, indent=1))
     (out / "table.md").write_text(table_markdown(table))
     _figure(table, out / "sensor-shift.png")
@@ -114,31 +131,48 @@ def drops(table: dict, name: str) -> np.ndarray:
     """``(train, test)`` accuracy drop from in-domain (B -> B) to A -> B, trained sensors in table order."""
     acc, sensors = table["accuracy"][name], table["sensors"]
     home = np.array([acc[b][b][0] for b in sensors])
-    return np.array([[home[j] - acc[a][b][0] for j, b in enumerate(sensors)]
-                     for a in (*sensors, table["randomised"])])
+    return np.array([[home[j] - acc[a][b][0] for j, b in enumerate(sensors)] for a in (*sensors, table["randomised"])])
 
 
 def table_markdown(table: dict) -> str:
     sensors, r = table["sensors"], table["randomised"]
-    lines = [f"Dataset `{Path(table['dataset']['path']).name}` (fingerprint {table['dataset']['fingerprint']}, "
-             f"{table['dataset']['episodes']} episodes). Accuracy, mean over the outer folds of "
-             + ", ".join(f"{n}: {k} repeat(s) x 5 folds" for n, k in table["repeats"].items())
-             + ". Rows: the sensor the grasps were felt through in training; columns: in testing.", ""]
-    summary = ["| predictor | in-domain (A->A), mean | mean drop A->B (B != A) | worst A->B drop | "
-               "randomised -> B, mean drop vs B->B | thesis -> B, mean drop |", "|---|---|---|---|---|---|"]
+    lines = [
+        f"Dataset `{Path(table['dataset']['path']).name}` (fingerprint {table['dataset']['fingerprint']}, "
+        f"{table['dataset']['episodes']} episodes). Accuracy, mean over the outer folds of "
+        + ", ".join(f"{n}: {k} repeat(s) x 5 folds" for n, k in table["repeats"].items())
+        + ". Rows: the sensor the grasps were felt through in training; columns: in testing.",
+        "",
+    ]
+    summary = [
+        "| predictor | in-domain (A->A), mean | mean drop A->B (B != A) | worst A->B drop | "
+        "randomised -> B, mean drop vs B->B | thesis -> B, mean drop |",
+        "|---|---|---|---|---|---|",
+    ]
     for name, acc in table["accuracy"].items():
         d = drops(table, name)
         off = d[: len(sensors)][~np.eye(len(sensors), dtype=bool)]
-        worst = np.unravel_index(np.argmax(np.where(np.eye(len(sensors), dtype=bool), -np.inf, d[: len(sensors)])), (len(sensors),) * 2)
+        worst = np.unravel_index(
+            np.argmax(np.where(np.eye(len(sensors), dtype=bool), -np.inf, d[: len(sensors)])), (len(sensors),) * 2
+        )
         thesis = d[sensors.index("thesis")] if "thesis" in sensors else np.full(len(sensors), np.nan)
-        summary.append(f"| {_ABOUT.get(name, name)} | {np.mean([acc[b][b][0] for b in sensors]):.3f} | {off.mean():+.3f} | "
-                       f"{d[worst]:+.3f} ({sensors[worst[0]]} -> {sensors[worst[1]]}) | {d[-1].mean():+.3f} | "
-                       f"{np.mean([x for j, x in enumerate(thesis) if sensors[j] != 'thesis']):+.3f} |")
-    lines += ["### Summary (drop = accuracy on B when trained on B, minus when trained on A; positive is worse)", "",
-              *summary, ""]
+        summary.append(
+            f"| {_ABOUT.get(name, name)} | {np.mean([acc[b][b][0] for b in sensors]):.3f} | {off.mean():+.3f} | "
+            f"{d[worst]:+.3f} ({sensors[worst[0]]} -> {sensors[worst[1]]}) | {d[-1].mean():+.3f} | "
+            f"{np.mean([x for j, x in enumerate(thesis) if sensors[j] != 'thesis']):+.3f} |"
+        )
+    lines += [
+        "### Summary (drop = accuracy on B when trained on B, minus when trained on A; positive is worse)",
+        "",
+        *summary,
+        "",
+    ]
     for name, acc in table["accuracy"].items():
-        lines += [f"### {_ABOUT.get(name, name)}", "", "| train \\ test | " + " | ".join(sensors) + " |",
-                  "|---|" + "---|" * len(sensors)]
+        lines += [
+            f"### {_ABOUT.get(name, name)}",
+            "",
+            "| train \\ test | " + " | ".join(sensors) + " |",
+            "|---|" + "---|" * len(sensors),
+        ]
         for a in (*sensors, r):
             cells = [f"**{acc[a][b][0]:.3f}**" if a == b else f"{acc[a][b][0]:.3f}" for b in sensors]
             note = f" ({acc[a]['failed_units']} failed units)" if acc[a].get("failed_units") else ""
@@ -174,7 +208,9 @@ def main(argv=None) -> int:
     parser.add_argument("--data", help="a sim-hierarchy dataset with contacts (default: the cached sim-hierarchy-v1)")
     parser.add_argument("--out", default="docs/sensorshift", help="folder for records, table and figure")
     parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--predictor", action="append", choices=PREDICTORS, help=f"default: all of {', '.join(PREDICTORS)}")
+    parser.add_argument(
+        "--predictor", action="append", choices=PREDICTORS, help=f"default: all of {', '.join(PREDICTORS)}"
+    )
     args = parser.parse_args(argv)
     table = run(data=args.data, out=args.out, jobs=args.jobs, predictors=args.predictor or PREDICTORS)
     print(table.read_text())

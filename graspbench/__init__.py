@@ -6,17 +6,16 @@ and loader, validation, the predictor contract, the registry and the CLI. Rigs l
 never imports them by name.
 """
 
-from graspbench.predictors.checks import check_predictor
 from graspbench.data.dataset import GraspDataset, Ragged
-from graspbench.hub.resolve import load
-from graspbench.errors import DatasetError, GraspbenchError, ModalityError, RegistryError, SchemaError
 from graspbench.data.hand import HandDescription, PadSpec, sdh_hand
-from graspbench.predictors.contract import PredictorCard
-from graspbench.predictors.registry import available_predictors, resolve_predictor
 from graspbench.data.validate import validate
 from graspbench.data.writer import EpisodeMeta, GraspDatasetWriter
-
-from graspbench.version import __version__
+from graspbench.errors import DatasetError, GraspbenchError, ModalityError, RegistryError, SchemaError
+from graspbench.hub.resolve import load
+from graspbench.predictors.checks import check_predictor
+from graspbench.predictors.contract import PredictorCard
+from graspbench.predictors.registry import available_predictors, resolve_predictor
+from graspbench.version import __version__ as __version__
 
 __all__ = [
     "DatasetError",

@@ -17,9 +17,9 @@ from pathlib import Path
 
 from graspbench.data.fingerprint import fingerprint
 from graspbench.harness.results import load, main_score
-from leaderboard.submit import submit, task_definitions
 from graspbench.harness.tasks import Task
 from leaderboard.signing import verify_record
+from leaderboard.submit import submit, task_definitions
 
 
 def _reproduces(a: dict, b: dict) -> bool:
@@ -36,16 +36,27 @@ def verify_leaderboard(folder: Path, *, data: str | None = None, rerun: bool = F
     for path in sorted((folder / "records").rglob("*.json")):
         record = load(path)
         claimed = Path(record["dataset"]["path"])
-        fp = given if given is not None else (fingerprint(claimed) if (claimed / "meta" / "info.json").is_file() else None)
+        fp = (
+            given
+            if given is not None
+            else (fingerprint(claimed) if (claimed / "meta" / "info.json").is_file() else None)
+        )
         problems = verify_record(record, tasks=tasks, fingerprint=fp)
         if rerun and not problems:
             task = Task.from_dict({k: v for k, v in record["task"].items() if k != "id"})
             with tempfile.TemporaryDirectory() as tmp:
-                (again,) = submit(record["submission"]["spec"], [task], data=data or claimed, leaderboard=tmp,
-                                  repeats=record["splits"]["repeats"])
+                (again,) = submit(
+                    record["submission"]["spec"],
+                    [task],
+                    data=data or claimed,
+                    leaderboard=tmp,
+                    repeats=record["splits"]["repeats"],
+                )
                 fresh = load(again)
             if not _reproduces(record, fresh):
-                problems.append(f"re-run main score {main_score(fresh)['mean']:.4f} is not within the protocol's noise "
-                                f"of the recorded {main_score(record)['mean']:.4f}")
+                problems.append(
+                    f"re-run main score {main_score(fresh)['mean']:.4f} is not within the protocol's noise "
+                    f"of the recorded {main_score(record)['mean']:.4f}"
+                )
         out += [f"{path}: {p}" for p in problems]
     return out

@@ -24,13 +24,13 @@ def _code_files(cls) -> list[str]:
 
 
 def main(argv: list[str]) -> int:
-    from graspbench.predictors.checks import check_predictor
     from graspbench import load
     from graspbench.errors import GraspbenchError
     from graspbench.harness.evaluate import evaluate
+    from graspbench.harness.tasks import Task
+    from graspbench.predictors.checks import check_predictor
     from graspbench.predictors.contract import predictor_card
     from graspbench.predictors.registry import resolve_predictor
-    from graspbench.harness.tasks import Task
 
     request = json.loads(Path(argv[0]).read_text())
     scratch = Path(request["scratch"])
@@ -40,8 +40,9 @@ def main(argv: list[str]) -> int:
         problems = card.problems() + [f"card.{k} is empty" for k in ("authors", "license") if not getattr(card, k)]
         if problems:
             raise GraspbenchError(f"{request['predictor']}: incomplete card: {'; '.join(problems)}")
-        (scratch / "code.json").write_text(json.dumps({"class": f"{cls.__module__}:{cls.__qualname__}",
-                                                       "files": _code_files(cls)}))
+        (scratch / "code.json").write_text(
+            json.dumps({"class": f"{cls.__module__}:{cls.__qualname__}", "files": _code_files(cls)})
+        )
         check_data = load(request["check_data"]) if request.get("check_data") else None
         report = check_predictor(cls(), check_data, raise_on_failure=False)
         if not report.ok:
@@ -49,10 +50,18 @@ def main(argv: list[str]) -> int:
             raise GraspbenchError(f"{request['predictor']}: check_predictor failed: {first.name}: {first.detail}")
         dataset = load(request["data"])
         for i, task in enumerate(request["tasks"]):
-            evaluate(cls(), Task.from_dict(task), dataset, out=scratch / f"{i}.json", repeats=request["repeats"],
-                     jobs=request["jobs"], time_limit=request["fold_time_limit"],
-                     memory_limit_mb=request["fold_memory_limit_mb"], split_store=request["split_store"],
-                     progress=request.get("progress", False))
+            evaluate(
+                cls(),
+                Task.from_dict(task),
+                dataset,
+                out=scratch / f"{i}.json",
+                repeats=request["repeats"],
+                jobs=request["jobs"],
+                time_limit=request["fold_time_limit"],
+                memory_limit_mb=request["fold_memory_limit_mb"],
+                split_store=request["split_store"],
+                progress=request.get("progress", False),
+            )
     except GraspbenchError as exc:
         print(f"{exc}", file=sys.stderr)
         return 2

@@ -44,10 +44,18 @@ def isolation() -> dict:
     """What the sandbox isolates on this machine (stored with every submission's record)."""
     why = _namespaces_work()
     if why is None:
-        return {"network": "none (empty network namespace)", "data": "read-only bind mounts",
-                "processes": "own PID namespace", "limits": "wall clock, tree memory, process count"}
-    return {"network": f"NOT isolated: {why}", "data": "NOT read-only", "processes": "own process group",
-            "limits": "wall clock, tree memory, process count"}
+        return {
+            "network": "none (empty network namespace)",
+            "data": "read-only bind mounts",
+            "processes": "own PID namespace",
+            "limits": "wall clock, tree memory, process count",
+        }
+    return {
+        "network": f"NOT isolated: {why}",
+        "data": "NOT read-only",
+        "processes": "own process group",
+        "limits": "wall clock, tree memory, process count",
+    }
 
 
 @dataclass
@@ -105,23 +113,38 @@ def _drain(stream, into: list[str], echo) -> None:
             echo.flush()
 
 
-def run(argv: list[str], *, read_only: list[Path] = (), time_limit: float, memory_limit_mb: float,
-        max_processes: int = 64, env: dict | None = None, poll: float = 0.2, echo_stderr=None) -> Outcome:
+def run(
+    argv: list[str],
+    *,
+    read_only: list[Path] = (),
+    time_limit: float,
+    memory_limit_mb: float,
+    max_processes: int = 64,
+    env: dict | None = None,
+    poll: float = 0.2,
+    echo_stderr=None,
+) -> Outcome:
     """Run ``argv`` in the sandbox and wait for it, or end it at the first limit it passes.
 
     ``echo_stderr`` (a text stream) also receives the process's stderr as it comes (progress bars).
     """
     if _namespaces_work() is None:
-        mounts = [f"mount --bind {shlex.quote(str(p))} {shlex.quote(str(p))} && "
-                  f"mount -o remount,bind,ro {shlex.quote(str(p))}" for p in read_only if Path(p).exists()]
+        mounts = [
+            f"mount --bind {shlex.quote(str(p))} {shlex.quote(str(p))} && "
+            f"mount -o remount,bind,ro {shlex.quote(str(p))}"
+            for p in read_only
+            if Path(p).exists()
+        ]
         script = " && ".join([*mounts, "exec " + shlex.join(argv)])
         argv = [*_UNSHARE, "sh", "-c", script]
     start = time.perf_counter()
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, start_new_session=True)
     reason, peak = None, 0.0
     output: dict[str, list[str]] = {"stdout": [], "stderr": []}
-    readers = [threading.Thread(target=_drain, args=(proc.stdout, output["stdout"], None), daemon=True),
-               threading.Thread(target=_drain, args=(proc.stderr, output["stderr"], echo_stderr), daemon=True)]
+    readers = [
+        threading.Thread(target=_drain, args=(proc.stdout, output["stdout"], None), daemon=True),
+        threading.Thread(target=_drain, args=(proc.stderr, output["stderr"], echo_stderr), daemon=True),
+    ]
     for r in readers:
         r.start()
     while proc.poll() is None:
@@ -142,8 +165,9 @@ def run(argv: list[str], *, read_only: list[Path] = (), time_limit: float, memor
         r.join(10)
     proc.stdout.close()
     proc.stderr.close()
-    return Outcome(proc.returncode, "".join(output["stdout"]), "".join(output["stderr"]), reason,
-                   time.perf_counter() - start, peak)
+    return Outcome(
+        proc.returncode, "".join(output["stdout"]), "".join(output["stderr"]), reason, time.perf_counter() - start, peak
+    )
 
 
 def _kill(proc: subprocess.Popen) -> None:

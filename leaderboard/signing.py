@@ -30,9 +30,14 @@ def part_digest(obj) -> str:
 
 
 def _parts(record: dict) -> dict[str, str]:
-    parts = {"task": record["task"], "dataset.fingerprint": record["dataset"]["fingerprint"],
-             "splits": record["splits"], "predictor": record["predictor"],
-             "submission.code": record.get("submission", {}).get("code"), "summary": record["summary"]}
+    parts = {
+        "task": record["task"],
+        "dataset.fingerprint": record["dataset"]["fingerprint"],
+        "splits": record["splits"],
+        "predictor": record["predictor"],
+        "submission.code": record.get("submission", {}).get("code"),
+        "summary": record["summary"],
+    }
     out = {k: part_digest(v) for k, v in parts.items()}
     out.update({f"units[{i}]": part_digest(u) for i, u in enumerate(record["units"])})
     return out
@@ -77,5 +82,7 @@ def verify_record(record: dict, *, tasks: dict | None = None, fingerprint: str |
             if differing:
                 problems.append(f"task {task_id} differs from its current definition in {', '.join(differing)}")
     if fingerprint is not None and record["dataset"]["fingerprint"] != fingerprint:
-        problems.append(f"dataset fingerprint {record['dataset']['fingerprint']} does not match the dataset's {fingerprint}")
+        problems.append(
+            f"dataset fingerprint {record['dataset']['fingerprint']} does not match the dataset's {fingerprint}"
+        )
     return problems

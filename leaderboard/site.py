@@ -57,8 +57,10 @@ document.querySelectorAll("table.board").forEach(function (table) {
 
 
 def _page(title: str, body: str) -> str:
-    return (f"<!doctype html><html lang=en><head><meta charset=utf-8><title>{html.escape(title)}</title>"
-            f"<style>{STYLE}</style></head><body>{body}</body></html>\n")
+    return (
+        f"<!doctype html><html lang=en><head><meta charset=utf-8><title>{html.escape(title)}</title>"
+        f"<style>{STYLE}</style></head><body>{body}</body></html>\n"
+    )
 
 
 def _slug(text: str) -> str:
@@ -106,8 +108,10 @@ def _board(track: str, records: list[dict]) -> str:
     for task in tasks:
         marks.update(_marks([r for r in records if r["task"]["id"] == task]))
     metric = records[0]["task"]["main_score"]
-    head = "".join(f"<th title='{html.escape(t)}'>{html.escape(t.removeprefix('graspbench/'))}<br><small>{metric}</small></th>"
-                   for t in tasks)
+    head = "".join(
+        f"<th title='{html.escape(t)}'>{html.escape(t.removeprefix('graspbench/'))}<br><small>{metric}</small></th>"
+        for t in tasks
+    )
     rows = []
     for entry, per_task in sorted(by_entry.items()):
         first = next(iter(per_task.values()))
@@ -119,16 +123,23 @@ def _board(track: str, records: list[dict]) -> str:
                 continue
             s = main_score(r)
             mark = marks[id(r)]
-            sig = {"*": "<span class=sig>*</span>",
-                   "other splits": " <small>(other splits: not compared)</small>"}.get(mark, "")
-            cells.append(f"<td class='{'best' if mark == 'best' else ''}' data-sort='{s['mean']:.6f}'>"
-                         f"<a href='{_entry_file(r)}'>{s['mean']:.3f}</a>{sig}<br>"
-                         f"<small>[{s['low']:.3f}, {s['high']:.3f}]</small></td>")
+            sig = {"*": "<span class=sig>*</span>", "other splits": " <small>(other splits: not compared)</small>"}.get(
+                mark, ""
+            )
+            cells.append(
+                f"<td class='{'best' if mark == 'best' else ''}' data-sort='{s['mean']:.6f}'>"
+                f"<a href='{_entry_file(r)}'>{s['mean']:.3f}</a>{sig}<br>"
+                f"<small>[{s['low']:.3f}, {s['high']:.3f}]</small></td>"
+            )
         mods = ", ".join(first["predictor"]["card"]["modalities"])
-        rows.append(f"<tr><td class=name data-sort='{html.escape(entry)}'><a href='{_entry_file(first)}'>"
-                    f"{html.escape(entry)}</a></td>{''.join(cells)}<td class=name data-sort='{mods}'>{mods}</td></tr>")
-    return (f"<h2>{html.escape(track)}</h2><table class=board><thead><tr><th class=name>predictor</th>{head}"
-            f"<th class=name>modalities</th></tr></thead><tbody>{''.join(rows)}</tbody></table>")
+        rows.append(
+            f"<tr><td class=name data-sort='{html.escape(entry)}'><a href='{_entry_file(first)}'>"
+            f"{html.escape(entry)}</a></td>{''.join(cells)}<td class=name data-sort='{mods}'>{mods}</td></tr>"
+        )
+    return (
+        f"<h2>{html.escape(track)}</h2><table class=board><thead><tr><th class=name>predictor</th>{head}"
+        f"<th class=name>modalities</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+    )
 
 
 def _entry_page(record: dict, out: Path) -> str:
@@ -139,30 +150,44 @@ def _entry_page(record: dict, out: Path) -> str:
     figures_dir = page.with_suffix("")
     figures = plot_records([record], figures_dir)
     card = record["predictor"]["card"]
-    card_rows = "".join(f"<tr><td class=name>{html.escape(k)}</td><td class=name>{html.escape(str(v))}</td></tr>"
-                        for k, v in card.items())
+    card_rows = "".join(
+        f"<tr><td class=name>{html.escape(k)}</td><td class=name>{html.escape(str(v))}</td></tr>"
+        for k, v in card.items()
+    )
     summary = next(iter(record["summary"].values()))
-    metric_rows = "".join(f"<tr><td class=name>{m}</td><td>{s['mean']:.4f}</td><td>{s['std']:.4f}</td>"
-                          f"<td>[{s['low']:.4f}, {s['high']:.4f}]</td><td>{s['n']}</td></tr>" for m, s in summary.items())
+    metric_rows = "".join(
+        f"<tr><td class=name>{m}</td><td>{s['mean']:.4f}</td><td>{s['std']:.4f}</td>"
+        f"<td>[{s['low']:.4f}, {s['high']:.4f}]</td><td>{s['n']}</td></tr>"
+        for m, s in summary.items()
+    )
     params = defaultdict(int)
     for u in record["units"]:
         if u["status"] == "ok":
             params[json.dumps(u.get("params", {}), sort_keys=True)] += 1
-    param_rows = "".join(f"<tr><td class=name>{html.escape(p)}</td><td>{n}</td></tr>" for p, n in
-                         sorted(params.items(), key=lambda kv: -kv[1]))
+    param_rows = "".join(
+        f"<tr><td class=name>{html.escape(p)}</td><td>{n}</td></tr>"
+        for p, n in sorted(params.items(), key=lambda kv: -kv[1])
+    )
     prov = record.get("provenance", {})
     sub = record.get("submission", {})
+    provenance_block = {
+        "provenance": prov,
+        "submission": sub,
+        "verification": record.get("verification", {}).get("digest"),
+    }
     imgs = "".join(f"<img alt='{p.stem.rsplit('-', 1)[-1]}' src='{figures_dir.name}/{p.name}'>" for p in figures)
-    body = (f"<p><a href='../index.html'>&larr; leaderboard</a></p><h1>{html.escape(name)}</h1>"
-            f"<p>task <b>{html.escape(record['task']['id'])}</b> on dataset fingerprint "
-            f"<code>{record['dataset']['fingerprint']}</code>, {record['splits']['units']} units over "
-            f"{record['splits']['repeats']} repeats; {len(record['failed'])} failed folds</p>"
-            f"<h2>Figures</h2>{imgs}"
-            f"<h2>Scores</h2><table><tr><th class=name>metric</th><th>mean</th><th>std</th><th>95% interval</th>"
-            f"<th>n</th></tr>{metric_rows}</table>"
-            f"<h2>Card</h2><table>{card_rows}</table>"
-            f"<h2>Chosen hyperparameters</h2><table><tr><th class=name>params</th><th>folds</th></tr>{param_rows}</table>"
-            f"<h2>Provenance</h2><pre>{html.escape(json.dumps({'provenance': prov, 'submission': sub, 'verification': record.get('verification', {}).get('digest')}, indent=1))}</pre>")
+    body = (
+        f"<p><a href='../index.html'>&larr; leaderboard</a></p><h1>{html.escape(name)}</h1>"
+        f"<p>task <b>{html.escape(record['task']['id'])}</b> on dataset fingerprint "
+        f"<code>{record['dataset']['fingerprint']}</code>, {record['splits']['units']} units over "
+        f"{record['splits']['repeats']} repeats; {len(record['failed'])} failed folds</p>"
+        f"<h2>Figures</h2>{imgs}"
+        f"<h2>Scores</h2><table><tr><th class=name>metric</th><th>mean</th><th>std</th><th>95% interval</th>"
+        f"<th>n</th></tr>{metric_rows}</table>"
+        f"<h2>Card</h2><table>{card_rows}</table>"
+        f"<h2>Chosen hyperparameters</h2><table><tr><th class=name>params</th><th>folds</th></tr>{param_rows}</table>"
+        f"<h2>Provenance</h2><pre>{html.escape(json.dumps(provenance_block, indent=1))}</pre>"
+    )
     page.write_text(_page(f"{name} on {record['task']['id']}", body))
     return str(page)
 
@@ -182,11 +207,15 @@ def build_site(records: list[dict], out: str | Path, *, title: str = "graspbench
     for r in records:
         grouped[_track(r, known)].append(r)
         _entry_page(r, staging)
-    order = [t.title for t in known.values()] + sorted(set(grouped) - {t.title for t in known.values()} - {OTHER}) + [OTHER]
+    order = (
+        [t.title for t in known.values()] + sorted(set(grouped) - {t.title for t in known.values()} - {OTHER}) + [OTHER]
+    )
     boards = "".join(_board(name, grouped[name]) for name in order if name in grouped)
-    intro = (f"<h1>{html.escape(title)}</h1><p>{len(records)} records. Each cell: mean main score over repeats and its "
-             f"95% interval; <b>bold</b>: the best entry of the task; <span class=sig>*</span>: differs from the best "
-             f"at p &lt; 0.05 (corrected resampled t-test on the same splits). Click a header to sort.</p>")
+    intro = (
+        f"<h1>{html.escape(title)}</h1><p>{len(records)} records. Each cell: mean main score over repeats and its "
+        f"95% interval; <b>bold</b>: the best entry of the task; <span class=sig>*</span>: differs from the best "
+        f"at p &lt; 0.05 (corrected resampled t-test on the same splits). Click a header to sort.</p>"
+    )
     (staging / "index.html").write_text(_page(title, intro + (boards or "<p>No records yet.</p>") + SORT))
     if out.exists():
         shutil.rmtree(out)

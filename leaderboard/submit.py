@@ -24,13 +24,13 @@ import sys
 import tempfile
 from pathlib import Path
 
-from leaderboard import sandbox
-from graspbench.predictors.checks import small_dataset
 from graspbench.errors import SubmissionError
-from graspbench.hub.fetch import sha256_of
 from graspbench.harness.results import load as load_record
 from graspbench.harness.results import save
 from graspbench.harness.tasks import TASKS, Task, get_task, resolve_data, split_path
+from graspbench.hub.fetch import sha256_of
+from graspbench.predictors.checks import small_dataset
+from leaderboard import sandbox
 from leaderboard.signing import sign
 
 DEFAULT_TIME_LIMIT = 4 * 3600.0
@@ -50,10 +50,21 @@ def task_definitions(leaderboard: str | Path) -> dict[str, dict]:
     return out
 
 
-def submit(spec: str, tasks: list, *, data=None, leaderboard: str | Path = "leaderboard", repeats: int | None = None,
-           jobs: int = 1, time_limit: float = DEFAULT_TIME_LIMIT, memory_limit_mb: float = DEFAULT_MEMORY_MB,
-           fold_time_limit: float | None = None, fold_memory_limit_mb: float | None = None,
-           split_store: str | Path | None = None, progress: bool = False) -> list[Path]:
+def submit(
+    spec: str,
+    tasks: list,
+    *,
+    data=None,
+    leaderboard: str | Path = "leaderboard",
+    repeats: int | None = None,
+    jobs: int = 1,
+    time_limit: float = DEFAULT_TIME_LIMIT,
+    memory_limit_mb: float = DEFAULT_MEMORY_MB,
+    fold_time_limit: float | None = None,
+    fold_memory_limit_mb: float | None = None,
+    split_store: str | Path | None = None,
+    progress: bool = False,
+) -> list[Path]:
     """Run the submission ``spec`` on ``tasks`` in the sandbox and file its signed records.
 
     Parameters
@@ -94,24 +105,40 @@ def submit(spec: str, tasks: list, *, data=None, leaderboard: str | Path = "lead
         dataset = resolve_data(task, data)
         opened.setdefault(dataset.root.resolve(), dataset)
     if len(opened) != 1:
-        raise SubmissionError(f"{spec}: the tasks name different datasets ({', '.join(map(str, opened))}); "
-                              f"submit them separately")
-    (root, dataset), = opened.items()
+        raise SubmissionError(
+            f"{spec}: the tasks name different datasets ({', '.join(map(str, opened))}); submit them separately"
+        )
+    ((root, dataset),) = opened.items()
     for task in tasks:  # drawn here, by graspbench, before the submission can see the store
         task.splits(task.select(dataset), store=split_store)
     store = split_path(tasks[0], root, split_store).parent.parent
     check_data = small_dataset().root  # check_predictor's data, written once per process by graspbench
     scratch = Path(tempfile.mkdtemp(prefix="graspbench-submission-"))
     try:
-        request = {"predictor": spec, "tasks": [t.to_dict() for t in tasks], "data": str(root), "scratch": str(scratch),
-                   "split_store": str(store), "repeats": repeats, "jobs": jobs, "fold_time_limit": fold_time_limit,
-                   "fold_memory_limit_mb": fold_memory_limit_mb, "progress": progress, "check_data": str(check_data)}
+        request = {
+            "predictor": spec,
+            "tasks": [t.to_dict() for t in tasks],
+            "data": str(root),
+            "scratch": str(scratch),
+            "split_store": str(store),
+            "repeats": repeats,
+            "jobs": jobs,
+            "fold_time_limit": fold_time_limit,
+            "fold_memory_limit_mb": fold_memory_limit_mb,
+            "progress": progress,
+            "check_data": str(check_data),
+        }
         (scratch / "request.json").write_text(json.dumps(request))
         leaderboard.mkdir(parents=True, exist_ok=True)
         env = {**os.environ, "HF_HUB_OFFLINE": "1", "PYTHONPATH": os.pathsep.join(sys.path)}
-        outcome = sandbox.run([sys.executable, "-m", "leaderboard.ingest", str(scratch / "request.json")],
-                              read_only=[root, store, leaderboard.resolve(), check_data], time_limit=time_limit,
-                              memory_limit_mb=memory_limit_mb, env=env, echo_stderr=sys.stderr if progress else None)
+        outcome = sandbox.run(
+            [sys.executable, "-m", "leaderboard.ingest", str(scratch / "request.json")],
+            read_only=[root, store, leaderboard.resolve(), check_data],
+            time_limit=time_limit,
+            memory_limit_mb=memory_limit_mb,
+            env=env,
+            echo_stderr=sys.stderr if progress else None,
+        )
         if not outcome.ok:
             why = outcome.reason or (outcome.stderr.strip().splitlines() or [f"exit code {outcome.returncode}"])[-1]
             raise SubmissionError(f"{spec}: submission ended: {why}; nothing was written to {leaderboard}")
@@ -121,15 +148,25 @@ def submit(spec: str, tasks: list, *, data=None, leaderboard: str | Path = "lead
         for task, record in zip(tasks, records):
             if record["failed"]:
                 first = record["failed"][0]
-                raise SubmissionError(f"{spec}: {len(record['failed'])} of {len(record['units'])} folds failed on "
-                                      f"{task.id} (first, repeat {first['repeat']} fold {first['fold']}: "
-                                      f"{first['message']}); nothing was written to {leaderboard}")
+                raise SubmissionError(
+                    f"{spec}: {len(record['failed'])} of {len(record['units'])} folds failed on "
+                    f"{task.id} (first, repeat {first['repeat']} fold {first['fold']}: "
+                    f"{first['message']}); nothing was written to {leaderboard}"
+                )
         written = []
         for task, record in zip(tasks, records):
-            record["submission"] = {"spec": spec, "class": code["class"], "code": files,
-                                    "isolation": sandbox.isolation(),
-                                    "sandbox": {"wall_s": outcome.wall_s, "peak_mb": outcome.peak_mb,
-                                                "time_limit": time_limit, "memory_limit_mb": memory_limit_mb}}
+            record["submission"] = {
+                "spec": spec,
+                "class": code["class"],
+                "code": files,
+                "isolation": sandbox.isolation(),
+                "sandbox": {
+                    "wall_s": outcome.wall_s,
+                    "peak_mb": outcome.peak_mb,
+                    "time_limit": time_limit,
+                    "memory_limit_mb": memory_limit_mb,
+                },
+            }
             card = record["predictor"]["card"]
             if task.id not in TASKS:
                 save(task.to_dict(), leaderboard / "tasks" / f"{task.name}-v{task.version}.json")

@@ -35,8 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from graspbench.errors import GraspbenchError
 from graspbench.data.hand import HandDescription
+from graspbench.errors import GraspbenchError
 
 STREAMS = ("tactile", "joints", "wrist", "object")
 N_FLEXION = 6
@@ -76,13 +76,19 @@ class Limits:
     max_torque: float
 
     def to_dict(self) -> dict:
-        return {"joints": {k: list(v) for k, v in self.joints.items()}, "workspace": [list(c) for c in self.workspace],
-                "max_torque": self.max_torque}
+        return {
+            "joints": {k: list(v) for k, v in self.joints.items()},
+            "workspace": [list(c) for c in self.workspace],
+            "max_torque": self.max_torque,
+        }
 
     @classmethod
     def from_dict(cls, d: dict) -> Limits:
-        return cls({k: (float(a), float(b)) for k, (a, b) in d["joints"].items()},
-                   tuple(tuple(float(v) for v in c) for c in d["workspace"]), float(d["max_torque"]))
+        return cls(
+            {k: (float(a), float(b)) for k, (a, b) in d["joints"].items()},
+            tuple(tuple(float(v) for v in c) for c in d["workspace"]),
+            float(d["max_torque"]),
+        )
 
 
 def _numbers(value, n: int, what: str) -> np.ndarray:
@@ -99,13 +105,15 @@ def check_command(cmd, limits: Limits) -> dict:
     """The command, checked and normalised; :class:`CommandError` names what is wrong."""
     if not isinstance(cmd, dict) or len(cmd) != 1:
         raise CommandError(f"a command is a one-key dict (wrist, preshape, close, open, outcome, reset), got {cmd!r}")
-    (kind, value), = cmd.items()
+    ((kind, value),) = cmd.items()
     if kind == "wrist":
         pose = _numbers(value, 7, "wrist")
         lo, hi = np.asarray(limits.workspace[0]), np.asarray(limits.workspace[1])
         if np.any(pose[:3] < lo) or np.any(pose[:3] > hi):
-            raise CommandError(f"command wrist: position {pose[:3].round(4).tolist()} m is outside the workspace "
-                               f"{lo.tolist()} .. {hi.tolist()}")
+            raise CommandError(
+                f"command wrist: position {pose[:3].round(4).tolist()} m is outside the workspace "
+                f"{lo.tolist()} .. {hi.tolist()}"
+            )
         norm = np.linalg.norm(pose[3:])
         if not 0.5 < norm < 1.5:
             raise CommandError(f"command wrist: quaternion {pose[3:].tolist()} is not a rotation (norm {norm:.3g})")
@@ -159,7 +167,7 @@ class Rig(abc.ABC):
     def send(self, cmd: dict) -> dict:
         """Carry out one command (checked with :func:`check_command`); returns what it reports."""
 
-    def drain(self) -> None:
+    def drain(self) -> None:  # noqa: B027 - optional: a rig that reads live has nothing to forget
         """Forget frames taken before now (after a scene reset); a rig that reads live has none queued."""
 
     def __enter__(self):

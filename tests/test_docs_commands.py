@@ -38,8 +38,13 @@ def test_the_readme_and_the_predictor_guide_have_quick_blocks():
 def test_quick_blocks_run_as_printed(page, tmp_path):
     shutil.copytree(ROOT / "examples", tmp_path / "examples")
     (tmp_path / ".venv").symlink_to(Path(sys.prefix))
-    env = {**os.environ, "GRASPBENCH_CACHE": str(tmp_path / "cache"), "GRASPBENCH_SPLITS": str(tmp_path / "splits"),
-           "HF_HUB_OFFLINE": "1", "MPLBACKEND": "Agg"}
+    env = {
+        **os.environ,
+        "GRASPBENCH_CACHE": str(tmp_path / "cache"),
+        "GRASPBENCH_SPLITS": str(tmp_path / "splits"),
+        "HF_HUB_OFFLINE": "1",
+        "MPLBACKEND": "Agg",
+    }
     env.pop("GRASPBENCH_TASKS", None)
     for i, (language, code) in enumerate(quick_blocks(page)):
         argv = ["bash", "-c", "set -euo pipefail\n" + code] if language == "bash" else [sys.executable, "-c", code]

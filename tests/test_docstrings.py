@@ -12,8 +12,11 @@ import graspbench
 import leaderboard
 import recorders
 
-MODULES = sorted(m.name for pkg in (graspbench, baselines, recorders, leaderboard, experiments)
-                 for m in pkgutil.walk_packages(pkg.__path__, pkg.__name__ + "."))
+MODULES = sorted(
+    m.name
+    for pkg in (graspbench, baselines, recorders, leaderboard, experiments)
+    for m in pkgutil.walk_packages(pkg.__path__, pkg.__name__ + ".")
+)
 
 # The functions a user of the package calls first, held to numpydoc's sections: every parameter
 # documented under "Parameters" (and none that is not there), and a "Returns" section.

@@ -156,8 +156,13 @@ def test_no_two_modules_of_a_package_differ_only_by_a_suffix():
     for name in MODULES:
         if "." in name:
             rooms.setdefault(name.rsplit(".", 1)[0], set()).add(name.rsplit(".", 1)[-1])
-    clashes = [(room, a, b) for room, stems in rooms.items() for a in stems for b in stems
-               if a != b and b.startswith(a) and b[len(a):] in ("s", "_run", "ing", "_", "er")]
+    clashes = [
+        (room, a, b)
+        for room, stems in rooms.items()
+        for a in stems
+        for b in stems
+        if a != b and b.startswith(a) and b[len(a) :] in ("s", "_run", "ing", "_", "er")
+    ]
     assert not clashes
 
 
@@ -188,7 +193,10 @@ def _previous_is_comment(text: str, line: str) -> bool:
 
 def test_ci_runs_the_readme_test_command():
     readme = (ROOT / "README.md").read_text()
-    ci = [line for line in (ROOT / ".ci" / "run").read_text().splitlines()
-          if line.strip() and not line.startswith(("#", "set ", "cd "))]
+    ci = [
+        line
+        for line in (ROOT / ".ci" / "run").read_text().splitlines()
+        if line.strip() and not line.startswith(("#", "set ", "cd "))
+    ]
     assert ci == ["./dev test"]
     assert "./dev test" in readme and "./dev demo" in readme

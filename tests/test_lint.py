@@ -29,6 +29,7 @@ def test_ruff_finds_nothing():
 
 
 def test_the_code_is_formatted():
-    done = subprocess.run([*_ruff(), "format", "--check", "--no-cache", *ROOMS], cwd=ROOT, capture_output=True,
-                          text=True)
+    done = subprocess.run(
+        [*_ruff(), "format", "--check", "--no-cache", *ROOMS], cwd=ROOT, capture_output=True, text=True
+    )
     assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]

@@ -37,8 +37,16 @@ def add_arguments(parser) -> None:
 def _scenes(args) -> Path:
     from graspbench.rigs import record_once
 
-    return record_once(args.rig, args.out / "scenes", episodes=args.scenes * args.max_attempts, seed=args.seed,
-                       progress=args.progress, recipe=args.recipe, balanced=False, workers=args.workers)
+    return record_once(
+        args.rig,
+        args.out / "scenes",
+        episodes=args.scenes * args.max_attempts,
+        seed=args.seed,
+        progress=args.progress,
+        recipe=args.recipe,
+        balanced=False,
+        workers=args.workers,
+    )
 
 
 def operate(args) -> dict:
@@ -53,8 +61,10 @@ def operate(args) -> dict:
     scenes = closed_loop.scenes_of(scenes_ds.episodes, args.max_attempts)
     holds_all = scenes_ds.labels == 1
     holds = [holds_all[s] for s in scenes]
-    policies = {"open loop": closed_loop.replay(holds, holds, threshold=None).to_dict(),
-                "oracle": closed_loop.replay(holds, holds, threshold=None, oracle=True).to_dict()}
+    policies = {
+        "open loop": closed_loop.replay(holds, holds, threshold=None).to_dict(),
+        "oracle": closed_loop.replay(holds, holds, threshold=None, oracle=True).to_dict(),
+    }
     curves, chosen = {}, {}
     thresholds = np.round(np.linspace(0.05, 0.95, 19), 2)
     for spec in args.predictor.split(","):
@@ -64,24 +74,40 @@ def operate(args) -> dict:
         per_scene = [p[s] for s in scenes]
         policies[f"{spec} gating"] = closed_loop.replay(per_scene, holds, threshold=args.threshold).to_dict()
         curves[spec] = closed_loop.sweep(per_scene, holds, thresholds)
-    result = {"train": str(train.root), "scenes": str(scenes_ds.root), "recipe": args.recipe, "seed": args.seed,
-              "n_scenes": len(scenes), "max_attempts": args.max_attempts, "threshold": args.threshold,
-              "params": chosen, "policies": policies, "sweep": curves}
+    result = {
+        "train": str(train.root),
+        "scenes": str(scenes_ds.root),
+        "recipe": args.recipe,
+        "seed": args.seed,
+        "n_scenes": len(scenes),
+        "max_attempts": args.max_attempts,
+        "threshold": args.threshold,
+        "params": chosen,
+        "policies": policies,
+        "sweep": curves,
+    }
     (args.out / "closed_loop.json").write_text(json.dumps(result, indent=2) + "\n")
-    plot_tradeoff(curves, {k: v for k, v in policies.items() if k in ("open loop", "oracle")}, args.out / "tradeoff.png")
+    plot_tradeoff(
+        curves, {k: v for k, v in policies.items() if k in ("open loop", "oracle")}, args.out / "tradeoff.png"
+    )
     (args.out / "closed_loop.md").write_text(_table(result))
     return result
 
 
 def _table(result: dict) -> str:
-    lines = [f"Closed loop on {result['n_scenes']} scenes (recipe {result['recipe']}, seed {result['seed']}, up to "
-             f"{result['max_attempts']} grasps each); gating lifts when P(stable) >= {result['threshold']}; "
-             f"predictors trained on {result['train']}.", "",
-             "| policy | grasps | lifts | drops | drops / 100 lifts | grasps / successful lift | scenes unsolved |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        f"Closed loop on {result['n_scenes']} scenes (recipe {result['recipe']}, seed {result['seed']}, up to "
+        f"{result['max_attempts']} grasps each); gating lifts when P(stable) >= {result['threshold']}; "
+        f"predictors trained on {result['train']}.",
+        "",
+        "| policy | grasps | lifts | drops | drops / 100 lifts | grasps / successful lift | scenes unsolved |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for name, r in result["policies"].items():
-        lines.append(f"| {name} | {r['attempts']} | {r['lifts']} | {r['drops']} | {r['drops_per_100_lifts']:.1f} "
-                     f"| {r['attempts_per_success']:.2f} | {r['unsolved']} |")
+        lines.append(
+            f"| {name} | {r['attempts']} | {r['lifts']} | {r['drops']} | {r['drops_per_100_lifts']:.1f} "
+            f"| {r['attempts_per_success']:.2f} | {r['unsolved']} |"
+        )
     return "\n".join(lines) + "\n"
 
 

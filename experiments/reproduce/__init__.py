@@ -19,18 +19,26 @@ from graspbench.errors import DatasetError, TaskError
 REPRODUCTIONS = ("thesis",)
 
 
-def reproduce(name: str = "thesis", *, scale: str = "small", out: str | Path = "reproduce-thesis", jobs: int = 2,
-              backend: str | None = None, scheduler: str | None = None, progress: bool = True) -> Path:
+def reproduce(
+    name: str = "thesis",
+    *,
+    scale: str = "small",
+    out: str | Path = "reproduce-thesis",
+    jobs: int = 2,
+    backend: str | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+) -> Path:
     """Run the reproduction ``name`` at ``scale`` into ``out``; returns the report's path.
 
     ``backend`` defaults to ``loky`` at the small scale and ``dask`` (``scheduler``, or a local
     cluster of ``jobs`` workers) at the full one.
     """
-    from graspbench.utils.provenance import provenance
     from experiments.reproduce import figures, report
     from experiments.reproduce.findings import all_findings
     from experiments.reproduce.plan import thesis_runs
     from experiments.reproduce.runner import Timings, planner_trials, run_all
+    from graspbench.utils.provenance import provenance
 
     if name not in REPRODUCTIONS:
         raise TaskError(f"unknown reproduction {name!r}; expected one of {', '.join(REPRODUCTIONS)}")
@@ -49,10 +57,17 @@ def reproduce(name: str = "thesis", *, scale: str = "small", out: str | Path = "
         figures.all_figures(records, out)
     m = prov["machine"]
     datasets = sorted({f"{r['task']['dataset']} ({r['dataset']['fingerprint']})" for r in records.values()})
-    meta = {"scale": scale, "command": f"graspbench reproduce {name} --scale {scale} --out {out} --jobs {jobs}",
-            "date": prov["date"], "version": prov["packages"]["graspbench"], "git": _short_hash(prov["git"]),
-            "machine": f"{m['cpus']} CPUs, {m['platform']}, Python {m['python']}", "datasets": datasets,
-            "wall_min": timings.total() / 60, "rig": f"{planner.root.name}: {len(planner)} grasps"}
+    meta = {
+        "scale": scale,
+        "command": f"graspbench reproduce {name} --scale {scale} --out {out} --jobs {jobs}",
+        "date": prov["date"],
+        "version": prov["packages"]["graspbench"],
+        "git": _short_hash(prov["git"]),
+        "machine": f"{m['cpus']} CPUs, {m['platform']}, Python {m['python']}",
+        "datasets": datasets,
+        "wall_min": timings.total() / 60,
+        "rig": f"{planner.root.name}: {len(planner)} grasps",
+    }
     return report.write(findings, runs, records, meta, out)
 
 

@@ -7,11 +7,11 @@ from pathlib import Path
 
 import numpy as np
 
-from graspbench.harness.evaluate import PARTIAL
-from graspbench.utils.plotting import pyplot
 from experiments.reproduce import thesis
 from experiments.reproduce.findings import ONE_SHOT, _short, estimate, noise_variant, pooled
 from experiments.reproduce.plan import CHAPTER5_TASKS, OBJECTS, POSE_NOISE, hierarchy_tasks
+from graspbench.harness.evaluate import PARTIAL
+from graspbench.utils.plotting import pyplot
 
 VARIANTS = ("tactile", "pose", "tactile+pose")
 
@@ -25,8 +25,14 @@ def _bars(ax, groups: list[str], series: dict[str, list], ylabel: str, marks: li
         ax.bar(x + (i - (len(series) - 1) / 2) * width, means, width, yerr=err, capsize=2, label=name)
     for xi, m in zip(x, marks or []):  # the j-th mark sits on the j-th series' bar
         for j, value in enumerate(np.atleast_1d(m)):
-            ax.plot(xi + (j - (len(series) - 1) / 2) * width, value, "k_", ms=14, mew=2,
-                    label="thesis" if xi == 0 and j == 0 else None)
+            ax.plot(
+                xi + (j - (len(series) - 1) / 2) * width,
+                value,
+                "k_",
+                ms=14,
+                mew=2,
+                label="thesis" if xi == 0 and j == 0 else None,
+            )
     ax.set_xticks(x, groups, rotation=20)
     ax.set_ylabel(ylabel)
     ax.set_ylim(0.3, 1.0)
@@ -37,10 +43,17 @@ def _bars(ax, groups: list[str], series: dict[str, list], ylabel: str, marks: li
 def hierarchy(records: dict, out: Path) -> Path:
     plt = pyplot()
     levels = hierarchy_tasks()
-    series = {p: [pooled([estimate(records[f"{_short(t)}-{p}"]) for t in levels[lv]]) for lv in levels] for p in ONE_SHOT}
+    series = {
+        p: [pooled([estimate(records[f"{_short(t)}-{p}"]) for t in levels[lv]]) for lv in levels] for p in ONE_SHOT
+    }
     fig, ax = plt.subplots(figsize=(5, 3.2))
-    _bars(ax, ["level 1", "level 2", "level 3"], series, "accuracy (mean of nodes)",
-          [float(np.mean(list(thesis.HIERARCHY_ADABOOST[lv].values()))) for lv in levels])
+    _bars(
+        ax,
+        ["level 1", "level 2", "level 3"],
+        series,
+        "accuracy (mean of nodes)",
+        [float(np.mean(list(thesis.HIERARCHY_ADABOOST[lv].values()))) for lv in levels],
+    )
     ax.set_title("Information hierarchy (table 3.4)", fontsize=9)
     return _save(fig, out / "hierarchy.png")
 
@@ -68,8 +81,13 @@ def roc(records: dict, out: Path) -> Path:
             ax.plot(fpr, tpr, label=v)
         ax.plot([0, 1], [0, 1], ":", color="grey")
 
-    return _per_object(draw, "false-positive rate", "true-positive rate",
-                       "Mean ROC of touch, pose and both (figure 4.12)", out / "pose_touch_roc.png")
+    return _per_object(
+        draw,
+        "false-positive rate",
+        "true-positive rate",
+        "Mean ROC of touch, pose and both (figure 4.12)",
+        out / "pose_touch_roc.png",
+    )
 
 
 def _per_object(draw, xlabel: str, ylabel: str, title: str, path: Path) -> Path:
@@ -112,10 +130,12 @@ def partial(records: dict, out: Path) -> Path:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 3.2))
     targets = [records[f"{n}-bn"]["task"]["target"] for n in CHAPTER5_TASKS]
-    series = {"KLR full": [estimate(records[f"{n}-klr-full"]) for n in CHAPTER5_TASKS],
-              "KLR partial": [estimate(records[f"{n}-klr-partial"]) for n in CHAPTER5_TASKS],
-              "BN full": [estimate(records[f"{n}-bn"]) for n in CHAPTER5_TASKS],
-              "BN partial": [estimate(records[f"{n}-bn"], variant=PARTIAL) for n in CHAPTER5_TASKS]}
+    series = {
+        "KLR full": [estimate(records[f"{n}-klr-full"]) for n in CHAPTER5_TASKS],
+        "KLR partial": [estimate(records[f"{n}-klr-partial"]) for n in CHAPTER5_TASKS],
+        "BN full": [estimate(records[f"{n}-bn"]) for n in CHAPTER5_TASKS],
+        "BN partial": [estimate(records[f"{n}-bn"], variant=PARTIAL) for n in CHAPTER5_TASKS],
+    }
     _bars(ax, targets, series, "AUC", [[m for m, _ in thesis.TABLE_5_2[t]] for t in targets])
     ax.set_title("Full and partial observation (table 5.2)", fontsize=9)
     return _save(fig, out / "partial.png")
@@ -130,5 +150,10 @@ def _save(fig, path: Path) -> Path:
 
 
 def all_figures(records: dict, out: Path) -> list[Path]:
-    return [hierarchy(records, out), pose_touch(records, out), roc(records, out), pose_noise(records, out),
-            partial(records, out)]
+    return [
+        hierarchy(records, out),
+        pose_touch(records, out),
+        roc(records, out),
+        pose_noise(records, out),
+        partial(records, out),
+    ]

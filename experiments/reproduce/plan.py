@@ -15,8 +15,9 @@ stored ones, so a small-scale run's units are the first R repeats of the full ru
 Examples
 --------
 >>> runs = thesis_runs("small")
->>> next(r for r in runs if r.key == "sim-pose-touch-box-klr-pose").command()
-'graspbench evaluate klr --task graspbench/sim-pose-touch-box-v1 --repeats 20 --set variant=pose --pose-noise 5,10,20,30'
+>>> next(r for r in runs if r.key == "sim-pose-touch-box-klr-pose").command()  # doctest: +NORMALIZE_WHITESPACE
+'graspbench evaluate klr --task graspbench/sim-pose-touch-box-v1 --repeats 20 --set variant=pose
+ --pose-noise 5,10,20,30'
 """
 
 from __future__ import annotations
@@ -95,8 +96,15 @@ def thesis_runs(scale: str) -> list[Run]:
 
     def add(task_name: str, predictor: str, key: str | None = None, paced_by: str | None = None, **kw) -> None:
         task = _tid(task_name)  # runs compared fold by fold share the repeats of the slower one (paced_by)
-        runs.append(Run(key or f"{task_name}-{predictor}", task, predictor,
-                        repeats=_repeats(scale, paced_by or predictor, task), **kw))
+        runs.append(
+            Run(
+                key or f"{task_name}-{predictor}",
+                task,
+                predictor,
+                repeats=_repeats(scale, paced_by or predictor, task),
+                **kw,
+            )
+        )
 
     one_shot = ("svm", "adaboost")
     for predictor in one_shot:  # tables 3.4 (levels), 3.2 (known/unknown), 3.5 (primitive -> natural)
@@ -107,8 +115,13 @@ def thesis_runs(scale: str) -> list[Run]:
     for o in OBJECTS:  # figures 4.11-4.14: KLR on touch, pose and both, per object, pose noise at test time
         for variant in ("tactile", "pose", "tactile+pose"):
             noise = POSE_NOISE if variant != "tactile" else ()
-            add(f"sim-pose-touch-{o}", "klr", f"sim-pose-touch-{o}-klr-{variant}", params={"variant": variant},
-                pose_noise=noise)
+            add(
+                f"sim-pose-touch-{o}",
+                "klr",
+                f"sim-pose-touch-{o}-klr-{variant}",
+                params={"variant": variant},
+                pose_noise=noise,
+            )
     for name in CHAPTER5_TASKS:  # table 5.2: BN full and partial from one network; KLR full and a pose-only KLR
         add(name, "bn")
         add(name, "klr", f"{name}-klr-full", paced_by="bn")
@@ -117,8 +130,10 @@ def thesis_runs(scale: str) -> list[Run]:
     # 100 grasps, so the root and table 3.7's leave-one-object-out wait for the full scale).
     hmm_tasks = ["sim-hierarchy-L3-cylinder-side", "sim-hierarchy-L3-sphere-side"]
     if scale == "full":
-        hmm_tasks = [t.removeprefix("graspbench/").removesuffix("-v1") for t in sum(hierarchy_tasks().values(), [])] \
-            + ["sim-unknown-object", "sim-known-object"]
+        hmm_tasks = [t.removeprefix("graspbench/").removesuffix("-v1") for t in sum(hierarchy_tasks().values(), [])] + [
+            "sim-unknown-object",
+            "sim-known-object",
+        ]
     for topology, short in HMM_TOPOLOGIES.items():
         for name in hmm_tasks:
             add(name, "hmm", f"{name}-{short}", params={"topology": topology})

@@ -16,29 +16,39 @@ import logging
 import time
 from pathlib import Path
 
+from experiments.reproduce.plan import PLANNER_TRIALS, SMALL_SIZES, Run
 from graspbench import GraspDataset, load
 from graspbench.errors import DatasetError
 from graspbench.harness.evaluate import evaluate
 from graspbench.harness.results import load as load_record
-from graspbench.rigs import record_once
-from graspbench.predictors.registry import make_predictor
-from experiments.reproduce.plan import PLANNER_TRIALS, SMALL_SIZES, Run
 from graspbench.harness.tasks import Task, get_task, resolve_data
+from graspbench.predictors.registry import make_predictor
+from graspbench.rigs import record_once
 
 log = logging.getLogger(__name__)
 RIG = "pybullet"
 PLANNER_RECIPE = "sim-planner-v1"
 
 
-def dataset_for(name: str, scale: str, out: Path, *, jobs: int, progress: bool,
-                scheduler: str | None = None) -> GraspDataset:
+def dataset_for(
+    name: str, scale: str, out: Path, *, jobs: int, progress: bool, scheduler: str | None = None
+) -> GraspDataset:
     """The recording a task's dataset name means at this scale (recorded when missing; at the full
     scale on the Dask scheduler when one is given)."""
     if scale == "full" or name in SMALL_SIZES:
         full = scale == "full"
-        return load(record_once(RIG, out / "data" / name, episodes=None if full else SMALL_SIZES[name],
-                                progress=progress, recipe=name, thesis_size=full, workers=jobs,
-                                scheduler=scheduler if full else None))
+        return load(
+            record_once(
+                RIG,
+                out / "data" / name,
+                episodes=None if full else SMALL_SIZES[name],
+                progress=progress,
+                recipe=name,
+                thesis_size=full,
+                workers=jobs,
+                scheduler=scheduler if full else None,
+            )
+        )
     try:
         return resolve_data(Task("reproduce-thesis", 1, name), None)  # $GRASPBENCH_DATA, else the cache
     except DatasetError:
@@ -50,8 +60,18 @@ def dataset_for(name: str, scale: str, out: Path, *, jobs: int, progress: bool,
 
 def planner_trials(scale: str, out: Path, *, jobs: int, progress: bool) -> GraspDataset:
     """Planner grasps recorded as they come, stable or not (table 3.11 needs the unselected rate)."""
-    return load(record_once(RIG, out / "data" / "sim-planner-unselected", episodes=PLANNER_TRIALS[scale], seed=0,
-                            progress=progress, recipe=PLANNER_RECIPE, balanced=False, workers=jobs))
+    return load(
+        record_once(
+            RIG,
+            out / "data" / "sim-planner-unselected",
+            episodes=PLANNER_TRIALS[scale],
+            seed=0,
+            progress=progress,
+            recipe=PLANNER_RECIPE,
+            balanced=False,
+            workers=jobs,
+        )
+    )
 
 
 class Timings:
@@ -76,8 +96,17 @@ class Timings:
         return float(sum(self.seconds.values()))
 
 
-def run_all(runs: list[Run], scale: str, out: Path, timings: Timings, *, jobs: int = 2, backend: str = "loky",
-            scheduler: str | None = None, progress: bool = True) -> dict[str, dict]:
+def run_all(
+    runs: list[Run],
+    scale: str,
+    out: Path,
+    timings: Timings,
+    *,
+    jobs: int = 2,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    progress: bool = True,
+) -> dict[str, dict]:
     """Every run's record by key (a record already in ``<out>/records`` is reused)."""
     datasets: dict[str, GraspDataset] = {}
     records = {}
@@ -89,13 +118,22 @@ def run_all(runs: list[Run], scale: str, out: Path, timings: Timings, *, jobs: i
         task = get_task(run.task)
         if task.dataset not in datasets:
             with timings.step(f"data:{task.dataset}"):
-                datasets[task.dataset] = dataset_for(task.dataset, scale, out, jobs=jobs, progress=progress,
-                                                     scheduler=scheduler)
+                datasets[task.dataset] = dataset_for(
+                    task.dataset, scale, out, jobs=jobs, progress=progress, scheduler=scheduler
+                )
         if progress:
             print(f"[{i}/{len(runs)}] {run.command()}", flush=True)
         with timings.step(run.key):
-            records[run.key] = evaluate(make_predictor(run.predictor, **run.params), task, datasets[task.dataset],
-                                        out=path, repeats=run.repeats, jobs=jobs, backend=backend,
-                                        scheduler=scheduler, pose_noise=list(run.pose_noise) or None,
-                                        progress=progress)
+            records[run.key] = evaluate(
+                make_predictor(run.predictor, **run.params),
+                task,
+                datasets[task.dataset],
+                out=path,
+                repeats=run.repeats,
+                jobs=jobs,
+                backend=backend,
+                scheduler=scheduler,
+                pose_noise=list(run.pose_noise) or None,
+                progress=progress,
+            )
     return records

@@ -17,8 +17,12 @@ HIERARCHY_ADABOOST = {
 HIERARCHY_HMM = {
     "L1": {"root": (0.649, 0.646)},
     "L2": {"cylinder": (0.702, 0.702), "box": (0.621, 0.590), "sphere": (0.774, 0.769)},
-    "L3": {"cylinder-side": (0.693, 0.643), "cylinder-top": (0.695, 0.693), "box-side": (0.686, 0.690),
-           "sphere-side": (0.628, 0.632)},
+    "L3": {
+        "cylinder-side": (0.693, 0.643),
+        "cylinder-top": (0.695, 0.693),
+        "box-side": (0.686, 0.690),
+        "sphere-side": (0.628, 0.632),
+    },
 }
 # Tables 3.2 and 3.7 (real objects), averages with joint data as the text gives them.
 KNOWN_UNKNOWN = {
@@ -27,15 +31,23 @@ KNOWN_UNKNOWN = {
     "hmm ergodic": {"known": 0.817, "unknown": 0.770, "all objects in one classifier": 0.765},
 }
 # Table 3.3 (AdaBoost, real) and 3.8 (HMM, real): trained on one primitive, tested on the other objects.
-PRIMITIVE_REAL = {"adaboost cylinder": 0.680, "adaboost box": 0.664, "hmm cylinder left-right": 0.646,
-                  "hmm cylinder ergodic": 0.623}
+PRIMITIVE_REAL = {
+    "adaboost cylinder": 0.680,
+    "adaboost box": 0.664,
+    "hmm cylinder left-right": 0.646,
+    "hmm cylinder ergodic": 0.623,
+}
 # Table 3.5 (AdaBoost, simulated): rows hamburger sauce, bottle; columns primitive x strategy, then
 # "all classes"; the second list of each row is the natural object's own model (italic in the thesis).
 PRIMITIVE_TO_NATURAL = {
-    "sauce_bottle": ([0.715, 0.740, 0.629, 0.768, 0.736, 0.614, 0.627, 0.734],
-                     [0.787, 0.835, 0.724, 0.787, 0.820, 0.787, 0.835, 0.787]),
-    "bottle": ([0.686, 0.774, 0.562, 0.726, 0.769, 0.594, 0.669, 0.697],
-               [0.747, 0.820, 0.652, 0.747, 0.820, 0.747, 0.820, 0.747]),
+    "sauce_bottle": (
+        [0.715, 0.740, 0.629, 0.768, 0.736, 0.614, 0.627, 0.734],
+        [0.787, 0.835, 0.724, 0.787, 0.820, 0.787, 0.835, 0.787],
+    ),
+    "bottle": (
+        [0.686, 0.774, 0.562, 0.726, 0.769, 0.594, 0.669, 0.697],
+        [0.747, 0.820, 0.652, 0.747, 0.820, 0.747, 0.820, 0.747],
+    ),
 }
 # Table 5.2 (mean (sd) of AUC over 50 hold-outs): KLR full, KLR partial, BN full, BN partial.
 TABLE_5_2 = {
@@ -46,8 +58,12 @@ TABLE_5_2 = {
 # Table 3.11 text (real robot): analytically stable grasps that failed when lifted.
 ANALYTIC_FAILED_REAL = {"salt bottle": 0.222, "pink bottle": 0.384, "spray bottle": 0.300}
 
-POSE_TOUCH_STATED = ("visual and tactile data together led to at least as good classification rates as visual or "
-                     "tactile data alone ... [and] provided low false positive rates compared to using only visual or "
-                     "tactile data for all the objects (4.3.3)")
-POSE_NOISE_STATED = ("for large deviations around 30 mm and 30°, visual data become useless as confirmed by the "
-                     "classification rates around 50%. For all objects, adding tactile data helped (4.3.4)")
+POSE_TOUCH_STATED = (
+    "visual and tactile data together led to at least as good classification rates as visual or "
+    "tactile data alone ... [and] provided low false positive rates compared to using only visual or "
+    "tactile data for all the objects (4.3.3)"
+)
+POSE_NOISE_STATED = (
+    "for large deviations around 30 mm and 30°, visual data become useless as confirmed by the "
+    "classification rates around 50%. For all objects, adding tactile data helped (4.3.4)"
+)

@@ -12,8 +12,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from graspbench.predictors.checks import check_predictor
     from graspbench.hub.resolve import load
+    from graspbench.predictors.checks import check_predictor
     from graspbench.predictors.registry import resolve_predictor
 
     cls = resolve_predictor(args.predictor)

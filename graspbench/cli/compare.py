@@ -12,9 +12,9 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    from graspbench.errors import TaskError
     from graspbench.harness.metrics import METRICS
     from graspbench.harness.results import compare_table, load, rescore
-    from graspbench.errors import TaskError
 
     if args.metric and args.metric not in METRICS:
         raise TaskError(f"--metric {args.metric!r}: known metrics are {', '.join(METRICS)}")

@@ -14,7 +14,8 @@ def add_arguments(parser) -> None:
 
 def source_text(entry) -> str:
     if not entry.published:
-        return f"not published (--regenerate: recipe {entry.recipe.get('recipe', '?')} on the {entry.recipe.get('rig', '?')} rig)"
+        recipe, rig = entry.recipe.get("recipe", "?"), entry.recipe.get("rig", "?")
+        return f"not published (--regenerate: recipe {recipe} on the {rig} rig)"
     if "hub" in entry.source:
         return f"hf://{entry.source['hub']}@{entry.source.get('revision', 'main')}"
     return entry.source["url"]
@@ -26,12 +27,18 @@ def run(args) -> int:
 
     catalogue = entries()
     if args.json:
-        print(json.dumps([{**e.to_dict(), "id": e.id, "cached": str(cached_copy(e.id) or "")} for e in catalogue.values()],
-                         indent=1))
+        print(
+            json.dumps(
+                [{**e.to_dict(), "id": e.id, "cached": str(cached_copy(e.id) or "")} for e in catalogue.values()],
+                indent=1,
+            )
+        )
         return 0
     for entry in catalogue.values():
         here = cached_copy(entry.id)
         size = f"{entry.size_bytes / 1e6:.1f} MB" if entry.size_bytes else "size ?"
-        print(f"{entry.id:<24} {entry.episodes or '?':>6} episodes  {size:<10} {entry.license:<10} "
-              f"{'cached' if here else 'not here'}\n  {source_text(entry)}")
+        print(
+            f"{entry.id:<24} {entry.episodes or '?':>6} episodes  {size:<10} {entry.license:<10} "
+            f"{'cached' if here else 'not here'}\n  {source_text(entry)}"
+        )
     return 0

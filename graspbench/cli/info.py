@@ -22,7 +22,11 @@ def summarise(ds) -> dict:
         "path": str(ds.root),
         "episodes": int(len(ds)),
         "frames": int(ds.lengths.sum()),
-        "frames_per_episode": {"min": int(ds.lengths.min()), "mean": float(np.mean(ds.lengths)), "max": int(ds.lengths.max())},
+        "frames_per_episode": {
+            "min": int(ds.lengths.min()),
+            "mean": float(np.mean(ds.lengths)),
+            "max": int(ds.lengths.max()),
+        },
         "fps": ds.fps,
         "labels": {k: int(v) for k, v in sorted(labels.items())},
         "objects": {k: int(v) for k, v in eps["object_id"].value_counts().sort_index().items()},
@@ -57,8 +61,8 @@ def _entry(args) -> int | None:
     """Describe a catalogued dataset that is not (yet) here; None when ``path`` is a folder or cached."""
     from pathlib import Path
 
-    from graspbench.hub.catalogue import find_entry
     from graspbench.cli.datasets import source_text
+    from graspbench.hub.catalogue import find_entry
     from graspbench.hub.download import cached_copy
 
     entry = None if Path(args.path).is_dir() else find_entry(args.path)
@@ -67,9 +71,11 @@ def _entry(args) -> int | None:
     if args.json:
         print(json.dumps({**entry.to_dict(), "id": entry.id, "cached": ""}, indent=2))
         return 0
-    print(f"dataset   {entry.id} (not downloaded; `graspbench download {entry.id}`)\n"
-          f"source    {source_text(entry)}\nepisodes  {entry.episodes or '?'}\nlicence   {entry.license}\n"
-          f"recipe    {entry.recipe or 'none'}\n\n{entry.description}")
+    print(
+        f"dataset   {entry.id} (not downloaded; `graspbench download {entry.id}`)\n"
+        f"source    {source_text(entry)}\nepisodes  {entry.episodes or '?'}\nlicence   {entry.license}\n"
+        f"recipe    {entry.recipe or 'none'}\n\n{entry.description}"
+    )
     return 0
 
 
@@ -84,9 +90,11 @@ def run(args) -> int:
         print(json.dumps(summary, indent=2))
         return 0
     print(f"dataset   {summary['path']}")
-    print(f"episodes  {summary['episodes']}  frames {summary['frames']}  "
-          f"(per episode {summary['frames_per_episode']['min']}-{summary['frames_per_episode']['max']}, "
-          f"{summary['fps']:g} fps)")
+    print(
+        f"episodes  {summary['episodes']}  frames {summary['frames']}  "
+        f"(per episode {summary['frames_per_episode']['min']}-{summary['frames_per_episode']['max']}, "
+        f"{summary['fps']:g} fps)"
+    )
     total = max(summary["episodes"], 1)
     print("labels    " + ", ".join(f"{k} {v} ({100 * v / total:.1f}%)" for k, v in summary["labels"].items()))
     print("objects   " + _with_balance(summary["objects"], summary["labels_by_object"]) + "  (stable/unstable)")

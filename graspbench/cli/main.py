@@ -20,8 +20,21 @@ import sys
 from graspbench.errors import GraspbenchError, RegistryError
 from graspbench.utils.plugins import origin, registered
 
-SUBCOMMANDS = ("info", "datasets", "download", "show", "validate", "record", "publish", "check", "predictors", "tasks",
-               "evaluate", "compare", "plot")
+SUBCOMMANDS = (
+    "info",
+    "datasets",
+    "download",
+    "show",
+    "validate",
+    "record",
+    "publish",
+    "check",
+    "predictors",
+    "tasks",
+    "evaluate",
+    "compare",
+    "plot",
+)
 COMMAND_GROUP = "graspbench.commands"
 
 
@@ -30,8 +43,9 @@ def commands() -> dict:
     found = {name: importlib.import_module(f"graspbench.cli.{name}") for name in SUBCOMMANDS}
     for name, ep in registered(COMMAND_GROUP, "command").items():
         if name in found:
-            raise RegistryError(f"command name collision: {name!r} is a graspbench command and is registered by "
-                                f"{origin(ep)}")
+            raise RegistryError(
+                f"command name collision: {name!r} is a graspbench command and is registered by {origin(ep)}"
+            )
         try:
             found[name] = ep.load()
         except Exception as exc:  # someone else's package: report it, do not crash every command

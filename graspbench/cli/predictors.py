@@ -20,5 +20,7 @@ def run(args) -> int:
         print(f"{name:24s} {ep.value}")
         if args.cards:
             card = resolve_predictor(name).card
-            print(f"{'':24s} v{card.version}, modalities {', '.join(card.modalities)}; {card.reference or 'no reference'}")
+            print(
+                f"{'':24s} v{card.version}, modalities {', '.join(card.modalities)}; {card.reference or 'no reference'}"
+            )
     return 0

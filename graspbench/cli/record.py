@@ -37,8 +37,14 @@ def run(args) -> int:
     from graspbench.rigs.config import config_from_args
 
     config = config_from_args(resolve_rig(args.rig), args, args.rig, _OWNERS)
-    request = RecordRequest(out=args.out, episodes=args.episodes, seed=args.seed, objects=args.objects,
-                            resume=args.resume, progress=args.progress)
+    request = RecordRequest(
+        out=args.out,
+        episodes=args.episodes,
+        seed=args.seed,
+        objects=args.objects,
+        resume=args.resume,
+        progress=args.progress,
+    )
     out = config.record(request)
     if out is not None:
         print(f"recorded {out}")

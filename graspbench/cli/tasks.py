@@ -30,13 +30,17 @@ def run(args) -> int:
         task = tasks[0]
         episodes = task.select(resolve_data(task, args.data))
         splits = task.splits(episodes)
-        print(f"{task.id} on {episodes.root}: {len(episodes)} episodes, {len(splits)} units "
-              f"({splits.repeat.max() + 1} repeats), test fraction {splits.test_fraction():.3f}, "
-              f"digest {splits.digest()}\nstored at {split_path(task, episodes.root)}")
+        print(
+            f"{task.id} on {episodes.root}: {len(episodes)} episodes, {len(splits)} units "
+            f"({splits.repeat.max() + 1} repeats), test fraction {splits.test_fraction():.3f}, "
+            f"digest {splits.digest()}\nstored at {split_path(task, episodes.root)}"
+        )
         return 0
     for t in tasks:
         print(f"{t.id:<48} {t.dataset:<18} {t.main_score:<10} {_protocol(t.protocol)}")
         if args.task:
-            print(f"  selection {t.selection or 'all episodes'}; modalities {', '.join(t.modalities)}\n"
-                  f"  {t.description} (thesis {t.thesis})")
+            print(
+                f"  selection {t.selection or 'all episodes'}; modalities {', '.join(t.modalities)}\n"
+                f"  {t.description} (thesis {t.thesis})"
+            )
     return 0

@@ -22,8 +22,10 @@ import pandas as pd
 from graspbench.utils.files import write_text_atomic
 
 SOURCE_FILE = Path("meta") / "graspbench_source.json"
-THESIS = ("Y. Bekiroglu, Learning to Assess Grasp Stability from Vision, Touch and Proprioception, "
-          "PhD thesis, KTH Royal Institute of Technology, 2012.")
+THESIS = (
+    "Y. Bekiroglu, Learning to Assess Grasp Stability from Vision, Touch and Proprioception, "
+    "PhD thesis, KTH Royal Institute of Technology, 2012."
+)
 
 CITATION = """@phdthesis{bekiroglu2012grasp,
   author = {Yasemin Bekiroglu},
@@ -70,42 +72,66 @@ def _describe(section: dict) -> str:
 
 def card_text(ds, *, name: str | None = None, description: str = "", license: str = "cc-by-4.0") -> str:
     """The card of the dataset ``ds`` (a :class:`~graspbench.GraspDataset`)."""
-    from graspbench.version import __version__
     from graspbench.data.fingerprint import fingerprint
+    from graspbench.version import __version__
 
     source = read_source(ds.root)
     name = name or ds.root.name
     eps = ds.episodes
     labels = eps["label"].value_counts()
-    features = pd.DataFrame([(k, v["dtype"], tuple(v["shape"])) for k, v in ds.info["features"].items()],
-                            columns=["feature", "dtype", "shape"])
-    pads = pd.DataFrame([(p.name, f"{p.rows} x {p.cols}", f"{p.pitch_m * 1000:g} mm", f"{p.range_kpa:g} kPa")
-                         for p in ds.hand.pads], columns=["pad", "texels", "pitch", "range"])
-    header = "\n".join([
-        "---", f"license: {license.lower()}", "task_categories:", "- robotics", "tags:", "- LeRobot", "- tactile",
-        "- grasping", "- grasp-stability", "- graspbench", "configs:", "- config_name: default",
-        "  data_files: data/*/*.parquet", "---",
-    ])
+    features = pd.DataFrame(
+        [(k, v["dtype"], tuple(v["shape"])) for k, v in ds.info["features"].items()],
+        columns=["feature", "dtype", "shape"],
+    )
+    pads = pd.DataFrame(
+        [(p.name, f"{p.rows} x {p.cols}", f"{p.pitch_m * 1000:g} mm", f"{p.range_kpa:g} kPa") for p in ds.hand.pads],
+        columns=["pad", "texels", "pitch", "range"],
+    )
+    header = "\n".join(
+        [
+            "---",
+            f"license: {license.lower()}",
+            "task_categories:",
+            "- robotics",
+            "tags:",
+            "- LeRobot",
+            "- tactile",
+            "- grasping",
+            "- grasp-stability",
+            "- graspbench",
+            "configs:",
+            "- config_name: default",
+            "  data_files: data/*/*.parquet",
+            "---",
+        ]
+    )
     recorded = source.get("recorded")
     origin = source.get("origin")
     parts = [
-        header, f"# {name}", description or "A graspbench grasp-stability dataset (LeRobot v3.0 format).",
+        header,
+        f"# {name}",
+        description or "A graspbench grasp-stability dataset (LeRobot v3.0 format).",
         "## Summary",
         f"- episodes: {len(ds)} ({int(labels.get('stable', 0))} stable, {int(labels.get('unstable', 0))} unstable)",
         f"- frames: {int(ds.lengths.sum())} at {ds.fps:g} fps; objects: {eps['object_id'].nunique()}; "
         f"strategies: {', '.join(sorted(eps['strategy'].unique()))}; rigs: {', '.join(sorted(eps['rig'].unique()))}",
         f"- content fingerprint: `{fingerprint(ds.root)}` (graspbench.data.fingerprint)",
-        "## Label balance per object and strategy", _table(balance(ds)),
+        "## Label balance per object and strategy",
+        _table(balance(ds)),
         "## Schema",
         "Format `graspbench/episode-v1` on LeRobot v3.0: one row per frame; per-episode fields repeat as "
         "constant `episode.<field>` columns; tactile pads are stored flat (`rows * cols`, kPa).",
         _table(features),
         f"## The hand\n`{ds.hand.name}`: {ds.hand.n_joints} joints ({', '.join(ds.hand.joint_names)}); "
-        f"URDF `{ds.hand.urdf}`.", _table(pads),
-        "## How it was recorded", _describe(recorded) if recorded else "Not recorded by a graspbench rig (no record).",
-        "## This copy", _describe(origin) if origin else "Written locally; not downloaded or regenerated.",
+        f"URDF `{ds.hand.urdf}`.",
+        _table(pads),
+        "## How it was recorded",
+        _describe(recorded) if recorded else "Not recorded by a graspbench rig (no record).",
+        "## This copy",
+        _describe(origin) if origin else "Written locally; not downloaded or regenerated.",
         "## Loading",
-        "```python\nimport graspbench\nds = graspbench.load(\"PATH_OR_NAME\")   # or LeRobotDataset(repo_id, root=PATH)\n```",
+        '```python\nimport graspbench\nds = graspbench.load("PATH_OR_NAME")   '
+        "# or LeRobotDataset(repo_id, root=PATH)\n```",
         "`lerobot-dataset-viz --repo-id local/NAME --root PATH --episode-index 0` opens it in LeRobot's viewer.",
         f"## Citation\nCard written by graspbench {__version__}. The system it implements:\n\n{THESIS}\n\n"
         f"```bibtex\n{CITATION}\n```",

@@ -78,16 +78,25 @@ def encode(felt: list[PadContacts]) -> dict[str, np.ndarray]:
             state = frame.noise_state
             if state["bit_generator"] != "PCG64":
                 raise ValueError(f"noise generator {state['bit_generator']}: only PCG64 states are stored")
-            noise[t] = (*_split128(state["state"]["state"]), *_split128(state["state"]["inc"]),
-                        state["has_uint32"], state["uinteger"])
+            noise[t] = (
+                *_split128(state["state"]["state"]),
+                *_split128(state["state"]["inc"]),
+                state["has_uint32"],
+                state["uinteger"],
+            )
             drawn[t] = True
     cat = lambda parts, dtype: np.concatenate(parts).astype(dtype) if parts else np.zeros(0, dtype)  # noqa: E731
     return {
         "forces": np.array([f.forces for f in felt], np.float64).reshape(len(felt), n_pads),
-        "gap_frame": cat(gap_frame, np.int32), "gap_pad": cat(gap_pad, np.int8), "gap_texel": cat(gap_texel, np.int16),
+        "gap_frame": cat(gap_frame, np.int32),
+        "gap_pad": cat(gap_pad, np.int8),
+        "gap_texel": cat(gap_texel, np.int16),
         "gap_m": cat(gap_m, np.float64),
-        "point_frame": np.asarray(point_frame, np.int32), "point_pad": np.asarray(point_pad, np.int8),
-        "point": np.asarray(point, np.float64).reshape(-1, 3), "noise": noise, "noise_drawn": drawn,
+        "point_frame": np.asarray(point_frame, np.int32),
+        "point_pad": np.asarray(point_pad, np.int8),
+        "point": np.asarray(point, np.float64).reshape(-1, 3),
+        "noise": noise,
+        "noise_drawn": drawn,
     }
 
 
@@ -116,8 +125,12 @@ def decode(arrays, *, pad_sizes) -> list[PadContacts]:
         state = None
         if drawn[t]:
             s_hi, s_lo, i_hi, i_lo, has, value = (int(v) for v in noise[t])
-            state = {"bit_generator": "PCG64", "state": {"state": (s_hi << 64) | s_lo, "inc": (i_hi << 64) | i_lo},
-                     "has_uint32": has, "uinteger": value}
+            state = {
+                "bit_generator": "PCG64",
+                "state": {"state": (s_hi << 64) | s_lo, "inc": (i_hi << 64) | i_lo},
+                "has_uint32": has,
+                "uinteger": value,
+            }
         out.append(PadContacts(forces[t].copy(), gaps, points, state))
     return out
 
@@ -153,8 +166,10 @@ def recorded_sensor(root: str | Path) -> dict:
     """The parameters of the tactile model a recording was rendered with (what :func:`write_sensor` stored)."""
     path = Path(root) / CONTACTS_DIR / "sensor.json"
     if not path.is_file():
-        raise DatasetError(f"{path}: missing; this dataset kept no contacts (only the PyBullet rig records them), "
-                           "so its tactile frames cannot be rendered through another sensor")
+        raise DatasetError(
+            f"{path}: missing; this dataset kept no contacts (only the PyBullet rig records them), "
+            "so its tactile frames cannot be rendered through another sensor"
+        )
     try:
         params = json.loads(path.read_text())["tactile_model"]
     except (ValueError, KeyError, TypeError) as exc:
@@ -175,5 +190,7 @@ def read_episode(root: str | Path, episode_index: int, *, pad_sizes, n_frames: i
     except (OSError, ValueError, KeyError) as exc:
         raise DatasetError(f"{path}: unreadable contacts of episode {episode_index} ({exc})") from None
     if len(felt) != n_frames:
-        raise DatasetError(f"{path}: {len(felt)} frames of contacts for the {n_frames} frames of episode {episode_index}")
+        raise DatasetError(
+            f"{path}: {len(felt)} frames of contacts for the {n_frames} frames of episode {episode_index}"
+        )
     return felt

@@ -32,10 +32,10 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from graspbench.data import schema
-from graspbench.errors import DatasetError, ModalityError, SchemaError
-from graspbench.data.hand import HandDescription
 from graspbench.data.fingerprint import disk_state
+from graspbench.data.hand import HandDescription
 from graspbench.data.modalities import ALL_MODALITIES, SEQUENCE, episode_field_modality, feature_modality
+from graspbench.errors import DatasetError, ModalityError, SchemaError
 
 
 @dataclass(frozen=True)
@@ -75,10 +75,10 @@ def arrow_to_numpy(column: pa.ChunkedArray | pa.Array, shape: tuple[int, ...], *
     return arr.to_numpy(zero_copy_only=False)
 
 
-_OPEN_STORES: dict[tuple, "_Store"] = {}  # per process: the stores unpickled in a worker, by on-disk state
+_OPEN_STORES: dict[tuple, _Store] = {}  # per process: the stores unpickled in a worker, by on-disk state
 
 
-def _reopen(state: tuple) -> "_Store":
+def _reopen(state: tuple) -> _Store:
     """A worker's store for a dataset: opened once per process and kept, with its columns and memo."""
     if state not in _OPEN_STORES:
         _OPEN_STORES.clear()  # one dataset at a time per worker is the harness's pattern; free the last
@@ -126,7 +126,7 @@ class _Store:
         if len(np.unique(self.episode_index)) != len(self.episode_index):
             raise SchemaError(f"{root}: episode frames are not contiguous in the data files")
 
-    def derive(self, columns: dict[str, np.ndarray]) -> "_Store":
+    def derive(self, columns: dict[str, np.ndarray]) -> _Store:
         """A copy with ``columns`` replaced (test-time pose noise): pickled whole, with its own feature memo.
 
         Not ``copy.copy``: that goes through ``__reduce__``, which reopens the store of the

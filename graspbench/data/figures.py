@@ -27,8 +27,9 @@ def _figure(*size):
 def _position(ds, episode_index: int) -> int:
     hits = np.flatnonzero(ds.episode_index == episode_index)
     if not len(hits):
-        raise DatasetError(f"{ds.root}: no episode {episode_index} (episodes {ds.episode_index.min()}-"
-                           f"{ds.episode_index.max()})")
+        raise DatasetError(
+            f"{ds.root}: no episode {episode_index} (episodes {ds.episode_index.min()}-{ds.episode_index.max()})"
+        )
     return int(hits[0])
 
 
@@ -65,8 +66,10 @@ def episode_figure(ds, episode_index: int, out: str | Path, snapshots: int = 6) 
         for axis, series in zip("xyz", xyz.T):
             poses.plot(time, series, style, label=f"{key.split('.')[-1]} {axis}")
     poses.set_xlabel("time (s)"), poses.set_ylabel("position (m)"), poses.legend(fontsize=6, ncol=6)
-    fig.suptitle(f"episode {episode_index}: {meta['object_id']}, {meta['strategy']} grasp, {meta['label']} "
-                 f"(stage {meta['stage']})")
+    fig.suptitle(
+        f"episode {episode_index}: {meta['object_id']}, {meta['strategy']} grasp, {meta['label']} "
+        f"(stage {meta['stage']})"
+    )
     return _save(plt, fig, out)
 
 

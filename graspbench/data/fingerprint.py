@@ -22,12 +22,10 @@ from functools import lru_cache
 from pathlib import Path
 
 
-
 def disk_state(root: Path) -> tuple:
     """What a dataset's bytes are identified by cheaply: the paths, sizes and mtimes of its metadata and data files."""
     files = [root / "meta" / "info.json", *sorted((root / "data").glob("chunk-*/file-*.parquet"))]
     return (str(root.resolve()), *((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files))
-
 
 
 def fingerprint(root: str | Path) -> str:

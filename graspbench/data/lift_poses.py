@@ -35,8 +35,10 @@ COLUMNS = ("object_before", "object_after", "wrist_before", "wrist_after")
 
 def write(root: str | Path, poses: dict[int, dict[str, np.ndarray]]) -> None:
     """Write the lift poses of the episodes in ``poses`` (episode index -> the four poses)."""
-    rows = [{"episode_index": int(e), **{k: np.asarray(p[k], np.float32).tolist() for k in COLUMNS}}
-            for e, p in sorted(poses.items())]
+    rows = [
+        {"episode_index": int(e), **{k: np.asarray(p[k], np.float32).tolist() for k in COLUMNS}}
+        for e, p in sorted(poses.items())
+    ]
     path = Path(root) / FILE
     path.parent.mkdir(exist_ok=True)
     pd.DataFrame(rows, columns=["episode_index", *COLUMNS]).to_parquet(path, index=False)

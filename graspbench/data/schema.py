@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspbench.errors import SchemaError
 from graspbench.data.hand import HandDescription
+from graspbench.errors import SchemaError
 
 SCHEMA_VERSION = "graspbench/episode-v1"
 

@@ -36,8 +36,9 @@ def _blob(rng: np.random.Generator, rows: int, cols: int, strength: float) -> np
     return image.astype(np.float32)
 
 
-def synthetic_episodes(n_episodes: int, seed: int = 0, hand: HandDescription | None = None, *,
-                       frames: tuple[int, int] = (3, 8)):
+def synthetic_episodes(
+    n_episodes: int, seed: int = 0, hand: HandDescription | None = None, *, frames: tuple[int, int] = (3, 8)
+):
     """Yield ``(frames, meta)`` pairs; ``frames`` is a list of keyword dicts for ``add_frame``."""
     hand = hand or sdh_hand()
     rng = np.random.default_rng(seed)
@@ -87,8 +88,9 @@ def synthetic_episodes(n_episodes: int, seed: int = 0, hand: HandDescription | N
         yield out, meta
 
 
-def write_synthetic_dataset(root: str | Path, n_episodes: int = 24, seed: int = 0, *,
-                            frames: tuple[int, int] = (3, 8), progress: bool = False) -> GraspDataset:
+def write_synthetic_dataset(
+    root: str | Path, n_episodes: int = 24, seed: int = 0, *, frames: tuple[int, int] = (3, 8), progress: bool = False
+) -> GraspDataset:
     """Write ``n_episodes`` synthetic episodes at ``root`` with lerobot and open the result."""
     hand = sdh_hand()
     episodes = synthetic_episodes(n_episodes, seed, hand, frames=frames)

@@ -23,8 +23,8 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from graspbench.data import contacts, schema
-from graspbench.data.value_checks import check_episode_value, check_reading
 from graspbench.data.dataset import arrow_to_numpy
+from graspbench.data.value_checks import check_episode_value, check_reading
 from graspbench.errors import GraspbenchError
 
 # Columns lerobot adds to every frame.
@@ -113,7 +113,11 @@ def iter_problems(root: str | Path) -> Iterator[Problem]:
     for key in sorted(set(expected) & set(declared)):
         got = (declared[key].get("dtype"), tuple(declared[key].get("shape", ())))
         if got != expected[key]:
-            yield Problem("meta/info.json", f"declared {got[0]} {got[1]}, schema says {expected[key][0]} {expected[key][1]}", field=key)
+            yield Problem(
+                "meta/info.json",
+                f"declared {got[0]} {got[1]}, schema says {expected[key][0]} {expected[key][1]}",
+                field=key,
+            )
 
     meta_lengths, meta_problems = _read_episodes_meta(root)
     yield from meta_problems
@@ -153,7 +157,9 @@ def iter_problems(root: str | Path) -> Iterator[Problem]:
                 yield Problem(rel, f"dtype {got_dtype}, schema says {dtype}", field=key)
                 continue
             try:
-                values = arrow_to_numpy(parquet.read(columns=[key]).column(0), () if shape == (1,) else shape, source=rel)
+                values = arrow_to_numpy(
+                    parquet.read(columns=[key]).column(0), () if shape == (1,) else shape, source=rel
+                )
             except GraspbenchError as exc:
                 yield Problem(rel, f"wrong shape ({str(exc).split(': ')[-1]})", field=key)
                 continue
@@ -189,7 +195,9 @@ def iter_problems(root: str | Path) -> Iterator[Problem]:
     yield from _contact_problems(root, hand, rows_per_episode)
     known = labels & set(schema.LABELS)
     if len(known) == 1:
-        yield Problem("data", f"only one class ({known.pop()!r}); a stability dataset needs both", field="episode.label")
+        yield Problem(
+            "data", f"only one class ({known.pop()!r}); a stability dataset needs both", field="episode.label"
+        )
 
 
 def _contact_problems(root: Path, hand, rows_per_episode: dict[int, int]) -> Iterator[Problem]:

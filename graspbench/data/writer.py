@@ -33,9 +33,9 @@ from pathlib import Path
 import numpy as np
 
 from graspbench.data import schema
+from graspbench.data.hand import HandDescription
 from graspbench.data.value_checks import check_episode_value, check_reading
 from graspbench.errors import SchemaError
-from graspbench.data.hand import HandDescription
 
 log = logging.getLogger(__name__)
 
@@ -75,8 +75,14 @@ class GraspDatasetWriter:
 
     @classmethod
     def create(
-        cls, root: str | Path, hand: HandDescription, *, repo_id: str = "local/graspbench", fps: int = 30,
-        robot_type: str | None = None, recorded: dict | None = None,
+        cls,
+        root: str | Path,
+        hand: HandDescription,
+        *,
+        repo_id: str = "local/graspbench",
+        fps: int = 30,
+        robot_type: str | None = None,
+        recorded: dict | None = None,
     ) -> GraspDatasetWriter:
         """Start a new dataset at ``root`` (which must not exist yet).
 
@@ -112,12 +118,17 @@ class GraspDatasetWriter:
         missing = set(self.hand.pad_names) - set(tactile)
         extra = set(tactile) - set(self.hand.pad_names)
         if missing or extra:
-            raise SchemaError(f"frame {len(self._frames)}: tactile pads missing {sorted(missing)}, unknown {sorted(extra)}")
+            raise SchemaError(
+                f"frame {len(self._frames)}: tactile pads missing {sorted(missing)}, unknown {sorted(extra)}"
+            )
         frame: dict[str, np.ndarray] = {}
         for pad in self.hand.pads:
             arr = np.asarray(tactile[pad.name], dtype=np.float32)
             if arr.shape not in (pad.shape, (pad.size,)):
-                raise SchemaError(f"frame {len(self._frames)}: field {schema.tactile_key(pad.name)}: shape {arr.shape}, expected {pad.shape}")
+                raise SchemaError(
+                    f"frame {len(self._frames)}: field {schema.tactile_key(pad.name)}: shape {arr.shape}, "
+                    f"expected {pad.shape}"
+                )
             frame[schema.tactile_key(pad.name)] = arr.reshape(pad.size)
         for key, value, n in (
             (schema.STATE, state, self.hand.n_joints),

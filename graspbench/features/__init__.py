@@ -12,5 +12,12 @@ from graspbench.features.moments import MomentFeatures, central_moments, raw_mom
 from graspbench.features.pose import PoseFeatures, relative_pose
 from graspbench.features.sequence import SequencePCA, SequenceScaler
 
-__all__ = ["MomentFeatures", "PoseFeatures", "SequencePCA", "SequenceScaler", "central_moments",
-           "raw_moments", "relative_pose"]
+__all__ = [
+    "MomentFeatures",
+    "PoseFeatures",
+    "SequencePCA",
+    "SequenceScaler",
+    "central_moments",
+    "raw_moments",
+    "relative_pose",
+]

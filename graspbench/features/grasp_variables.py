@@ -86,7 +86,7 @@ def grasp_variables(X, names) -> dict[str, np.ndarray]:
         start = 0
         for name, width in zip(members, _widths(block, X)):
             if name in wanted:
-                out[name] = values[:, start:start + width] if values.ndim == 2 else values
+                out[name] = values[:, start : start + width] if values.ndim == 2 else values
             start += width
     return {n: out[n] for n in names}
 
@@ -110,8 +110,14 @@ def _spatial_block(X) -> np.ndarray:
     return np.concatenate([parts["pG"], parts["pC"], parts["aNV"]], axis=1)
 
 
-_BLOCKS = {"obcl": ("obcl",), "size": ("size",), "pose": ("dir", "npos", "rad"), "fcon": ("fcon",),
-           "moments": ("iG", "iC"), "spatial": ("pG", "pC", "aNV")}
+_BLOCKS = {
+    "obcl": ("obcl",),
+    "size": ("size",),
+    "pose": ("dir", "npos", "rad"),
+    "fcon": ("fcon",),
+    "moments": ("iG", "iC"),
+    "spatial": ("pG", "pC", "aNV"),
+}
 _COMPUTE = {
     "obcl": lambda X: np.asarray(X.episode_field("object_class")).astype(str),
     "size": lambda X: np.asarray(X.episode_field("object_scale"), float).reshape(-1, 1),
@@ -124,8 +130,14 @@ _COMPUTE = {
 
 def _widths(block: str, X) -> tuple[int, ...]:
     pads = len(X.hand.pads)
-    return {"obcl": (1,), "size": (1,), "pose": (4, 3, 1), "fcon": (X.hand.n_joints,),
-            "moments": (5 * pads, 2 * pads), "spatial": (6, 3, 3)}[block]
+    return {
+        "obcl": (1,),
+        "size": (1,),
+        "pose": (4, 3, 1),
+        "fcon": (X.hand.n_joints,),
+        "moments": (5 * pads, 2 * pads),
+        "spatial": (6, 3, 3),
+    }[block]
 
 
 def spatial_pressure(X) -> dict[str, np.ndarray]:
@@ -135,7 +147,9 @@ def spatial_pressure(X) -> dict[str, np.ndarray]:
     hand = X.hand
     images = X.final_frames([schema.tactile_key(p) for p in hand.pad_names] + [schema.STATE])
     joints = images.pop(schema.STATE).astype(float)
-    pressure = np.concatenate([images[schema.tactile_key(p)].reshape(len(joints), -1).astype(float) for p in hand.pad_names], axis=1)
+    pressure = np.concatenate(
+        [images[schema.tactile_key(p)].reshape(len(joints), -1).astype(float) for p in hand.pad_names], axis=1
+    )
     centres, normals = texel_geometry(hand, joints, root=getattr(X, "root", None))
     total = pressure.sum(axis=1, keepdims=True)
     w = pressure / np.where(total > 0, total, 1.0)  # the thesis' tau_i, summing to 1

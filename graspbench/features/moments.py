@@ -92,7 +92,11 @@ class MomentFeatures(TransformerMixin, BaseEstimator):
         return self
 
     def modalities(self) -> set[str]:
-        return {"tactile"} | ({"joints"} if self.joints else set()) | ({"sequence"} if self.frames == "sequence" else set())
+        return (
+            {"tactile"}
+            | ({"joints"} if self.joints else set())
+            | ({"sequence"} if self.frames == "sequence" else set())
+        )
 
     def _per_frame(self, tactile: dict[str, np.ndarray], state: np.ndarray | None, pitches) -> np.ndarray:
         fn = raw_moments if self.representation == "raw" else central_moments
@@ -100,7 +104,9 @@ class MomentFeatures(TransformerMixin, BaseEstimator):
             raise ValueError(f"representation {self.representation!r}: expected 'raw' or 'central'")
         if self.units not in ("texel", "metric"):
             raise ValueError(f"units {self.units!r}: expected 'texel' or 'metric'")
-        parts = [fn(images, pitch if self.units == "metric" else None) for images, pitch in zip(tactile.values(), pitches)]
+        parts = [
+            fn(images, pitch if self.units == "metric" else None) for images, pitch in zip(tactile.values(), pitches)
+        ]
         if state is not None:
             parts.append(state.astype(float))
         return np.concatenate(parts, axis=1)
@@ -124,7 +130,10 @@ class MomentFeatures(TransformerMixin, BaseEstimator):
             raise ValueError(f"frames {self.frames!r}: expected 'final' or 'sequence'")
         seqs = {k: X.sequence(k) for k in keys}
         state = X.sequence(schema.STATE) if self.joints else None
-        flat = self._per_frame({k: s.values for k, s in seqs.items()}, state.values if state is not None else None,
-                               [p.pitch_m for p in X.hand.pads])
+        flat = self._per_frame(
+            {k: s.values for k, s in seqs.items()},
+            state.values if state is not None else None,
+            [p.pitch_m for p in X.hand.pads],
+        )
         offsets = next(iter(seqs.values())).offsets
-        return [flat[offsets[i]:offsets[i + 1]] for i in range(len(offsets) - 1)]
+        return [flat[offsets[i] : offsets[i + 1]] for i in range(len(offsets) - 1)]

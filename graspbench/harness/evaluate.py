@@ -35,33 +35,37 @@ import numpy as np
 from joblib import Parallel, delayed, parallel_config
 from sklearn.base import clone
 
-
 from graspbench.data.dataset import GraspDataset
 from graspbench.errors import DatasetError, ModalityError
 from graspbench.harness.limits import run_limited
 from graspbench.harness.metrics import get_metric
-from graspbench.sensing.pose_noise import with_pose_noise
-from graspbench.predictors.contract import declared_grid, has_capability, predictor_card, predictor_modalities
-from graspbench.utils.provenance import provenance
 from graspbench.harness.results import FORMAT, rescore, save
 from graspbench.harness.search import select
-from graspbench.sensing.rerender import training_sensor, with_sensor
 from graspbench.harness.splits import Splits
 from graspbench.harness.tasks import Task, fingerprint, resolve_data
+from graspbench.predictors.contract import declared_grid, has_capability, predictor_card, predictor_modalities
+from graspbench.sensing.pose_noise import with_pose_noise
+from graspbench.sensing.rerender import training_sensor, with_sensor
+from graspbench.utils.provenance import provenance
 
 BACKENDS = ("loky", "threading", "sequential", "dask")
 PARTIAL = "partial_observation"
 
 
 def _params(predictor) -> dict:
-    return {k: v if isinstance(v, (int, float, str, bool, type(None))) else repr(v)
-            for k, v in predictor.get_params(deep=False).items()}
+    return {
+        k: v if isinstance(v, (int, float, str, bool, type(None))) else repr(v)
+        for k, v in predictor.get_params(deep=False).items()
+    }
 
 
 def run_key(task: Task, splits: Splits, predictor, units: list[int], variants: list) -> str:
     """What a partial run must match to be resumed (task, splits, predictor and its parameters)."""
-    blob = json.dumps([task.id, splits.digest(), type(predictor).__qualname__, _params(predictor), units, variants],
-                      sort_keys=True, default=str)
+    blob = json.dumps(
+        [task.id, splits.digest(), type(predictor).__qualname__, _params(predictor), units, variants],
+        sort_keys=True,
+        default=str,
+    )
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
@@ -106,16 +110,36 @@ def _unit_work(predictor, X, y, train, test, folds, metric_name, variants, parti
     return out
 
 
-def run_unit(predictor, X, y, splits: Splits, u: int, metric: str, variants, time_limit, memory_limit_mb,
-             partial=None, sensors=()) -> dict:
+def run_unit(
+    predictor,
+    X,
+    y,
+    splits: Splits,
+    u: int,
+    metric: str,
+    variants,
+    time_limit,
+    memory_limit_mb,
+    partial=None,
+    sensors=(),
+) -> dict:
     """One unit's record entry (``status`` ``"ok"`` or ``"failed"`` with ``message``)."""
     train, test = splits.train(u), splits.test(u)
-    entry = {"unit": int(u), "repeat": int(splits.repeat[u]), "fold": int(splits.fold[u]), "tag": str(splits.tag[u]),
-             "episode_index": splits.episode_index[test].tolist(), "y": y[test].astype(int).tolist()}
+    entry = {
+        "unit": int(u),
+        "repeat": int(splits.repeat[u]),
+        "fold": int(splits.fold[u]),
+        "tag": str(splits.tag[u]),
+        "episode_index": splits.episode_index[test].tolist(),
+        "y": y[test].astype(int).tolist(),
+    }
     start = time.perf_counter()
-    ok, result = run_limited(_unit_work, (predictor, X, y, train, test, splits.inner_folds(u), metric, variants, partial,
-                                          sensors),
-                             time_limit=time_limit, memory_limit_mb=memory_limit_mb)
+    ok, result = run_limited(
+        _unit_work,
+        (predictor, X, y, train, test, splits.inner_folds(u), metric, variants, partial, sensors),
+        time_limit=time_limit,
+        memory_limit_mb=memory_limit_mb,
+    )
     entry["wall_s"] = time.perf_counter() - start
     if ok:
         entry.update(status="ok", message="", **result)
@@ -171,8 +195,9 @@ def refuse_hidden(predictor, task: Task) -> None:
             if not set(predictor_modalities(variant)) - set(task.modalities):
                 fits.append(f"--set {param}={json.dumps(value) if not isinstance(value, str) else value}")
     hint = f"; {' or '.join(fits)} reads only what it allows" if fits else ""
-    raise ModalityError(f"{card.name} reads {sorted(hidden)}, which task {task.id} hides (it allows "
-                        f"{', '.join(task.modalities)}){hint}")
+    raise ModalityError(
+        f"{card.name} reads {sorted(hidden)}, which task {task.id} hides (it allows {', '.join(task.modalities)}){hint}"
+    )
 
 
 def noise_variants(levels) -> list[tuple[str, float, float]]:
@@ -198,17 +223,32 @@ def _backend(backend: str, jobs: int, scheduler: str | None):
         if scheduler:
             client = stack.enter_context(Client(scheduler))
         else:  # a cluster on loopback with one single-threaded worker per job
-            cluster = stack.enter_context(LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                                                       host="127.0.0.1", dashboard_address=None))
+            cluster = stack.enter_context(
+                LocalCluster(
+                    n_workers=jobs, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+                )
+            )
             client = stack.enter_context(Client(cluster))
         with parallel_config(backend="dask", n_jobs=-1, wait_for_workers_timeout=60):
             yield client
 
 
-def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None, repeats: int | None = None,
-             jobs: int = 1, backend: str = "loky", scheduler: str | None = None, time_limit: float | None = None,
-             memory_limit_mb: float | None = None, pose_noise=None, progress: bool = False,
-             split_store=None) -> dict:
+def evaluate(
+    predictor,
+    task: Task,
+    data=None,
+    *,
+    out: str | Path | None = None,
+    repeats: int | None = None,
+    jobs: int = 1,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    time_limit: float | None = None,
+    memory_limit_mb: float | None = None,
+    pose_noise=None,
+    progress: bool = False,
+    split_store=None,
+) -> dict:
     """Score ``predictor`` on ``task``'s stored splits, fold by fold, into a result record.
 
     Parameters
@@ -271,9 +311,21 @@ def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None,
     if todo:
         with _backend(backend, jobs, scheduler):
             results = Parallel(return_as="generator_unordered")(
-                delayed(run_unit)(predictor, X, y, splits, u, task.main_score, variants, time_limit, memory_limit_mb,
-                                  shown_partially, sensors)
-                for u in todo)
+                delayed(run_unit)(
+                    predictor,
+                    X,
+                    y,
+                    splits,
+                    u,
+                    task.main_score,
+                    variants,
+                    time_limit,
+                    memory_limit_mb,
+                    shown_partially,
+                    sensors,
+                )
+                for u in todo
+            )
             bar = _bar(len(units), len(done), task.id, progress)
             for entry in results:
                 done[entry["unit"]] = entry
@@ -286,14 +338,30 @@ def evaluate(predictor, task: Task, data=None, *, out: str | Path | None = None,
         "format": FORMAT,
         "task": {**task.to_dict(), "id": task.id},
         "dataset": {"path": str(dataset.root), "fingerprint": fingerprint(dataset.root), "episodes": len(episodes)},
-        "splits": {"digest": splits.digest(), "units": len(units), "test_fraction": splits.test_fraction(),
-                   "repeats": int(splits.repeat[units].max() + 1)},
-        "predictor": {"name": predictor_card(predictor).name, "card": predictor_card(predictor).to_dict(),
-                      "class": f"{type(predictor).__module__}:{type(predictor).__qualname__}",
-                      "params": _params(predictor), "grid": declared_grid(predictor)},
-        "run": {"jobs": jobs, "backend": backend, "time_limit": time_limit, "memory_limit_mb": memory_limit_mb,
-                "variants": variants, "partial_modalities": shown_partially, "sensors": sensors, "wall_s": time.perf_counter() - start,
-                "resumed_units": len(units) - len(todo)},
+        "splits": {
+            "digest": splits.digest(),
+            "units": len(units),
+            "test_fraction": splits.test_fraction(),
+            "repeats": int(splits.repeat[units].max() + 1),
+        },
+        "predictor": {
+            "name": predictor_card(predictor).name,
+            "card": predictor_card(predictor).to_dict(),
+            "class": f"{type(predictor).__module__}:{type(predictor).__qualname__}",
+            "params": _params(predictor),
+            "grid": declared_grid(predictor),
+        },
+        "run": {
+            "jobs": jobs,
+            "backend": backend,
+            "time_limit": time_limit,
+            "memory_limit_mb": memory_limit_mb,
+            "variants": variants,
+            "partial_modalities": shown_partially,
+            "sensors": sensors,
+            "wall_s": time.perf_counter() - start,
+            "resumed_units": len(units) - len(todo),
+        },
         "provenance": provenance(),
         "units": [done[u] for u in units],
     }
@@ -317,8 +385,9 @@ def _resume(partial: Path | None, key: str) -> dict[int, dict]:
     except (IndexError, ValueError):
         raise DatasetError(f"{partial}: not a graspbench partial run; remove it to start afresh") from None
     if header.get("run_key") != key:
-        raise DatasetError(f"{partial}: a partial run of another task, predictor or parameters; remove it or "
-                           f"choose another --out")
+        raise DatasetError(
+            f"{partial}: a partial run of another task, predictor or parameters; remove it or choose another --out"
+        )
     done = {}
     for line in lines[1:]:
         try:

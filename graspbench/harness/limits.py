@@ -61,8 +61,9 @@ def _over_memory(limit: float, grew: float) -> str:
     return f"exceeded the memory limit of {limit:g} MB (grew by {grew:.0f} MB)"
 
 
-def run_limited(fn, args=(), *, time_limit: float | None = None, memory_limit_mb: float | None = None,
-                poll: float = 0.02) -> tuple[bool, object]:
+def run_limited(
+    fn, args=(), *, time_limit: float | None = None, memory_limit_mb: float | None = None, poll: float = 0.02
+) -> tuple[bool, object]:
     """``(True, fn(*args))``, or ``(False, reason)`` when it raised or passed a limit."""
     if time_limit is None and memory_limit_mb is None:
         try:

@@ -17,8 +17,8 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from scipy import stats
@@ -42,6 +42,7 @@ def _rate(y, pred, cls):
 def _two_classes(fn):
     def wrapped(y, p):
         return float(fn(y, p)) if len(np.unique(y)) == 2 else float("nan")
+
     return wrapped
 
 
@@ -63,21 +64,43 @@ def expected_calibration_error(y: np.ndarray, p: np.ndarray, n_bins: int = 10) -
     return total / len(y)
 
 
-METRICS: dict[str, Metric] = {m.name: m for m in (
-    Metric("accuracy", "label", lambda y, pred: float(np.mean(y == pred)), doc="fraction classified correctly"),
-    Metric("balanced_accuracy", "label", lambda y, pred: float(np.nanmean([_rate(y, pred, 0), _rate(y, pred, 1)])),
-           doc="mean of TPR and TNR"),
-    Metric("tpr", "label", lambda y, pred: _rate(y, pred, 1), doc="stable grasps predicted stable"),
-    Metric("tnr", "label", lambda y, pred: _rate(y, pred, 0), doc="unstable grasps predicted unstable"),
-    Metric("roc_auc", "proba", _two_classes(skm.roc_auc_score), doc="area under the ROC curve"),
-    Metric("log_loss", "proba", lambda y, p: float(skm.log_loss(y, np.clip(p, 1e-15, 1 - 1e-15), labels=[0, 1])),
-           greater_is_better=False, doc="mean negative log-likelihood"),
-    Metric("brier", "proba", lambda y, p: float(np.mean((p - y) ** 2)), greater_is_better=False,
-           doc="mean squared error of P(stable)"),
-    Metric("ece", "proba", expected_calibration_error, greater_is_better=False,
-           doc="expected calibration error, 10 bins"),
-    Metric("tpr_at_fpr05", "proba", tpr_at_fpr, doc="TPR at the best threshold with FPR <= 5%"),
-)}
+METRICS: dict[str, Metric] = {
+    m.name: m
+    for m in (
+        Metric("accuracy", "label", lambda y, pred: float(np.mean(y == pred)), doc="fraction classified correctly"),
+        Metric(
+            "balanced_accuracy",
+            "label",
+            lambda y, pred: float(np.nanmean([_rate(y, pred, 0), _rate(y, pred, 1)])),
+            doc="mean of TPR and TNR",
+        ),
+        Metric("tpr", "label", lambda y, pred: _rate(y, pred, 1), doc="stable grasps predicted stable"),
+        Metric("tnr", "label", lambda y, pred: _rate(y, pred, 0), doc="unstable grasps predicted unstable"),
+        Metric("roc_auc", "proba", _two_classes(skm.roc_auc_score), doc="area under the ROC curve"),
+        Metric(
+            "log_loss",
+            "proba",
+            lambda y, p: float(skm.log_loss(y, np.clip(p, 1e-15, 1 - 1e-15), labels=[0, 1])),
+            greater_is_better=False,
+            doc="mean negative log-likelihood",
+        ),
+        Metric(
+            "brier",
+            "proba",
+            lambda y, p: float(np.mean((p - y) ** 2)),
+            greater_is_better=False,
+            doc="mean squared error of P(stable)",
+        ),
+        Metric(
+            "ece",
+            "proba",
+            expected_calibration_error,
+            greater_is_better=False,
+            doc="expected calibration error, 10 bins",
+        ),
+        Metric("tpr_at_fpr05", "proba", tpr_at_fpr, doc="TPR at the best threshold with FPR <= 5%"),
+    )
+}
 
 
 def get_metric(name: str) -> Metric:
@@ -99,8 +122,13 @@ def summarise(values) -> dict[str, float]:
     if not len(v):
         return {"mean": float("nan"), "std": float("nan"), "low": float("nan"), "high": float("nan"), "n": 0}
     low, high = np.percentile(v, [2.5, 97.5])
-    return {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
-            "low": float(low), "high": float(high), "n": int(len(v))}
+    return {
+        "mean": float(v.mean()),
+        "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
+        "low": float(low),
+        "high": float(high),
+        "n": int(len(v)),
+    }
 
 
 def corrected_ttest(a, b, *, test_fraction: float) -> dict[str, float]:

@@ -54,7 +54,7 @@ def _name(record):
 def _roc(ax, records):
     for r in records:
         fpr, tpr, sd = mean_roc(r)
-        line, = ax.plot(fpr, tpr, label=_name(r))
+        (line,) = ax.plot(fpr, tpr, label=_name(r))
         ax.fill_between(fpr, np.clip(tpr - sd, 0, 1), np.clip(tpr + sd, 0, 1), color=line.get_color(), alpha=0.2)
     ax.plot([0, 1], [0, 1], ":", color="grey")
     ax.axvline(0.05, color="grey", lw=0.5)
@@ -66,8 +66,14 @@ def _hist(ax, records, transform, xlabel, bins):
         y, p = _pooled(r)
         for cls, style in ((1, "-"), (0, "--")):
             values = transform(p[y == cls])
-            ax.hist(values, bins=bins, histtype="step", density=True, ls=style,
-                    label=f"{_name(r)}, {'stable' if cls else 'unstable'}")
+            ax.hist(
+                values,
+                bins=bins,
+                histtype="step",
+                density=True,
+                ls=style,
+                label=f"{_name(r)}, {'stable' if cls else 'unstable'}",
+            )
     ax.set(xlabel=xlabel, ylabel="density")
 
 
@@ -91,7 +97,7 @@ def _learning(ax, records):
         mean = np.array([s[t][metric]["mean"] for t in sizes])
         sd = np.array([s[t][metric]["std"] for t in sizes])
         x = np.array([int(t) for t in sizes])
-        line, = ax.plot(x, mean, "o-", label=_name(r))
+        (line,) = ax.plot(x, mean, "o-", label=_name(r))
         ax.fill_between(x, mean - sd, mean + sd, color=line.get_color(), alpha=0.2)
     ax.set(xlabel="training grasps per class", ylabel=records[0]["task"]["main_score"], title="learning curve")
 
@@ -119,10 +125,14 @@ def plot_records(records: list[dict], out: str | Path, *, fmt: str = "png") -> l
     logit = lambda p: np.log(np.clip(p, 1e-6, 1 - 1e-6) / np.clip(1 - p, 1e-6, 1 - 1e-6))  # noqa: E731
     figures = {
         "roc": _roc,
-        "p_stable": lambda ax, rs: (_hist(ax, rs, lambda p: p, "P(stable)", np.linspace(0, 1, 21)),
-                                    ax.set_title("P(stable) of test grasps")),
-        "log_odds": lambda ax, rs: (_hist(ax, rs, logit, "log-odds of stable (calibrated log-likelihood ratio)", 30),
-                                    ax.set_title("log-likelihood ratio of test grasps")),
+        "p_stable": lambda ax, rs: (
+            _hist(ax, rs, lambda p: p, "P(stable)", np.linspace(0, 1, 21)),
+            ax.set_title("P(stable) of test grasps"),
+        ),
+        "log_odds": lambda ax, rs: (
+            _hist(ax, rs, logit, "log-odds of stable (calibrated log-likelihood ratio)", 30),
+            ax.set_title("log-likelihood ratio of test grasps"),
+        ),
         "reliability": _reliability,
     }
     if records[0]["task"]["protocol"].get("kind") == "learning_curve":
@@ -143,8 +153,6 @@ def plot_records(records: list[dict], out: str | Path, *, fmt: str = "png") -> l
     return written
 
 
-
-
 def plot_tradeoff(curves: dict[str, list[dict]], points: dict[str, dict], out: str | Path) -> Path:
     """The closed loop's trade-off: drops per 100 lifts against grasps per successful lift.
 
@@ -155,8 +163,13 @@ def plot_tradeoff(curves: dict[str, list[dict]], points: dict[str, dict], out: s
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for name, rows in curves.items():
         finite = [r for r in rows if np.isfinite(r["attempts_per_success"])]
-        ax.plot([r["attempts_per_success"] for r in finite], [r["drops_per_100_lifts"] for r in finite], "o-", ms=3,
-                label=f"{name} (threshold swept)")
+        ax.plot(
+            [r["attempts_per_success"] for r in finite],
+            [r["drops_per_100_lifts"] for r in finite],
+            "o-",
+            ms=3,
+            label=f"{name} (threshold swept)",
+        )
     for (name, r), marker in zip(points.items(), "s^Dv"):
         ax.plot([r["attempts_per_success"]], [r["drops_per_100_lifts"]], marker, ms=9, label=name)
     ax.set_xscale("log")  # a high threshold spends grasps by the hundred

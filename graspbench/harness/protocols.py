@@ -28,8 +28,8 @@ from dataclasses import asdict, dataclass, field, fields
 from typing import ClassVar
 
 import numpy as np
-from sklearn.model_selection import (LeaveOneGroupOut as _LOGO, StratifiedGroupKFold, StratifiedKFold,
-                                     StratifiedShuffleSplit)
+from sklearn.model_selection import LeaveOneGroupOut as _LOGO
+from sklearn.model_selection import StratifiedGroupKFold, StratifiedKFold, StratifiedShuffleSplit
 
 from graspbench.errors import DatasetError, TaskError
 
@@ -46,8 +46,9 @@ def register_protocol(kind: str):
 
     def decorate(cls):
         if kind in PROTOCOLS:
-            raise TaskError(f"protocol kind {kind!r} is registered twice ({PROTOCOLS[kind].__qualname__} and "
-                            f"{cls.__qualname__})")
+            raise TaskError(
+                f"protocol kind {kind!r} is registered twice ({PROTOCOLS[kind].__qualname__} and {cls.__qualname__})"
+            )
         cls.kind = kind
         PROTOCOLS[kind] = cls
         return cls
@@ -116,8 +117,11 @@ def assign_folds(y: np.ndarray, groups: np.ndarray | None, k: int, seed: int, wh
     k = min(k, n_groups, np.bincount(y, minlength=2).min() if groups is None else n_groups)
     if k < 2:
         raise DatasetError(f"{what}: too few episodes (or groups) of each class for 2 folds")
-    splitter = (StratifiedKFold(k, shuffle=True, random_state=seed) if groups is None
-                else StratifiedGroupKFold(k, shuffle=True, random_state=seed))
+    splitter = (
+        StratifiedKFold(k, shuffle=True, random_state=seed)
+        if groups is None
+        else StratifiedGroupKFold(k, shuffle=True, random_state=seed)
+    )
     out = np.empty(len(y), dtype=np.int8)
     for f, (_, test) in enumerate(splitter.split(np.zeros(len(y)), y, groups)):
         out[test] = f
@@ -240,5 +244,7 @@ class LearningCurve(Protocol):
                 drawn += 1
                 yield r, 0, np.sort(chosen), test, str(size)
         if not drawn:
-            raise DatasetError(f"learning curve: no training size in {list(self.sizes_per_class)} fits "
-                               f"{np.bincount(y, minlength=2).tolist()} episodes per class")
+            raise DatasetError(
+                f"learning curve: no training size in {list(self.sizes_per_class)} fits "
+                f"{np.bincount(y, minlength=2).tolist()} episodes per class"
+            )

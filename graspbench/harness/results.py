@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from graspbench.utils.files import write_text_atomic
 from graspbench.errors import DatasetError
 from graspbench.harness.metrics import METRICS, corrected_ttest, fold_scores, summarise
+from graspbench.utils.files import write_text_atomic
 
 FORMAT = "graspbench/result-v1"
 
@@ -83,8 +83,11 @@ def rescore(record: dict) -> dict:
     record["summary"] = summary(record)
     variants = sorted({v for u in record["units"] if u["status"] == "ok" for v in u.get("variants", {})})
     record["variant_summary"] = {v: summary(record, v) for v in variants}
-    record["failed"] = [{"unit": u["unit"], "repeat": u["repeat"], "fold": u["fold"], "message": u["message"]}
-                        for u in record["units"] if u["status"] != "ok"]
+    record["failed"] = [
+        {"unit": u["unit"], "repeat": u["repeat"], "fold": u["fold"], "message": u["message"]}
+        for u in record["units"]
+        if u["status"] != "ok"
+    ]
     return record
 
 
@@ -120,8 +123,9 @@ def paired(a: dict, b: dict, metric: str | None = None) -> dict:
     sa = {u["unit"]: unit_scores(u) for u in a["units"]}
     sb = {u["unit"]: unit_scores(u) for u in b["units"]}
     common = sorted(k for k in sa if sa[k] is not None and sb.get(k) is not None)
-    return corrected_ttest([sa[k][metric] for k in common], [sb[k][metric] for k in common],
-                           test_fraction=a["splits"]["test_fraction"])
+    return corrected_ttest(
+        [sa[k][metric] for k in common], [sb[k][metric] for k in common], test_fraction=a["splits"]["test_fraction"]
+    )
 
 
 def compare_table(records: list[dict], metric: str | None = None, alpha: float = 0.05) -> str:
@@ -131,16 +135,25 @@ def compare_table(records: list[dict], metric: str | None = None, alpha: float =
         raise DatasetError(f"records of different tasks cannot be compared: {', '.join(sorted(tasks))}")
     metric = metric or records[0]["task"]["main_score"]
     tag = next(iter(records[0]["summary"]))
-    rows = sorted(records, key=lambda r: -np.nan_to_num(r["summary"][tag][metric]["mean"], nan=-np.inf)
-                  * (1 if METRICS[metric].greater_is_better else -1))
+    rows = sorted(
+        records,
+        key=lambda r: (
+            -np.nan_to_num(r["summary"][tag][metric]["mean"], nan=-np.inf)
+            * (1 if METRICS[metric].greater_is_better else -1)
+        ),
+    )
     best = rows[0]
-    lines = [f"task {tasks.pop()}  metric {metric}  (* differs from the best at p<{alpha}, corrected resampled t-test)",
-             f"{'predictor':<28}{'mean':>8}{'std':>8}{'95% interval':>18}{'p vs best':>11}{'failed':>8}"]
+    lines = [
+        f"task {tasks.pop()}  metric {metric}  (* differs from the best at p<{alpha}, corrected resampled t-test)",
+        f"{'predictor':<28}{'mean':>8}{'std':>8}{'95% interval':>18}{'p vs best':>11}{'failed':>8}",
+    ]
     for r in rows:
         s = r["summary"][tag][metric]
         p = "" if r is best else paired(best, r, metric)["p"]
         mark = "*" if p != "" and p < alpha else " "
-        lines.append(f"{r['predictor']['name']:<28}{s['mean']:>8.3f}{s['std']:>8.3f}"
-                     f"{'[' + format(s['low'], '.3f') + ', ' + format(s['high'], '.3f') + ']':>18}"
-                     f"{'' if p == '' else format(p, '.3g'):>10}{mark}{len(r['failed']):>8}")
+        lines.append(
+            f"{r['predictor']['name']:<28}{s['mean']:>8.3f}{s['std']:>8.3f}"
+            f"{'[' + format(s['low'], '.3f') + ', ' + format(s['high'], '.3f') + ']':>18}"
+            f"{'' if p == '' else format(p, '.3g'):>10}{mark}{len(r['failed']):>8}"
+        )
     return "\n".join(lines)

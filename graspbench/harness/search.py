@@ -55,8 +55,12 @@ def out_of_fold(predictor, X, y, folds, grid: list[dict], method: str) -> np.nda
 
 def inner_scores(oof: np.ndarray, y: np.ndarray, folds, metric: Metric) -> np.ndarray:
     """Mean inner-fold score per grid point (``GridSearchCV``'s ``mean_test_score``)."""
-    scores = np.array([[metric.fn(y[test], row[test]) if np.isfinite(row[test]).all() else np.nan
-                        for _, test in folds] for row in oof])
+    scores = np.array(
+        [
+            [metric.fn(y[test], row[test]) if np.isfinite(row[test]).all() else np.nan for _, test in folds]
+            for row in oof
+        ]
+    )
     return scores.mean(axis=1)
 
 

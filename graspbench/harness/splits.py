@@ -77,9 +77,16 @@ class Splits:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + ".partial.npz")
-        np.savez_compressed(tmp, episode_index=self.episode_index, repeat=self.repeat, fold=self.fold,
-                            tag=self.tag.astype(str), outer=self.outer, inner=self.inner,
-                            meta=np.array(json.dumps(self.meta, sort_keys=True)))
+        np.savez_compressed(
+            tmp,
+            episode_index=self.episode_index,
+            repeat=self.repeat,
+            fold=self.fold,
+            tag=self.tag.astype(str),
+            outer=self.outer,
+            inner=self.inner,
+            meta=np.array(json.dumps(self.meta, sort_keys=True)),
+        )
         tmp.replace(path)
         return path
 
@@ -87,8 +94,15 @@ class Splits:
     def load(cls, path: str | Path) -> Splits:
         try:
             with np.load(path, allow_pickle=False) as z:
-                return cls(z["episode_index"], z["repeat"], z["fold"], z["tag"], z["outer"], z["inner"],
-                           json.loads(str(z["meta"])))
+                return cls(
+                    z["episode_index"],
+                    z["repeat"],
+                    z["fold"],
+                    z["tag"],
+                    z["outer"],
+                    z["inner"],
+                    json.loads(str(z["meta"])),
+                )
         except (OSError, ValueError, KeyError) as exc:
             raise DatasetError(f"{path}: unreadable split file ({exc})") from None
 
@@ -106,12 +120,21 @@ class _Builder:
         if self.inner_k:
             g = self.inner_groups[train] if self.inner_groups is not None else None
             seed = self.seed + 7919 * (len(self.rows) + 1)  # its own stream per unit, fixed by the task seed
-            inner[train] = assign_folds(self.y[train], g, self.inner_k, seed, f"inner folds of repeat {repeat} fold {fold}")
+            inner[train] = assign_folds(
+                self.y[train], g, self.inner_k, seed, f"inner folds of repeat {repeat} fold {fold}"
+            )
         self.rows.append((repeat, fold, tag, outer, inner))
 
 
-def draw_splits(protocol: Protocol | dict, y: np.ndarray, *, groups: dict[str, np.ndarray], seed: int,
-                masks: dict[str, np.ndarray] | None = None, episode_index: np.ndarray | None = None) -> Splits:
+def draw_splits(
+    protocol: Protocol | dict,
+    y: np.ndarray,
+    *,
+    groups: dict[str, np.ndarray],
+    seed: int,
+    masks: dict[str, np.ndarray] | None = None,
+    episode_index: np.ndarray | None = None,
+) -> Splits:
     """Draw the units of ``protocol`` for labels ``y``.
 
     Parameters
@@ -147,6 +170,12 @@ def draw_splits(protocol: Protocol | dict, y: np.ndarray, *, groups: dict[str, n
     for repeat, fold, train, test, tag in protocol.units(y, values, masks, seed):
         b.add(repeat, fold, train, test, tag)
     repeat, fold, tag, outer, inner = zip(*b.rows)
-    return Splits(np.arange(len(y)) if episode_index is None else np.asarray(episode_index), np.array(repeat),
-                  np.array(fold), np.array(tag, dtype=str), np.stack(outer), np.stack(inner),
-                  {"protocol": protocol.to_dict(), "seed": seed})
+    return Splits(
+        np.arange(len(y)) if episode_index is None else np.asarray(episode_index),
+        np.array(repeat),
+        np.array(fold),
+        np.array(tag, dtype=str),
+        np.stack(outer),
+        np.stack(inner),
+        {"protocol": protocol.to_dict(), "seed": seed},
+    )

@@ -72,7 +72,8 @@ class Comparison:
     verdict: str
 
     def text(self) -> str:
-        return f"{self.claim}: Δ = {self.diff:+.3f} (one-sided 95 % bounds {self.low:+.3f} / {self.high:+.3f}, df {self.df})"
+        bounds = f"one-sided 95 % bounds {self.low:+.3f} / {self.high:+.3f}, df {self.df}"
+        return f"{self.claim}: Δ = {self.diff:+.3f} ({bounds})"
 
 
 def _t(level: float, n: int) -> float:

@@ -87,8 +87,9 @@ class Task:
         # Task(..., protocol={"kind": ...}) as written in Python reads the same as a task file.
         object.__setattr__(self, "protocol", protocol_from_dict(self.protocol, source=f"task {self.name}"))
         if isinstance(self.sensor_shift, dict):
-            object.__setattr__(self, "sensor_shift", SensorShift(self.sensor_shift["train"],
-                                                                 tuple(self.sensor_shift.get("test", ()))))
+            object.__setattr__(
+                self, "sensor_shift", SensorShift(self.sensor_shift["train"], tuple(self.sensor_shift.get("test", ())))
+            )
         object.__setattr__(self, "modalities", tuple(self.modalities))
         object.__setattr__(self, "partial_modalities", tuple(self.partial_modalities))
 
@@ -132,8 +133,10 @@ class Task:
         if self.deprecated:
             warnings.warn(f"{self.id} is deprecated: {self.deprecated}", DeprecationWarning, stacklevel=2)
         if self.revision and fingerprint(dataset.root) != self.revision:  # cached: hashed once
-            raise DatasetError(f"{dataset.root}: fingerprint {fingerprint(dataset.root)} is not the revision "
-                               f"{self.revision} task {self.id} is pinned to")
+            raise DatasetError(
+                f"{dataset.root}: fingerprint {fingerprint(dataset.root)} is not the revision "
+                f"{self.revision} task {self.id} is pinned to"
+            )
         view = dataset
         if isinstance(self.protocol, Transfer):
             view = _union(dataset, self.protocol.train, self.protocol.test)
@@ -141,8 +144,10 @@ class Task:
         if self.target != "label":  # episodes without this task's label (-1) are not part of the task
             picked = picked[np.flatnonzero(self._task_column(picked) >= 0)]
         if not len(picked):
-            raise DatasetError(f"{dataset.root}: no episode matches task {self.id}'s selection {self.selection}"
-                               + ("" if self.target == "label" else f" with a {self.target} label"))
+            raise DatasetError(
+                f"{dataset.root}: no episode matches task {self.id}'s selection {self.selection}"
+                + ("" if self.target == "label" else f" with a {self.target} label")
+            )
         return picked
 
     def targets(self, episodes: GraspDataset) -> np.ndarray:
@@ -164,8 +169,14 @@ class Task:
         masks = None
         if isinstance(self.protocol, Transfer):
             masks = {side: _matches(episodes, getattr(self.protocol, side)) for side in ("train", "test")}
-        s = draw_splits(self.protocol, self.targets(episodes), groups=groups, seed=self.seed, masks=masks,
-                        episode_index=episodes.episode_index)
+        s = draw_splits(
+            self.protocol,
+            self.targets(episodes),
+            groups=groups,
+            seed=self.seed,
+            masks=masks,
+            episode_index=episodes.episode_index,
+        )
         s.meta.update(task=self.id)
         return s
 
@@ -230,9 +241,11 @@ def resolve_data(task: Task, data: str | Path | None) -> GraspDataset:
         base = os.environ.get(DATA_ENV)
         data = Path(base) / task.dataset if base else cached_copy(task.dataset)
         if data is None:
-            raise DatasetError(f"task {task.id} needs dataset {task.dataset!r}: `graspbench download {task.dataset}` "
-                               f"(--regenerate to record it), pass --data PATH, or set {DATA_ENV} to a folder "
-                               f"holding {task.dataset}/")
+            raise DatasetError(
+                f"task {task.id} needs dataset {task.dataset!r}: `graspbench download {task.dataset}` "
+                f"(--regenerate to record it), pass --data PATH, or set {DATA_ENV} to a folder "
+                f"holding {task.dataset}/"
+            )
     return load(data)
 
 
@@ -258,7 +271,9 @@ def read_task_file(path: str | Path) -> tuple[Track, list[Task]]:
     extra = sorted(set(meta) - {"id", "title", "about", "order"})
     if extra:
         raise TaskError(f"{path}: [track] has an unknown key {extra[0]!r} (it takes id, title, about, order)")
-    track = Track(str(meta["id"]), str(meta["title"]), str(meta.get("about", "")), int(meta.get("order", 100)), str(path))
+    track = Track(
+        str(meta["id"]), str(meta["title"]), str(meta.get("about", "")), int(meta.get("order", 100)), str(path)
+    )
     defaults = data.get("defaults", {})
     entries = data.get("tasks", [])
     if not entries:
@@ -359,8 +374,9 @@ def get_task(name_or_path: str) -> Task:
     if name_or_path.endswith(".toml"):
         _, found = read_task_file(name_or_path)
         if len(found) != 1:
-            raise TaskError(f"{name_or_path}: declares {len(found)} tasks; name one by id and add the file to "
-                            f"${TASKS_ENV}")
+            raise TaskError(
+                f"{name_or_path}: declares {len(found)} tasks; name one by id and add the file to ${TASKS_ENV}"
+            )
         return found[0]
     known = all_tasks()
     key = name_or_path if name_or_path.startswith("graspbench/") else f"graspbench/{name_or_path}"

@@ -67,50 +67,87 @@ class DatasetEntry:
         except TypeError as exc:
             raise DatasetError(f"{origin}: not a dataset entry ({exc})") from None
         if entry.source and not ({"hub"} <= entry.source.keys() or {"url"} <= entry.source.keys()):
-            raise DatasetError(f"{origin}: entry {entry.id}: source needs 'hub' (and 'revision') or 'url' (and 'sha256')")
+            raise DatasetError(
+                f"{origin}: entry {entry.id}: source needs 'hub' (and 'revision') or 'url' (and 'sha256')"
+            )
         return entry
 
 
 SHIPPED = (
     DatasetEntry(
-        name="sim-hierarchy", version=1,
+        name="sim-hierarchy",
+        version=1,
         description="Grasps of the PyBullet rig's three-finger hand with six tactile pads on the thesis' simulated "
-                    "objects (box, cylinder, sphere, bottle, sauce bottle at scales 0.75, 1.0, 1.25): spherical "
-                    "grasps on all, side and top grasps where the thesis used them (chapter 3.3.2); labelled "
-                    "stable or unstable by the staged lift-transport-rotate-push test; balanced. The dataset "
-                    "of the shipped sim-hierarchy, sim-pose-touch, unknown-object, transfer and sample-size tasks.",
+        "objects (box, cylinder, sphere, bottle, sauce bottle at scales 0.75, 1.0, 1.25): spherical "
+        "grasps on all, side and top grasps where the thesis used them (chapter 3.3.2); labelled "
+        "stable or unstable by the staged lift-transport-rotate-push test; balanced. The dataset "
+        "of the shipped sim-hierarchy, sim-pose-touch, unknown-object, transfer and sample-size tasks.",
         episodes=300,
         recipe={"rig": "pybullet", "recipe": "sim-hierarchy-v1", "episodes": 300, "seed": 0},
         citation=THESIS,
     ),
     DatasetEntry(
-        name="sim-tasks", version=1,
+        name="sim-tasks",
+        version=1,
         description="Task-oriented grasps of the PyBullet rig's hand (thesis 5.2.2): bottles (bottle, sauce bottle, "
-                    "shampoo) and cups and mugs; spherical, side and top grasps; after the lift a transport, a tilt "
-                    "to 90 deg and on to 180 deg label each grasp good or bad for hand-over, pouring and dishwashing "
-                    "(pouring and dishwashing also need the top free of the hand). The dataset of the shipped "
-                    "sim-tasks-* tasks.",
+        "shampoo) and cups and mugs; spherical, side and top grasps; after the lift a transport, a tilt "
+        "to 90 deg and on to 180 deg label each grasp good or bad for hand-over, pouring and dishwashing "
+        "(pouring and dishwashing also need the top free of the hand). The dataset of the shipped "
+        "sim-tasks-* tasks.",
         episodes=300,
         recipe={"rig": "pybullet", "recipe": "sim-tasks-v1", "episodes": 300, "seed": 0},
         citation=THESIS,
     ),
-    *(DatasetEntry(name=name, version=version, description=about, episodes=episodes, citation=THESIS,
-                   recipe={"rig": "pybullet", "recipe": f"{name}-v{version}", "episodes": episodes, "seed": 0})
-      for name, version, episodes, about in (
-          ("sim-hierarchy", 2, 312, "Thesis 3.3.2 with every strategy of 3.2.2 (spherical on all; box, sphere, side and "
-                                    "top grasps per shape) on the five simulated objects at three scales; staged outcome "
-                                    "test; balanced per object and strategy."),
-          ("sim-real-set", 1, 180, "The nine objects of the thesis' real set (figure 3.7) in simulation, side grasps with "
-                                   "the parallel preshape, staged outcome test; balanced per object."),
-          ("sim-planner", 1, 120, "Box-decomposition planner grasps (thesis 3.4.1) on the five objects of figure 3.9 in "
-                                  "four orientations with the three offsets; analytic quality next to the staged "
-                                  "outcome (table 3.11); balanced per object."),
-          ("sim-pose", 1, 160, "Exploration around initial grasps (thesis 4.3.1) on the four objects of figure 4.1, "
-                               "standing or lying; 5 cm lift, stable without slip or rotation; half stable per object."),
-          ("sim-tasks", 2, 350, "Planner grasps on three bottles and four mugs with 0.4-1.1 cm of hand-pose noise; "
-                                "transport, 90 and 180 deg rotations; hand-over, pouring and dishwashing labels with "
-                                "the free-volume, open-top and mugs-only constraints of thesis 5.2.2."),
-      )),
+    *(
+        DatasetEntry(
+            name=name,
+            version=version,
+            description=about,
+            episodes=episodes,
+            citation=THESIS,
+            recipe={"rig": "pybullet", "recipe": f"{name}-v{version}", "episodes": episodes, "seed": 0},
+        )
+        for name, version, episodes, about in (
+            (
+                "sim-hierarchy",
+                2,
+                312,
+                "Thesis 3.3.2 with every strategy of 3.2.2 (spherical on all; box, sphere, side and "
+                "top grasps per shape) on the five simulated objects at three scales; staged outcome "
+                "test; balanced per object and strategy.",
+            ),
+            (
+                "sim-real-set",
+                1,
+                180,
+                "The nine objects of the thesis' real set (figure 3.7) in simulation, side grasps with "
+                "the parallel preshape, staged outcome test; balanced per object.",
+            ),
+            (
+                "sim-planner",
+                1,
+                120,
+                "Box-decomposition planner grasps (thesis 3.4.1) on the five objects of figure 3.9 in "
+                "four orientations with the three offsets; analytic quality next to the staged "
+                "outcome (table 3.11); balanced per object.",
+            ),
+            (
+                "sim-pose",
+                1,
+                160,
+                "Exploration around initial grasps (thesis 4.3.1) on the four objects of figure 4.1, "
+                "standing or lying; 5 cm lift, stable without slip or rotation; half stable per object.",
+            ),
+            (
+                "sim-tasks",
+                2,
+                350,
+                "Planner grasps on three bottles and four mugs with 0.4-1.1 cm of hand-pose noise; "
+                "transport, 90 and 180 deg rotations; hand-over, pouring and dishwashing labels with "
+                "the free-volume, open-top and mugs-only constraints of thesis 5.2.2.",
+            ),
+        )
+    ),
 )
 
 

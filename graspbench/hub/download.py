@@ -31,12 +31,12 @@ import shutil
 import urllib.parse
 from pathlib import Path
 
-from graspbench.hub.archives import dataset_root, extract
 from graspbench.data.card import note_source, read_source, write_card
-from graspbench.hub.catalogue import DatasetEntry, find_entry
-from graspbench.errors import DatasetError
-from graspbench.hub.fetch import fetch
 from graspbench.data.fingerprint import fingerprint
+from graspbench.errors import DatasetError
+from graspbench.hub.archives import dataset_root, extract
+from graspbench.hub.catalogue import DatasetEntry, find_entry
+from graspbench.hub.fetch import fetch
 
 CACHE_ENV = "GRASPBENCH_CACHE"
 _REPO_ID = re.compile(r"^[A-Za-z0-9][\w.-]*/[\w.-]+$")
@@ -66,8 +66,14 @@ def cached_copy(name: str) -> Path | None:
         from huggingface_hub import snapshot_download
 
         try:
-            path = Path(snapshot_download(entry.source["hub"], repo_type="dataset", revision=entry.source.get("revision"),
-                                          local_files_only=True))
+            path = Path(
+                snapshot_download(
+                    entry.source["hub"],
+                    repo_type="dataset",
+                    revision=entry.source.get("revision"),
+                    local_files_only=True,
+                )
+            )
         except Exception:  # noqa: BLE001 - not in the Hub cache, whatever the reason
             return None
         return path if _complete(path) else None
@@ -83,8 +89,15 @@ def _check_fingerprint(path: Path, want: str | None, what: str) -> None:
         raise DatasetError(f"{what}: content fingerprint {got} does not match the catalogue's {want}")
 
 
-def download(spec: str, *, revision: str | None = None, to: str | Path | None = None, regenerate: bool = False,
-             workers: int = 2, progress: bool = True) -> Path:
+def download(
+    spec: str,
+    *,
+    revision: str | None = None,
+    to: str | Path | None = None,
+    regenerate: bool = False,
+    workers: int = 2,
+    progress: bool = True,
+) -> Path:
     """Fetch (or regenerate) a dataset into a checked local copy.
 
     Parameters
@@ -117,14 +130,18 @@ def download(spec: str, *, revision: str | None = None, to: str | Path | None = 
         if regenerate:
             return _regenerate(entry, to, workers, progress)
         if not entry.published:
-            raise DatasetError(f"{entry.id} is not published yet; `graspbench download {entry.id} --regenerate` "
-                               f"records it with the {entry.recipe.get('rig', '?')} rig from recipe "
-                               f"{entry.recipe.get('recipe', '?')}")
+            raise DatasetError(
+                f"{entry.id} is not published yet; `graspbench download {entry.id} --regenerate` "
+                f"records it with the {entry.recipe.get('rig', '?')} rig from recipe "
+                f"{entry.recipe.get('recipe', '?')}"
+            )
         source = dict(entry.source)
         if "hub" in source:
             return _from_hub(source["hub"], revision or source.get("revision"), to, entry)
         if revision:
-            raise DatasetError(f"{entry.id}: --revision applies to Hub datasets; this one is an archive at {source['url']}")
+            raise DatasetError(
+                f"{entry.id}: --revision applies to Hub datasets; this one is an archive at {source['url']}"
+            )
         return _from_url(source["url"], source.get("sha256"), to, entry.id, entry, progress)
     if regenerate:
         raise DatasetError(f"{spec}: --regenerate needs a catalogued dataset with a recipe")
@@ -133,8 +150,10 @@ def download(spec: str, *, revision: str | None = None, to: str | Path | None = 
         return _from_url(spec, None, to, key, None, progress)
     if is_repo_id(spec):
         return _from_hub(spec.removeprefix("hf://"), revision, to, None)
-    raise DatasetError(f"{spec}: not a catalogued dataset, a URL (https://, http://, file://) or a Hub repo id "
-                       f"(owner/name); `graspbench datasets` lists the catalogue")
+    raise DatasetError(
+        f"{spec}: not a catalogued dataset, a URL (https://, http://, file://) or a Hub repo id "
+        f"(owner/name); `graspbench datasets` lists the catalogue"
+    )
 
 
 def _unoccupied(target: Path) -> Path:
@@ -169,8 +188,16 @@ def _from_url(url: str, sha256: str | None, to, key: str, entry: DatasetEntry | 
     root.replace(target)
     shutil.rmtree(staging, ignore_errors=True)
     archive.unlink()
-    note_source(target, origin={"kind": "downloaded", "from": url, "sha256": sha256 or "not given",
-                                "catalogue": entry.id if entry else "not catalogued", "fingerprint": fingerprint(target)})
+    note_source(
+        target,
+        origin={
+            "kind": "downloaded",
+            "from": url,
+            "sha256": sha256 or "not given",
+            "catalogue": entry.id if entry else "not catalogued",
+            "fingerprint": fingerprint(target),
+        },
+    )
     write_card(target, name=entry.id if entry else None, description=entry.description if entry else "")
     return target
 
@@ -187,8 +214,10 @@ def _from_hub(repo_id: str, revision: str | None, to, entry: DatasetEntry | None
     try:  # into the Hub cache, which is the cache for Hub datasets (and the offline copy)
         path = Path(snapshot_download(repo_id, repo_type="dataset", revision=revision))
     except (LocalEntryNotFoundError, OfflineModeIsEnabled) as exc:
-        raise DatasetError(f"{what}: not in the local Hub cache and the Hub cannot be reached "
-                           f"({type(exc).__name__}; HF_HUB_OFFLINE={os.environ.get('HF_HUB_OFFLINE', 'unset')})") from None
+        raise DatasetError(
+            f"{what}: not in the local Hub cache and the Hub cannot be reached "
+            f"({type(exc).__name__}; HF_HUB_OFFLINE={os.environ.get('HF_HUB_OFFLINE', 'unset')})"
+        ) from None
     except (HfHubHTTPError, OSError, ValueError) as exc:
         raise DatasetError(f"{what}: {type(exc).__name__}: {str(exc).splitlines()[0]}") from None
     if not _complete(path):
@@ -200,9 +229,17 @@ def _from_hub(repo_id: str, revision: str | None, to, entry: DatasetEntry | None
     shutil.rmtree(staging, ignore_errors=True)
     shutil.copytree(path, staging)  # the snapshot's symlinks into blobs become files
     staging.replace(target)
-    note_source(target, origin={"kind": "downloaded", "from": f"hf://{repo_id}", "revision": revision or "main",
-                                "commit": path.name, "catalogue": entry.id if entry else "not catalogued",
-                                "fingerprint": fingerprint(target)})
+    note_source(
+        target,
+        origin={
+            "kind": "downloaded",
+            "from": f"hf://{repo_id}",
+            "revision": revision or "main",
+            "commit": path.name,
+            "catalogue": entry.id if entry else "not catalogued",
+            "fingerprint": fingerprint(target),
+        },
+    )
     return target
 
 
@@ -215,10 +252,24 @@ def _regenerate(entry: DatasetEntry, to, workers: int, progress: bool) -> Path:
     target = _target(to, entry.id)
     if _complete(target):
         return target
-    record_once(recipe["rig"], target, episodes=recipe.get("episodes"), seed=recipe.get("seed", 0), progress=progress,
-                recipe=recipe["recipe"], workers=workers)
-    note_source(target, origin={"kind": "regenerated", "catalogue": entry.id, "recipe": recipe,
-                                "published_fingerprint": entry.fingerprint or "none (not published)",
-                                "fingerprint": fingerprint(target)})
+    record_once(
+        recipe["rig"],
+        target,
+        episodes=recipe.get("episodes"),
+        seed=recipe.get("seed", 0),
+        progress=progress,
+        recipe=recipe["recipe"],
+        workers=workers,
+    )
+    note_source(
+        target,
+        origin={
+            "kind": "regenerated",
+            "catalogue": entry.id,
+            "recipe": recipe,
+            "published_fingerprint": entry.fingerprint or "none (not published)",
+            "fingerprint": fingerprint(target),
+        },
+    )
     write_card(target, name=entry.id, description=entry.description)
     return target

@@ -33,8 +33,9 @@ def sha256_of(path: Path) -> str:
     return h.hexdigest()
 
 
-def fetch(url: str, dest: Path, *, sha256: str | None = None, retries: int = 3, timeout: float = 30,
-          progress: bool = True) -> Path:
+def fetch(
+    url: str, dest: Path, *, sha256: str | None = None, retries: int = 3, timeout: float = 30, progress: bool = True
+) -> Path:
     """Download ``url`` to ``dest`` (resuming ``dest.part``), check ``sha256``, return ``dest``."""
     dest = Path(dest)
     dest.parent.mkdir(parents=True, exist_ok=True)
@@ -54,14 +55,17 @@ def fetch(url: str, dest: Path, *, sha256: str | None = None, retries: int = 3, 
                     raise DatasetError(f"{url}: HTTP {exc.code} {exc.reason}") from None
                 if attempt == retries:
                     have = part.stat().st_size if part.exists() else 0
-                    raise DatasetError(f"{url}: download cut off after {have} bytes ({exc}); "
-                                       f"run the download again to resume from {part}") from None
+                    raise DatasetError(
+                        f"{url}: download cut off after {have} bytes ({exc}); "
+                        f"run the download again to resume from {part}"
+                    ) from None
     if sha256 is not None:
         got = sha256_of(part)
         if got != sha256:
             part.unlink()
-            raise DatasetError(f"{url}: sha256 {got[:16]}... does not match the expected {sha256[:16]}...; "
-                               f"the download was deleted")
+            raise DatasetError(
+                f"{url}: sha256 {got[:16]}... does not match the expected {sha256[:16]}...; the download was deleted"
+            )
     part.replace(dest)
     return dest
 
@@ -84,8 +88,17 @@ def _http_get(url: str, part: Path, timeout: float, progress: bool) -> None:
             mode, start = "wb", 0
         length = response.headers.get("Content-Length")
         total = start + int(length) if length is not None else None
-        with open(part, mode) as f, tqdm(total=total, initial=start, unit="B", unit_scale=True,
-                                         desc=Path(urllib.parse.urlsplit(url).path).name, disable=not progress) as bar:
+        with (
+            open(part, mode) as f,
+            tqdm(
+                total=total,
+                initial=start,
+                unit="B",
+                unit_scale=True,
+                desc=Path(urllib.parse.urlsplit(url).path).name,
+                disable=not progress,
+            ) as bar,
+        ):
             got = start
             for block in iter(lambda: response.read(CHUNK), b""):
                 f.write(block)

@@ -13,14 +13,20 @@ import os
 from pathlib import Path
 
 from graspbench.data.card import write_card
-from graspbench.errors import DatasetError, GraspbenchError
 from graspbench.data.validate import validate
+from graspbench.errors import DatasetError, GraspbenchError
 
 IGNORE = ["*.recording/*", "*.writing/*", "*.tmp", ".cache/*"]
 
 
-def publish(path: str | Path, repo_id: str, *, private: bool = False, token: str | None = None,
-            message: str = "graspbench publish") -> str:
+def publish(
+    path: str | Path,
+    repo_id: str,
+    *,
+    private: bool = False,
+    token: str | None = None,
+    message: str = "graspbench publish",
+) -> str:
     """Upload ``path`` to the dataset repo ``repo_id``; returns the commit URL."""
     from huggingface_hub import HfApi, constants, get_token
     from huggingface_hub.errors import HfHubHTTPError, OfflineModeIsEnabled
@@ -33,8 +39,9 @@ def publish(path: str | Path, repo_id: str, *, private: bool = False, token: str
         raise GraspbenchError(f"cannot publish {path} to {repo_id}: HF_HUB_OFFLINE is set")
     token = token or get_token()
     if not token:
-        raise GraspbenchError(f"cannot publish {path} to {repo_id}: no Hugging Face token "
-                              f"(`huggingface-cli login` or set HF_TOKEN)")
+        raise GraspbenchError(
+            f"cannot publish {path} to {repo_id}: no Hugging Face token (`huggingface-cli login` or set HF_TOKEN)"
+        )
     if not (path / "README.md").is_file():
         write_card(path, name=repo_id)
     from lerobot.datasets.lerobot_dataset import CODEBASE_VERSION
@@ -43,13 +50,16 @@ def publish(path: str | Path, repo_id: str, *, private: bool = False, token: str
     endpoint = os.environ.get("HF_ENDPOINT", constants.ENDPOINT)
     try:
         api.create_repo(repo_id, repo_type="dataset", private=private, exist_ok=True)
-        commit = api.upload_folder(folder_path=path, repo_id=repo_id, repo_type="dataset", commit_message=message,
-                                   ignore_patterns=IGNORE)
+        commit = api.upload_folder(
+            folder_path=path, repo_id=repo_id, repo_type="dataset", commit_message=message, ignore_patterns=IGNORE
+        )
         api.create_tag(repo_id, tag=CODEBASE_VERSION, repo_type="dataset", exist_ok=True)
     except OfflineModeIsEnabled:
         raise GraspbenchError(f"cannot publish {path} to {repo_id}: HF_HUB_OFFLINE is set") from None
     except HfHubHTTPError as exc:
         raise GraspbenchError(f"the Hub at {endpoint} refused {repo_id}: {str(exc).splitlines()[0]}") from None
     except OSError as exc:  # requests' ConnectionError is an OSError
-        raise GraspbenchError(f"cannot reach the Hub at {endpoint} to publish {repo_id}: {type(exc).__name__}") from None
+        raise GraspbenchError(
+            f"cannot reach the Hub at {endpoint} to publish {repo_id}: {type(exc).__name__}"
+        ) from None
     return str(commit)

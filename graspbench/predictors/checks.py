@@ -37,8 +37,14 @@ from sklearn.model_selection import StratifiedKFold
 from graspbench.data.dataset import GraspDataset
 from graspbench.data.modalities import GRASP, OBJECT, POSE, PREDICTOR_MODALITIES
 from graspbench.errors import GraspbenchError, ModalityError
-from graspbench.predictors.contract import (CAPABILITIES, declared_grid, has_capability, predict_column,
-                                            predictor_card, predictor_modalities)
+from graspbench.predictors.contract import (
+    CAPABILITIES,
+    declared_grid,
+    has_capability,
+    predict_column,
+    predictor_card,
+    predictor_modalities,
+)
 
 _CACHE: dict[tuple[int, int], GraspDataset] = {}
 BEFORE_EXECUTION = (OBJECT, GRASP, POSE)  # what a partial-observation view may show (thesis 5.4.2)
@@ -313,8 +319,7 @@ def check_pickle_roundtrip(ctx: CheckContext) -> str | None:
     return None if diff <= 1e-9 else f"unpickled predictor differs by {diff:.3g}"
 
 
-@register_check("search_predict_equals_fitting_each_point", needs=("predict_proba_shape",),
-                capability="search_predict")
+@register_check("search_predict_equals_fitting_each_point", needs=("predict_proba_shape",), capability="search_predict")
 def check_search_predict_equals_fitting_each_point(ctx: CheckContext) -> str | None:
     """Fails when ``search_predict`` raises or differs (by more than 1e-6) from fitting a clone per
     grid point and inner fold, on the first two points of the declared grid."""
@@ -327,8 +332,9 @@ def check_search_predict_equals_fitting_each_point(ctx: CheckContext) -> str | N
     return None if worst <= 1e-6 else f"search_predict differs from per-point fits by {worst:.3g}"
 
 
-@register_check("predict_proba_partial_sees_only_the_plan", needs=("predict_proba_shape",),
-                capability="predict_proba_partial")
+@register_check(
+    "predict_proba_partial_sees_only_the_plan", needs=("predict_proba_shape",), capability="predict_proba_partial"
+)
 def check_predict_proba_partial_sees_only_the_plan(ctx: CheckContext) -> str | None:
     """Fails when ``predict_proba_partial`` reads touch, joints or frames (anything not known before the
     grasp is executed), or does not return one probability row per episode summing to 1."""
@@ -348,12 +354,19 @@ def check_search_predict(predictor, X, y, folds, grid: list[dict], method: str) 
     slow = np.full_like(fast, np.nan)
     for g, params in enumerate(grid):
         for train, test in folds:
-            slow[g, test] = predict_column(clone(predictor).set_params(**params).fit(X[train], y[train]), X[test], method)
+            slow[g, test] = predict_column(
+                clone(predictor).set_params(**params).fit(X[train], y[train]), X[test], method
+            )
     return float(np.nanmax(np.abs(fast - slow)))
 
 
-def check_predictor(predictor, dataset: GraspDataset | None = None, *, raise_on_failure: bool = True,
-                    expected_failed_checks: dict[str, str] | None = None) -> CheckReport:
+def check_predictor(
+    predictor,
+    dataset: GraspDataset | None = None,
+    *,
+    raise_on_failure: bool = True,
+    expected_failed_checks: dict[str, str] | None = None,
+) -> CheckReport:
     """Run every registered check (:data:`CHECKS`) on ``predictor`` (an unfitted instance).
 
     Parameters
@@ -402,8 +415,11 @@ def check_predictor(predictor, dataset: GraspDataset | None = None, *, raise_on_
             result = CheckResult(check.name, "passed" if problem is None else "failed", problem or "")
         if check.name in expected:
             why = expected[check.name]
-            result = (CheckResult(check.name, "xfail", f"expected: {why}; {result.detail}") if result.status == "failed"
-                      else CheckResult(check.name, result.status, f"expected to fail ({why}) but did not"))
+            result = (
+                CheckResult(check.name, "xfail", f"expected: {why}; {result.detail}")
+                if result.status == "failed"
+                else CheckResult(check.name, result.status, f"expected to fail ({why}) but did not")
+            )
         done[check.name] = result.status
         report.results.append(result)
     if raise_on_failure and not report.ok:

@@ -37,21 +37,19 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 
 import numpy as np  # noqa: F401  (used by the docstring example)
-
 from sklearn.model_selection import ParameterGrid
 
-from graspbench.errors import RegistryError
 from graspbench.data.modalities import PREDICTOR_MODALITIES
-
+from graspbench.errors import RegistryError
 
 #: The optional methods a predictor may offer, each used only when its card declares it (and each
 #: checked by :func:`graspbench.check_predictor`): a method the card does not name is never called.
 CAPABILITIES = {
     "modalities": "modalities() -> set: what it reads with its current parameters (a subset of the card's)",
     "search_predict": "search_predict(X, y, folds, grid, method): every grid point's out-of-fold predictions at "
-                      "once; must equal fitting a clone per point and fold (graspbench.harness.search)",
+    "once; must equal fitting a clone per point and fold (graspbench.harness.search)",
     "predict_proba_partial": "predict_proba_partial(X): P(class) from a view restricted to what is known before "
-                             "the grasp is executed (object, grasp, pose); chapter 5's partial observation",
+    "the grasp is executed (object, grasp, pose); chapter 5's partial observation",
 }
 
 
@@ -157,10 +155,16 @@ def contract_problems(cls) -> list[str]:
         out.append("no `card` class attribute of type graspbench.PredictorCard")
     else:
         out.extend(card.problems())
-        out.extend(f"card declares capability {c!r} but the class has no {c}() method"
-                   for c in card.capabilities if c in CAPABILITIES and not callable(getattr(cls, c, None)))
-        out.extend(f"{c}() is defined but the card does not declare it in capabilities (it would never be called)"
-                   for c in CAPABILITIES if callable(getattr(cls, c, None)) and c not in card.capabilities)
+        out.extend(
+            f"card declares capability {c!r} but the class has no {c}() method"
+            for c in card.capabilities
+            if c in CAPABILITIES and not callable(getattr(cls, c, None))
+        )
+        out.extend(
+            f"{c}() is defined but the card does not declare it in capabilities (it would never be called)"
+            for c in CAPABILITIES
+            if callable(getattr(cls, c, None)) and c not in card.capabilities
+        )
     return out
 
 

@@ -29,7 +29,7 @@ from graspbench.utils.plugins import origin, registered
 GROUP = "graspbench.predictors"
 
 
-def available_predictors() -> dict[str, EntryPoint]:
+def available_predictors() -> dict:
     """Installed predictors by name; raises ``RegistryError`` on a name registered twice."""
     return registered(GROUP, "predictor")
 
@@ -78,9 +78,7 @@ def resolve_predictor(spec: str) -> type:
         card = getattr(cls, "card", None)
         name = getattr(card, "name", None)
         if name in registry:
-            raise RegistryError(
-                f"{spec}: predictor name {name!r} collides with the installed {origin(registry[name])}"
-            )
+            raise RegistryError(f"{spec}: predictor name {name!r} collides with the installed {origin(registry[name])}")
     else:
         if spec not in registry:
             known = ", ".join(registry) or "none installed"

@@ -11,5 +11,14 @@ May import: graspbench.data, graspbench.errors, graspbench.utils.
 from graspbench.rigs.config import RecordRequest, RigConfig, option
 from graspbench.rigs.registry import record, record_once, resolve_rig, rig_config, rig_configs, work_folder
 
-__all__ = ["RecordRequest", "RigConfig", "option", "record", "record_once", "resolve_rig", "rig_config", "rig_configs",
-           "work_folder"]
+__all__ = [
+    "RecordRequest",
+    "RigConfig",
+    "option",
+    "record",
+    "record_once",
+    "resolve_rig",
+    "rig_config",
+    "rig_configs",
+    "work_folder",
+]

@@ -95,6 +95,7 @@ def _kind(hint) -> tuple[type, bool, bool]:
 def _csv(kind: type):
     def parse(text: str) -> tuple:
         return tuple(kind(v) for v in text.split(",") if v)
+
     parse.__name__ = f"comma-separated {kind.__name__}"
     return parse
 
@@ -120,29 +121,43 @@ def add_config_arguments(parser: argparse.ArgumentParser, configs: dict[str, typ
             owners.setdefault(f.name, set()).add(rig)
             if f.name in kinds:
                 if kinds[f.name] != kind:
-                    raise GraspbenchError(f"rig {rig!r} option {f.name!r} has another type than the same option of "
-                                          f"{sorted(owners[f.name] - {rig})[0]!r}")
+                    raise GraspbenchError(
+                        f"rig {rig!r} option {f.name!r} has another type than the same option of "
+                        f"{sorted(owners[f.name] - {rig})[0]!r}"
+                    )
                 continue
             kinds[f.name] = kind
             base, many, optional = kind
             help_text = f.metadata.get("help", "")
             default = f.default
             if base is bool and not many:
-                group.add_argument(_flag(f.name), dest=f.name, action="store_true", default=argparse.SUPPRESS,
-                                   help=help_text)
+                group.add_argument(
+                    _flag(f.name), dest=f.name, action="store_true", default=argparse.SUPPRESS, help=help_text
+                )
                 if f.metadata.get("negation"):
-                    group.add_argument(_flag(f.metadata["negation"]), dest=f.name, action="store_false",
-                                       default=argparse.SUPPRESS, help=f"the opposite of {_flag(f.name)}")
+                    group.add_argument(
+                        _flag(f.metadata["negation"]),
+                        dest=f.name,
+                        action="store_false",
+                        default=argparse.SUPPRESS,
+                        help=f"the opposite of {_flag(f.name)}",
+                    )
                 continue
             shown = ",".join(map(str, default)) if many else default
-            group.add_argument(_flag(f.name), dest=f.name, type=_csv(base) if many else base, default=argparse.SUPPRESS,
-                               metavar=f.metadata.get("metavar"),
-                               help=f"{help_text} (default {shown})" if shown not in (None, "", ()) else help_text)
+            group.add_argument(
+                _flag(f.name),
+                dest=f.name,
+                type=_csv(base) if many else base,
+                default=argparse.SUPPRESS,
+                metavar=f.metadata.get("metavar"),
+                help=f"{help_text} (default {shown})" if shown not in (None, "", ()) else help_text,
+            )
     return owners
 
 
-def config_from_args(cls: type[RigConfig], args: argparse.Namespace, rig: str,
-                     owners: dict[str, set[str]] | None = None) -> RigConfig:
+def config_from_args(
+    cls: type[RigConfig], args: argparse.Namespace, rig: str, owners: dict[str, set[str]] | None = None
+) -> RigConfig:
     """The options of rig ``cls`` given in ``args``; a flag of another rig only is an error naming it."""
     mine = {f.name for f in fields(cls)}
     for name, rigs in (owners or {}).items():

@@ -51,8 +51,17 @@ def work_folder(out: str | Path) -> Path:
     return out.with_name(out.name + ".recording")
 
 
-def record(rig: str, out: str | Path | None, *, episodes: int | None = None, seed: int = 0,
-           objects: tuple[str, ...] = (), resume: bool = False, progress: bool = True, **options) -> Path | None:
+def record(
+    rig: str,
+    out: str | Path | None,
+    *,
+    episodes: int | None = None,
+    seed: int = 0,
+    objects: tuple[str, ...] = (),
+    resume: bool = False,
+    progress: bool = True,
+    **options,
+) -> Path | None:
     """Record with rig ``rig``: the shared request's fields by name, the rig's own ``options`` after them.
 
     Parameters
@@ -71,8 +80,14 @@ def record(rig: str, out: str | Path | None, *, episodes: int | None = None, see
     Path or None
         The dataset, or None when the rig only reported.
     """
-    request = RecordRequest(out=None if out is None else Path(out), episodes=episodes, seed=seed,
-                            objects=tuple(objects), resume=resume, progress=progress)
+    request = RecordRequest(
+        out=None if out is None else Path(out),
+        episodes=episodes,
+        seed=seed,
+        objects=tuple(objects),
+        resume=resume,
+        progress=progress,
+    )
     return rig_config(rig, **options).record(request)
 
 

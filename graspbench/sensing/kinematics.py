@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbench.data.hand import HandDescription
 from graspbench.errors import DatasetError
 from graspbench.sensing.quaternions import rotate
-from graspbench.data.hand import HandDescription
 
 
 def urdf_path(hand: HandDescription, root: str | Path | None = None) -> Path:
@@ -24,7 +24,7 @@ def urdf_path(hand: HandDescription, root: str | Path | None = None) -> Path:
     if not hand.urdf:
         raise DatasetError(f"hand {hand.name!r}: the dataset's hand description names no URDF, so no kinematics")
     if hand.urdf.startswith("package://"):
-        package, _, rest = hand.urdf[len("package://"):].partition("/")
+        package, _, rest = hand.urdf[len("package://") :].partition("/")
         spec = importlib.util.find_spec(package)
         if spec is None or not spec.submodule_search_locations:
             raise DatasetError(f"hand {hand.name!r}: URDF {hand.urdf}: package {package!r} is not installed")
@@ -79,7 +79,6 @@ def texel_geometry(hand: HandDescription, joints: np.ndarray, *, root=None) -> t
         centres.append(np.einsum("nij,jt->nti", T[:, k, :3, :], local))
         normals.append(np.repeat(T[:, k, None, :3, 2], pad.size, axis=1))
     return np.concatenate(centres, axis=1), np.concatenate(normals, axis=1)
-
 
 
 def joint_limits(hand: HandDescription, *, root=None) -> dict[str, tuple[float, float]]:

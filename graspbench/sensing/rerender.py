@@ -37,7 +37,7 @@ from graspbench.sensing.sensors import SensorPreset, get_preset, preset_pads, re
 from graspbench.sensing.tactile_model import TactileModel
 
 RANDOMISED = "randomised"  # the training-sensor name of the domain-randomised track
-_RENDERED: dict[tuple, "_RenderedStore"] = {}  # per process, like dataset._OPEN_STORES
+_RENDERED: dict[tuple, _RenderedStore] = {}  # per process, like dataset._OPEN_STORES
 
 
 def recorded_model(root) -> TactileModel:
@@ -50,11 +50,18 @@ def randomised_sensor(base: SensorPreset, rng: np.random.Generator) -> tuple[Tac
 
     The ranges cover every preset of :data:`graspbench.sensing.sensors.PRESETS` except the pitch.
     """
-    model = replace(base.model, beta=float(rng.uniform(0.03, 0.15)), skin_m=float(rng.uniform(0.001, 0.0035)),
-                    gain=float(rng.uniform(0.7, 1.4)), exponent=float(rng.uniform(0.5, 1.1)),
-                    noise_kpa=float(rng.uniform(0.1, 2.5)), bits=int(rng.choice([8, 10, 12])),
-                    saturation_kpa=float(rng.uniform(100.0, 250.0)), dead_fraction=float(rng.uniform(0.0, 0.06)),
-                    dead_seed=int(rng.integers(1 << 30)))
+    model = replace(
+        base.model,
+        beta=float(rng.uniform(0.03, 0.15)),
+        skin_m=float(rng.uniform(0.001, 0.0035)),
+        gain=float(rng.uniform(0.7, 1.4)),
+        exponent=float(rng.uniform(0.5, 1.1)),
+        noise_kpa=float(rng.uniform(0.1, 2.5)),
+        bits=int(rng.choice([8, 10, 12])),
+        saturation_kpa=float(rng.uniform(100.0, 250.0)),
+        dead_fraction=float(rng.uniform(0.0, 0.06)),
+        dead_seed=int(rng.integers(1 << 30)),
+    )
     return model, (float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2))), float(rng.uniform(-6, 6))
 
 
@@ -67,7 +74,7 @@ class _RenderedStore(_Store):
         return _rendered, (disk_state(self.root), self.key)
 
     @classmethod
-    def render(cls, base: _Store, key: tuple) -> "_RenderedStore":
+    def render(cls, base: _Store, key: tuple) -> _RenderedStore:
         preset_name, randomise, seed = key
         preset = get_preset(preset_name)
         store = object.__new__(cls)  # not copy.copy: see _Store.derive
@@ -78,14 +85,17 @@ class _RenderedStore(_Store):
         recorded_model(base.root)  # a dataset without contacts fails here, naming the file
         lengths = np.diff(base.offsets)
         per_pad: list[list[np.ndarray]] = [[] for _ in recorded_pads]
-        for i, (episode, n) in enumerate(zip(base.episode_index, lengths)):
-            felt = contacts.read_episode(base.root, int(episode), pad_sizes=[p.size for p in recorded_pads], n_frames=int(n))
+        for episode, n in zip(base.episode_index, lengths):
+            felt = contacts.read_episode(
+                base.root, int(episode), pad_sizes=[p.size for p in recorded_pads], n_frames=int(n)
+            )
             options = {}
             if randomise:
                 model, shift, turn = randomised_sensor(preset, np.random.default_rng([seed, int(episode)]))
                 options = {"model": model, "shift_mm": shift, "turn_deg": turn}
-            for k, images in enumerate(render_episode(felt, recorded_pads, preset, seed=seed * 1_000_003 + int(episode),
-                                                      **options)):
+            for k, images in enumerate(
+                render_episode(felt, recorded_pads, preset, seed=seed * 1_000_003 + int(episode), **options)
+            ):
                 per_pad[k].append(images)
         tactile = {schema.tactile_key(p.name): np.concatenate(chunks) for p, chunks in zip(recorded_pads, per_pad)}
         store._columns = {**{k: v for k, v in base._columns.items() if k not in tactile}, **tactile}

@@ -10,7 +10,8 @@ pressure images. With the recording's own model and geometry it runs exactly the
 and reproduces the stored frames bit for bit (same indentation, same noise: the generator is
 restored to its recorded state before each frame's draw). With another geometry, each pad's
 indentation field, sampled by the recording's rays at its texel centres, is resampled bilinearly
-at the new texel centres (held at the edge value out to the recorded pad's edge), and the pad's force is shared over the resampled field, so the force
+at the new texel centres (held at the edge value out to the recorded pad's edge), and the pad's
+force is shared over the resampled field, so the force
 a pad reports does not depend on its pitch.
 
 Examples
@@ -28,10 +29,16 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-from graspbench.errors import TaskError
-from graspbench.data.hand import PadSpec
 from graspbench.data.contacts import PadContacts
-from graspbench.sensing.tactile_model import TactileModel, contact_loads, indentation, nearest_texel, pad_load, share_force
+from graspbench.data.hand import PadSpec
+from graspbench.errors import TaskError
+from graspbench.sensing.tactile_model import (
+    TactileModel,
+    contact_loads,
+    indentation,
+    pad_load,
+    share_force,
+)
 
 
 @dataclass(frozen=True)
@@ -56,26 +63,60 @@ class SensorPreset:
 
 
 _WEISS = TactileModel()  # what the PyBullet rig records with: Weiss DSA-9205-like, 3.4 mm, 250 kPa, 12 bit
-PRESETS: dict[str, SensorPreset] = {p.name: p for p in (
-    SensorPreset("thesis", "The thesis-calibrated model the PyBullet rig records with: Weiss DSA-9205-like pads, "
-                 "3.4 mm pitch, 250 kPa range, alpha 1, beta 0.1 (response radius 3 mm), 1.5 mm skin, 0.3 kPa "
-                 "noise, 12 bit.", _WEISS),
-    SensorPreset("coarse", "A coarser array of the same size: 5 mm pitch (4 x 10 and 4 x 9 texels), as cheaper "
-                 "resistive pads.", _WEISS, pitch_m=0.005),
-    SensorPreset("fine", "A finer array of the same size: 2.5 mm pitch (8 x 19 and 8 x 18 texels), as newer "
-                 "capacitive skins.", _WEISS, pitch_m=0.0025),
-    SensorPreset("soft", "A softer, thicker skin that spreads load wider: 3 mm skin, beta 0.04 (response radius "
-                 "4.9 mm instead of 3 mm).", replace(_WEISS, skin_m=0.003, beta=0.04)),
-    SensorPreset("noisy", "A noisier, lower-resolution transducer: 2 kPa noise, 8 bit.",
-                 replace(_WEISS, noise_kpa=2.0, bits=8)),
-    SensorPreset("nonlinear", "A transducer with a compressive, miscalibrated response: gain 1.3, exponent 0.6 "
-                 "(p -> 250 kPa (1.3 p / 250 kPa)^0.6), 120 kPa saturation.",
-                 replace(_WEISS, gain=1.3, exponent=0.6, saturation_kpa=120.0)),
-    SensorPreset("dead", "A worn sensor: 5% of the texels dead (always zero), the same texels in every frame.",
-                 replace(_WEISS, dead_fraction=0.05, dead_seed=7)),
-    SensorPreset("misaligned", "Pads mounted off their nominal place: shifted half a texel (1.7 mm) across "
-                 "and along the finger and turned 5 degrees.", _WEISS, shift_mm=(1.7, 1.7), turn_deg=5.0),
-)}
+PRESETS: dict[str, SensorPreset] = {
+    p.name: p
+    for p in (
+        SensorPreset(
+            "thesis",
+            "The thesis-calibrated model the PyBullet rig records with: Weiss DSA-9205-like pads, "
+            "3.4 mm pitch, 250 kPa range, alpha 1, beta 0.1 (response radius 3 mm), 1.5 mm skin, 0.3 kPa "
+            "noise, 12 bit.",
+            _WEISS,
+        ),
+        SensorPreset(
+            "coarse",
+            "A coarser array of the same size: 5 mm pitch (4 x 10 and 4 x 9 texels), as cheaper resistive pads.",
+            _WEISS,
+            pitch_m=0.005,
+        ),
+        SensorPreset(
+            "fine",
+            "A finer array of the same size: 2.5 mm pitch (8 x 19 and 8 x 18 texels), as newer capacitive skins.",
+            _WEISS,
+            pitch_m=0.0025,
+        ),
+        SensorPreset(
+            "soft",
+            "A softer, thicker skin that spreads load wider: 3 mm skin, beta 0.04 (response radius "
+            "4.9 mm instead of 3 mm).",
+            replace(_WEISS, skin_m=0.003, beta=0.04),
+        ),
+        SensorPreset(
+            "noisy",
+            "A noisier, lower-resolution transducer: 2 kPa noise, 8 bit.",
+            replace(_WEISS, noise_kpa=2.0, bits=8),
+        ),
+        SensorPreset(
+            "nonlinear",
+            "A transducer with a compressive, miscalibrated response: gain 1.3, exponent 0.6 "
+            "(p -> 250 kPa (1.3 p / 250 kPa)^0.6), 120 kPa saturation.",
+            replace(_WEISS, gain=1.3, exponent=0.6, saturation_kpa=120.0),
+        ),
+        SensorPreset(
+            "dead",
+            "A worn sensor: 5% of the texels dead (always zero), the same texels in every frame.",
+            replace(_WEISS, dead_fraction=0.05, dead_seed=7),
+        ),
+        SensorPreset(
+            "misaligned",
+            "Pads mounted off their nominal place: shifted half a texel (1.7 mm) across "
+            "and along the finger and turned 5 degrees.",
+            _WEISS,
+            shift_mm=(1.7, 1.7),
+            turn_deg=5.0,
+        ),
+    )
+}
 
 
 def get_preset(name: str) -> SensorPreset:
@@ -91,8 +132,15 @@ def preset_pads(preset: SensorPreset, pads) -> tuple[PadSpec, ...]:
     out = []
     for pad in pads:
         scale = pad.pitch_m / preset.pitch_m
-        out.append(replace(pad, rows=max(1, round(pad.rows * scale)), cols=max(1, round(pad.cols * scale)),
-                           pitch_m=preset.pitch_m, texel_m=pad.texel_m / scale))
+        out.append(
+            replace(
+                pad,
+                rows=max(1, round(pad.rows * scale)),
+                cols=max(1, round(pad.cols * scale)),
+                pitch_m=preset.pitch_m,
+                texel_m=pad.texel_m / scale,
+            )
+        )
     return tuple(out)
 
 
@@ -125,8 +173,12 @@ class _Resampler:
 
     def field(self, indent: np.ndarray) -> np.ndarray:
         i0, i1, j0, j1, wi, wj = self.i0, self.i1, self.j0, self.j1, self.wi, self.wj
-        v = ((1 - wi) * (1 - wj) * indent[i0, j0] + (1 - wi) * wj * indent[i0, j1]
-             + wi * (1 - wj) * indent[i1, j0] + wi * wj * indent[i1, j1])
+        v = (
+            (1 - wi) * (1 - wj) * indent[i0, j0]
+            + (1 - wi) * wj * indent[i0, j1]
+            + wi * (1 - wj) * indent[i1, j0]
+            + wi * wj * indent[i1, j1]
+        )
         return np.where(self.inside, v, 0.0).reshape(self.dst.shape)
 
     def point(self, x: float, y: float) -> tuple[float, float]:
@@ -151,7 +203,16 @@ def _loads(frame: PadContacts, src_pads, dst_pads, resamplers, skin_m: float) ->
     return out
 
 
-def render_episode(felt: list[PadContacts], pads, preset: SensorPreset, *, model: TactileModel | None = None, seed: int = 0, shift_mm=None, turn_deg=None) -> list[np.ndarray]:
+def render_episode(
+    felt: list[PadContacts],
+    pads,
+    preset: SensorPreset,
+    *,
+    model: TactileModel | None = None,
+    seed: int = 0,
+    shift_mm=None,
+    turn_deg=None,
+) -> list[np.ndarray]:
     """Pressure images of one episode through ``preset``: one ``(T, rows, cols)`` float32 array per pad.
 
     ``pads`` are the recorded pads. Noise is drawn from each frame's stored generator state, so a
@@ -175,6 +236,10 @@ def render_episode(felt: list[PadContacts], pads, preset: SensorPreset, *, model
                 rng.bit_generator.state = frame.noise_state
             else:
                 rng = np.random.default_rng([seed, t])
-        for k, image in enumerate(model.render_all(dst_pads, _loads(frame, pads, dst_pads, resamplers, model.skin_m), rng)):
+        for k, image in enumerate(
+            model.render_all(dst_pads, _loads(frame, pads, dst_pads, resamplers, model.skin_m), rng)
+        ):
             images[k].append(image)
-    return [np.stack(per_pad) if per_pad else np.zeros((0, *d.shape), np.float32) for per_pad, d in zip(images, dst_pads)]
+    return [
+        np.stack(per_pad) if per_pad else np.zeros((0, *d.shape), np.float32) for per_pad, d in zip(images, dst_pads)
+    ]

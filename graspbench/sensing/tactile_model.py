@@ -178,8 +178,14 @@ def contact_loads(contacts: PadContacts, pads, skin_m: float) -> list[np.ndarray
     out = []
     for k, pad in enumerate(pads):
         if contacts.forces[k] > 0:
-            out.append(pad_load(pad, contacts.forces[k], indentation(contacts.gaps[k], skin_m).reshape(pad.shape),
-                                contacts.points[k]))
+            out.append(
+                pad_load(
+                    pad,
+                    contacts.forces[k],
+                    indentation(contacts.gaps[k], skin_m).reshape(pad.shape),
+                    contacts.points[k],
+                )
+            )
         else:
             out.append(np.zeros(pad.shape))
     return out

@@ -9,8 +9,20 @@ import subprocess
 from importlib import metadata
 from pathlib import Path
 
-PACKAGES = ("graspbench", "numpy", "scipy", "scikit-learn", "pyarrow", "lerobot", "torch", "hmmlearn", "joblib",
-            "dask", "distributed", "pybullet")
+PACKAGES = (
+    "graspbench",
+    "numpy",
+    "scipy",
+    "scikit-learn",
+    "pyarrow",
+    "lerobot",
+    "torch",
+    "hmmlearn",
+    "joblib",
+    "dask",
+    "distributed",
+    "pybullet",
+)
 
 
 def git_hash(path: str | Path | None = None) -> str | None:
@@ -20,8 +32,13 @@ def git_hash(path: str | Path | None = None) -> str | None:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True, timeout=10)
         if head.returncode:
             return None
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=where,
-                               capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=where,
+            capture_output=True,
+            text=True,
+            timeout=10,
+        ).stdout.strip()
         return head.stdout.strip() + ("+dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return None
@@ -38,10 +55,19 @@ def versions() -> dict[str, str]:
 
 
 def machine() -> dict:
-    return {"hostname": platform.node(), "platform": platform.platform(), "python": platform.python_version(),
-            "processor": platform.machine(), "cpus": os.cpu_count()}
+    return {
+        "hostname": platform.node(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "processor": platform.machine(),
+        "cpus": os.cpu_count(),
+    }
 
 
 def provenance() -> dict:
-    return {"date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), "git": git_hash(),
-            "packages": versions(), "machine": machine()}
+    return {
+        "date": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "git": git_hash(),
+        "packages": versions(),
+        "machine": machine(),
+    }

@@ -14,8 +14,11 @@ def add_arguments(parser) -> None:
     verify = sub.add_parser("verify", help="recompute every record's digests; check task versions and datasets")
     verify.add_argument("--leaderboard", default="leaderboard", help="leaderboard folder (default ./leaderboard)")
     verify.add_argument("--data", help="the dataset the records claim (checks its fingerprint)")
-    verify.add_argument("--rerun", action="store_true",
-                        help="also re-run each submission and check its main score reproduces within the protocol's noise")
+    verify.add_argument(
+        "--rerun",
+        action="store_true",
+        help="also re-run each submission and check its main score reproduces within the protocol's noise",
+    )
 
 
 def run(args) -> int:

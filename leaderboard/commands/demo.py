@@ -6,7 +6,8 @@ installed predictor (the baselines), each submitted through ``graspbench submit`
 records in ``<out>-leaderboard``), with the harness's repeated double cross-validation
 (``--repeats`` x 5 outer x 3 inner folds, each predictor's grid searched in the inner loop) on
 splits stored once for all of them; then a comparison table with corrected resampled t-tests, the
-figures, and the leaderboard page built from the records (``<out>-results/site/index.html``). With ``--rig synthetic`` it writes synthetic episodes instead (no physics; see
+figures, and the leaderboard page built from the records (``<out>-results/site/index.html``).
+With ``--rig synthetic`` it writes synthetic episodes instead (no physics; see
 :mod:`graspbench.data.synthetic`), which shows the plumbing only.
 """
 
@@ -15,8 +16,10 @@ from __future__ import annotations
 from pathlib import Path
 
 NAME = "demo"
-HELP = ("record a small dataset (PyBullet rig by default), validate it, check a predictor, submit it and the "
-        "baselines, and build the leaderboard page")
+HELP = (
+    "record a small dataset (PyBullet rig by default), validate it, check a predictor, submit it and the "
+    "baselines, and build the leaderboard page"
+)
 
 
 def add_arguments(parser) -> None:
@@ -29,8 +32,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeats", type=int, default=2, help="repeats of the double cross-validation (default 2)")
     parser.add_argument("--jobs", type=int, default=2, help="parallel folds (default 2)")
-    parser.add_argument("--no-baselines", dest="baselines", action="store_false",
-                        help="score only --predictor, not the installed predictors too")
+    parser.add_argument(
+        "--no-baselines",
+        dest="baselines",
+        action="store_false",
+        help="score only --predictor, not the installed predictors too",
+    )
 
 
 def _make(args, out: Path):
@@ -42,20 +49,28 @@ def _make(args, out: Path):
         print(f"[1/4] writing {args.episodes} synthetic episodes with lerobot to {out}")
         return load(record_once("synthetic", out, episodes=args.episodes, seed=args.seed))
     print(f"[1/4] recording {args.episodes} balanced episodes with the {args.rig} rig ({args.recipe}) to {out}")
-    return load(record_once(args.rig, out, episodes=args.episodes, seed=args.seed, recipe=args.recipe, balanced=True,
-                            workers=args.workers))
+    return load(
+        record_once(
+            args.rig,
+            out,
+            episodes=args.episodes,
+            seed=args.seed,
+            recipe=args.recipe,
+            balanced=True,
+            workers=args.workers,
+        )
+    )
 
 
 def run(args) -> int:
     import numpy as np
 
-    from graspbench.predictors.checks import check_predictor
-    from graspbench.cli.info import run as info_run
     from graspbench import load
-    from graspbench.rigs import record_once
-    from graspbench.errors import DatasetError
-    from graspbench.predictors.registry import resolve_predictor
+    from graspbench.cli.info import run as info_run
     from graspbench.data.validate import validate
+    from graspbench.errors import DatasetError
+    from graspbench.predictors.checks import check_predictor
+    from graspbench.predictors.registry import resolve_predictor
 
     if args.episodes < 30:
         raise DatasetError(f"--episodes {args.episodes}: the demo's 5 x 3-fold cross-validation needs at least 30")
@@ -84,29 +99,40 @@ def run(args) -> int:
         raise DatasetError(f"{out}: fewer than 8 episodes of one class; 5 x 3-fold cross-validation needs more")
     from graspbench.harness.plots import plot_records
     from graspbench.harness.results import compare_table, load, main_score
+    from graspbench.harness.tasks import Task
     from graspbench.predictors.registry import available_predictors
     from leaderboard.site import build_site, records_in
     from leaderboard.submit import submit
-    from graspbench.harness.tasks import Task
 
-    task = Task(f"demo-{out.name}", 1, out.name, protocol={"kind": "rdcv", "repeats": args.repeats, "outer": 5,
-                                                          "inner": 3}, seed=args.seed,
-                description="the demo: repeated double cross-validation on the demo recording")
+    task = Task(
+        f"demo-{out.name}",
+        1,
+        out.name,
+        protocol={"kind": "rdcv", "repeats": args.repeats, "outer": 5, "inner": 3},
+        seed=args.seed,
+        description="the demo: repeated double cross-validation on the demo recording",
+    )
     results = out.parent / f"{out.name}-results"
     board = out.parent / f"{out.name}-leaderboard"
-    print(f"[4/4] {task.id}: {args.repeats} x 5 outer x 3 inner folds on {len(ds)} episodes "
-          f"(majority class {max(y.mean(), 1 - y.mean()):.3f}); each predictor submitted to {board} (sandboxed)")
-    rows = [(cls.card.name, args.predictor)] + ([(name, name) for name in available_predictors()]
-                                                if args.baselines else [])
+    print(
+        f"[4/4] {task.id}: {args.repeats} x 5 outer x 3 inner folds on {len(ds)} episodes "
+        f"(majority class {max(y.mean(), 1 - y.mean()):.3f}); each predictor submitted to {board} (sandboxed)"
+    )
+    rows = [(cls.card.name, args.predictor)] + (
+        [(name, name) for name in available_predictors()] if args.baselines else []
+    )
     records = []
     for name, spec in rows:
-        (path,) = submit(spec, [task], data=out, leaderboard=board, jobs=args.jobs, split_store=results / "splits",
-                         progress=True)
+        (path,) = submit(
+            spec, [task], data=out, leaderboard=board, jobs=args.jobs, split_store=results / "splits", progress=True
+        )
         record = load(path)
         s = main_score(record)
         grid = f", grid of {len(record['predictor']['grid'])}" if len(record["predictor"]["grid"]) > 1 else ""
-        print(f"      {name:24s} accuracy {s['mean']:.3f} +- {s['std']:.3f} over {s['n']} repeats "
-              f"({record['run']['wall_s']:.0f} s{grid}, {len(record['failed'])} failed folds)")
+        print(
+            f"      {name:24s} accuracy {s['mean']:.3f} +- {s['std']:.3f} over {s['n']} repeats "
+            f"({record['run']['wall_s']:.0f} s{grid}, {len(record['failed'])} failed folds)"
+        )
         records.append(record)
     print(compare_table(records))
     figures = plot_records(records, results / "figures")

@@ -13,14 +13,24 @@ def add_arguments(parser) -> None:
     parser.add_argument("--leaderboard", default="leaderboard", help="leaderboard folder (default ./leaderboard)")
     parser.add_argument("--repeats", type=int, help="score on the first R repeats (default: the task's for it)")
     parser.add_argument("--jobs", type=int, default=1, help="parallel folds inside the sandbox")
-    parser.add_argument("--time-limit", type=float, default=4 * 3600, help="wall-clock seconds for the whole submission")
+    parser.add_argument(
+        "--time-limit", type=float, default=4 * 3600, help="wall-clock seconds for the whole submission"
+    )
     parser.add_argument("--memory-limit", type=float, default=8000, help="MB of resident memory for its processes")
 
 
 def run(args) -> int:
     from leaderboard.submit import submit
 
-    for path in submit(args.predictor, args.task, data=args.data, leaderboard=args.leaderboard, repeats=args.repeats,
-                       jobs=args.jobs, time_limit=args.time_limit, memory_limit_mb=args.memory_limit):
+    for path in submit(
+        args.predictor,
+        args.task,
+        data=args.data,
+        leaderboard=args.leaderboard,
+        repeats=args.repeats,
+        jobs=args.jobs,
+        time_limit=args.time_limit,
+        memory_limit_mb=args.memory_limit,
+    ):
         print(path)
     return 0

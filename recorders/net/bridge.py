@@ -79,7 +79,7 @@ class Bridge:
         while not self._stop.is_set():
             try:
                 conn, peer = self.server.accept()
-            except (TimeoutError, socket.timeout):
+            except TimeoutError:
                 continue
             except OSError:
                 return
@@ -108,8 +108,15 @@ class Bridge:
                 reply({"op": "error", "message": "the rig is in use by another client"})
                 return
             try:
-                reply({"op": "welcome", "rig": self.name, "version": wire.VERSION,
-                       "hand": self.rig.describe().to_dict(), "limits": self.rig.limits().to_dict()})
+                reply(
+                    {
+                        "op": "welcome",
+                        "rig": self.name,
+                        "version": wire.VERSION,
+                        "hand": self.rig.describe().to_dict(),
+                        "limits": self.rig.limits().to_dict(),
+                    }
+                )
                 conn.settimeout(None)
                 while not self._stop.is_set():
                     message = wire.receive(conn)
@@ -118,8 +125,9 @@ class Bridge:
                         return
                     if op == "stream" and not streaming.is_set():
                         streaming.set()
-                        threading.Thread(target=self._stream, args=(reply, float(message.get("hz", 100)), streaming),
-                                         daemon=True).start()
+                        threading.Thread(
+                            target=self._stream, args=(reply, float(message.get("hz", 100)), streaming), daemon=True
+                        ).start()
                     elif op == "command":
                         reply(self._command(message))
                     else:
@@ -163,9 +171,20 @@ class Bridge:
                     return
                 frame = self.rig.read()
             try:
-                reply({"op": "frame", "seq": frame.seq, "t": frame.t, "sent": time.time(), "tactile": frame.tactile,
-                       "joints": frame.joints, "wrist_pose": frame.wrist_pose, "object_pose": frame.object_pose,
-                       "stamps": frame.stamps, "skipped": skipped})
+                reply(
+                    {
+                        "op": "frame",
+                        "seq": frame.seq,
+                        "t": frame.t,
+                        "sent": time.time(),
+                        "tactile": frame.tactile,
+                        "joints": frame.joints,
+                        "wrist_pose": frame.wrist_pose,
+                        "object_pose": frame.object_pose,
+                        "stamps": frame.stamps,
+                        "skipped": skipped,
+                    }
+                )
             except OSError:
                 return
             skipped = 0

@@ -48,8 +48,14 @@ class NetRig(Rig):
         self._ids = itertools.count(1)
         self._error: str | None = None
         # latencies of the last 100,000 frames (17 min at 100 Hz): a long session must not grow without bound
-        self.stats = {"frames": 0, "overrun": 0, "skipped_by_bridge": 0, "gaps": 0, "bad": 0,
-                      "latency_s": collections.deque(maxlen=100_000)}
+        self.stats = {
+            "frames": 0,
+            "overrun": 0,
+            "skipped_by_bridge": 0,
+            "gaps": 0,
+            "bad": 0,
+            "latency_s": collections.deque(maxlen=100_000),
+        }
         self._last_seq: int | None = None
 
     # --- Rig -------------------------------------------------------------------------------------
@@ -100,8 +106,10 @@ class NetRig(Rig):
                     raise RigError(self._error)
                 left = deadline - time.monotonic()
                 if left <= 0:
-                    raise RigError(f"bridge {self.address[0]}:{self.address[1]}: no frame for "
-                                   f"{self.timeout if timeout is None else timeout:g} s (stream stalled)")
+                    raise RigError(
+                        f"bridge {self.address[0]}:{self.address[1]}: no frame for "
+                        f"{self.timeout if timeout is None else timeout:g} s (stream stalled)"
+                    )
                 self._arrived.wait(left)
             return self._frames.popleft()
 
@@ -169,8 +177,15 @@ class NetRig(Rig):
             self.last_bad = f"frame {seq}: {problem}"
             return None
         self.stats["frames"] += 1
-        return RigFrame(seq=seq, t=float(m["t"]), tactile=dict(m["tactile"]), joints=m["joints"],
-                        wrist_pose=m["wrist_pose"], object_pose=m["object_pose"], stamps=dict(m.get("stamps", {})))
+        return RigFrame(
+            seq=seq,
+            t=float(m["t"]),
+            tactile=dict(m["tactile"]),
+            joints=m["joints"],
+            wrist_pose=m["wrist_pose"],
+            object_pose=m["object_pose"],
+            stamps=dict(m.get("stamps", {})),
+        )
 
     def _check(self, m: dict) -> str | None:
         tactile = m.get("tactile")

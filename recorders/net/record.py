@@ -48,6 +48,11 @@ def record(request: RecordRequest, config: NetRigConfig) -> Path | None:
         raise DatasetError(f"--rig net: no token (--token-file or ${TOKEN_ENV}); the bridge refuses clients without it")
     robot = GraspRigRobot(GraspRigRobotConfig(rig=NetRig(config.address, token=token)))
     keys = TerminalKeyboardTeleop(TerminalKeyboardTeleopConfig())
-    config = SessionConfig(out=Path(request.out), objects=tuple(request.objects) or ("object",),
-                           per_object=request.episodes or 10, rig_name="net", extra={"bridge": config.address})
+    config = SessionConfig(
+        out=Path(request.out),
+        objects=tuple(request.objects) or ("object",),
+        per_object=request.episodes or 10,
+        rig_name="net",
+        extra={"bridge": config.address},
+    )
     return run_session(robot, keys, config)

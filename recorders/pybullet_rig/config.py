@@ -16,18 +16,23 @@ from graspbench.rigs import RecordRequest, RigConfig, option
 class PyBulletRigConfig(RigConfig):
     """The simulated rig of thesis 3.2 (see :mod:`recorders.pybullet_rig.recorder`)."""
 
-    recipe: str | None = option(None, "shipped recipe by name (newest version) or id (sim-hierarchy-v1), or a "
-                                      "recipe .toml file; default sim-hierarchy-v1")
+    recipe: str | None = option(
+        None,
+        "shipped recipe by name (newest version) or id (sim-hierarchy-v1), or a "
+        "recipe .toml file; default sim-hierarchy-v1",
+    )
     thesis_size: bool = option(False, "record the recipe at the size the thesis used")
     scales: tuple[float, ...] = option((), "comma-separated scales (filter the recipe's)")
     strategies: tuple[str, ...] = option((), "comma-separated strategies (filter the recipe's)")
-    balanced: bool | None = option(None, "keep equal numbers of stable and unstable episodes (default: the "
-                                         "recipe's choice)", negation="unbalanced")
+    balanced: bool | None = option(
+        None, "keep equal numbers of stable and unstable episodes (default: the recipe's choice)", negation="unbalanced"
+    )
     workers: int = option(1, "parallel worker processes on this machine")
     scheduler: str | None = option(None, "Dask scheduler address (tcp://HOST:PORT) to run trials on a cluster")
     gui: bool = option(False, "show the simulation window (one worker)")
-    fidelity: int = option(0, "print the rig's fidelity report on N trials of the recipe instead of recording",
-                           metavar="N")
+    fidelity: int = option(
+        0, "print the rig's fidelity report on N trials of the recipe instead of recording", metavar="N"
+    )
 
     def record(self, request: RecordRequest) -> Path | None:
         if self.fidelity:

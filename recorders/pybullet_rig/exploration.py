@@ -21,8 +21,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 from scipy.stats import vonmises_fisher
 
-from recorders.pybullet_rig.objects import ObjectSpec
 from recorders.pybullet_rig.grasp_plan import PALM_TOP, palm_frame, support
+from recorders.pybullet_rig.objects import ObjectSpec
 
 
 @dataclass(frozen=True)
@@ -32,8 +32,9 @@ class InitialGrasp:
     approach: np.ndarray  # unit, object frame
 
 
-def initial_grasp(obj: ObjectSpec, vertices: np.ndarray, *, approach=None, height_m: float = 0.0,
-                  gap_m: float = 0.01) -> InitialGrasp:
+def initial_grasp(
+    obj: ObjectSpec, vertices: np.ndarray, *, approach=None, height_m: float = 0.0, gap_m: float = 0.01
+) -> InitialGrasp:
     """The object's g_i: horizontal approach (default: across the narrower horizontal width) at ``height_m``."""
     if approach is None:
         extents = np.ptp(vertices, axis=0)

@@ -52,11 +52,16 @@ def format_report(report: dict) -> str:
     if not report.get("trials"):
         return "fidelity: no trial touched the object"
     pct = lambda v: "n/a" if np.isnan(v) else f"{100 * v:.1f}%"  # noqa: E731
-    return "\n".join([
-        f"fidelity of {report['recipe']} on {report['trials']} trials with contact",
-        f"  label agreement with the fine-step reference (dt=1/1000, 150 iterations): {pct(report['step_label_agreement'])}",
-        f"  analytic (3.2.1) vs physical label agreement: {pct(report['analytic_label_agreement'])}",
-        f"  analytically stable grasps that failed physically: {pct(report['analytic_stable_that_failed'])} (thesis, real robot: up to 38%)",
-        f"  analytically unstable grasps that held: {pct(report['analytic_unstable_that_held'])}",
-        f"  physically stable: {pct(report['physically_stable'])}; median drift {1000 * report['median_drift_m']:.1f} mm",
-    ])
+    return "\n".join(
+        [
+            f"fidelity of {report['recipe']} on {report['trials']} trials with contact",
+            "  label agreement with the fine-step reference (dt=1/1000, 150 iterations): "
+            f"{pct(report['step_label_agreement'])}",
+            f"  analytic (3.2.1) vs physical label agreement: {pct(report['analytic_label_agreement'])}",
+            f"  analytically stable grasps that failed physically: {pct(report['analytic_stable_that_failed'])} "
+            "(thesis, real robot: up to 38%)",
+            f"  analytically unstable grasps that held: {pct(report['analytic_unstable_that_held'])}",
+            f"  physically stable: {pct(report['physically_stable'])}; "
+            f"median drift {1000 * report['median_drift_m']:.1f} mm",
+        ]
+    )

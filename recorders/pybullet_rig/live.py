@@ -20,8 +20,8 @@ import numpy as np
 
 from graspbench.data.hand import HandDescription
 from recorders.pybullet_rig import quat
-from recorders.pybullet_rig.objects import thesis_object
 from recorders.pybullet_rig.grasp_plan import GraspPlan
+from recorders.pybullet_rig.objects import thesis_object
 from recorders.pybullet_rig.trial import OBJECT_GROUP, OutcomeTest, TrialSettings, _label, _outcome, _Sim
 from recorders.rig import CommandError, Limits, Rig, RigFrame, check_command
 
@@ -32,8 +32,15 @@ OPEN_FLEXION = (-1.4, 0.0) * 3
 class LivePyBulletRig(Rig):
     """One PyBullet scene driven frame by frame (see the module docstring)."""
 
-    def __init__(self, *, obj: str = "cylinder@1.00", settings: TrialSettings | None = None, tracker_hz: float = 30.0,
-                 seed: int = 0, start_wrist=START_WRIST):
+    def __init__(
+        self,
+        *,
+        obj: str = "cylinder@1.00",
+        settings: TrialSettings | None = None,
+        tracker_hz: float = 30.0,
+        seed: int = 0,
+        start_wrist=START_WRIST,
+    ):
         self.settings = settings or TrialSettings()
         self.object_id, self.tracker_hz, self.seed = obj, tracker_hz, seed
         self.start_wrist = np.asarray(start_wrist, float)
@@ -64,8 +71,9 @@ class LivePyBulletRig(Rig):
         from graspbench.sensing.kinematics import joint_limits
 
         if self._limits is None:  # asked for at every command (by the bridge and by send): build it once
-            self._limits = Limits(joints=joint_limits(self.describe()), workspace=((-0.5, -0.5, -0.2), (0.5, 0.5, 0.6)),
-                                  max_torque=2.0)
+            self._limits = Limits(
+                joints=joint_limits(self.describe()), workspace=((-0.5, -0.5, -0.2), (0.5, 0.5, 0.6)), max_torque=2.0
+            )
         return self._limits
 
     def read(self) -> RigFrame:
@@ -75,15 +83,26 @@ class LivePyBulletRig(Rig):
         if self.time - self._tracked_at >= 1.0 / self.tracker_hz - 1e-9:
             self._track()
         self.seq += 1
-        tactile = sim.hand.sense(sim.obj, self.settings.tactile, self.rng if self.settings.sensor_noise else None,
-                                 object_mask=OBJECT_GROUP, bound=sim.ray_bound)
-        return RigFrame(seq=self.seq, t=self.time, tactile=tactile, joints=sim.hand.joint_angles(),
-                        wrist_pose=sim.hand.wrist_pose(), object_pose=self._tracked.copy(),
-                        stamps={"tactile": self.time, "joints": self.time, "wrist": self.time, "object": self._tracked_at})
+        tactile = sim.hand.sense(
+            sim.obj,
+            self.settings.tactile,
+            self.rng if self.settings.sensor_noise else None,
+            object_mask=OBJECT_GROUP,
+            bound=sim.ray_bound,
+        )
+        return RigFrame(
+            seq=self.seq,
+            t=self.time,
+            tactile=tactile,
+            joints=sim.hand.joint_angles(),
+            wrist_pose=sim.hand.wrist_pose(),
+            object_pose=self._tracked.copy(),
+            stamps={"tactile": self.time, "joints": self.time, "wrist": self.time, "object": self._tracked_at},
+        )
 
     def send(self, cmd: dict) -> dict:
         cmd = check_command(cmd, self.limits())
-        (kind, value), = cmd.items()
+        ((kind, value),) = cmd.items()
         sim = self._live()
         hand = sim.hand
         if kind == "wrist":
@@ -91,17 +110,38 @@ class LivePyBulletRig(Rig):
             self.wrist = np.asarray(value, float)
         elif kind == "preshape":
             for name in ("preshape", "preshape_mimic"):
-                self.p.setJointMotorControl2(hand.id, hand.joints[name], self.p.POSITION_CONTROL, targetPosition=value,
-                                             force=20.0, physicsClientId=self.client)
+                self.p.setJointMotorControl2(
+                    hand.id,
+                    hand.joints[name],
+                    self.p.POSITION_CONTROL,
+                    targetPosition=value,
+                    force=20.0,
+                    physicsClientId=self.client,
+                )
             hand.preshape_angle = value
         elif kind == "close":
             hand.close(np.asarray(value if value is not None else self.settings.torques, float))
         elif kind == "open":
             hand.torques = np.zeros(6)
-            for name, q in zip(("finger1_proximal", "finger1_distal", "finger2_proximal", "finger2_distal",
-                                "finger3_proximal", "finger3_distal"), OPEN_FLEXION):
-                self.p.setJointMotorControl2(hand.id, hand.joints[name], self.p.POSITION_CONTROL, targetPosition=q,
-                                             force=5.0, physicsClientId=self.client)
+            for name, q in zip(
+                (
+                    "finger1_proximal",
+                    "finger1_distal",
+                    "finger2_proximal",
+                    "finger2_distal",
+                    "finger3_proximal",
+                    "finger3_distal",
+                ),
+                OPEN_FLEXION,
+            ):
+                self.p.setJointMotorControl2(
+                    hand.id,
+                    hand.joints[name],
+                    self.p.POSITION_CONTROL,
+                    targetPosition=q,
+                    force=5.0,
+                    physicsClientId=self.client,
+                )
         elif kind == "outcome":
             return self._outcome(value)
         elif kind == "reset":
@@ -147,5 +187,9 @@ class LivePyBulletRig(Rig):
         test = OutcomeTest(kind=kind)
         self._outcome_done = True
         stage, drift, rotation = _outcome(sim, plan, wrist[:3], test)
-        return {"stage": stage, "label": _label(stage, test), "drift_m": float(min(drift, 1e3)),
-                "rotation_rad": float(min(rotation, 1e3))}
+        return {
+            "stage": stage,
+            "label": _label(stage, test),
+            "drift_m": float(min(drift, 1e3)),
+            "rotation_rad": float(min(rotation, 1e3)),
+        }

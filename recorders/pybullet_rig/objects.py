@@ -32,16 +32,42 @@ import trimesh
 
 # Revolution profiles (radius, height) in metres, bottom to top, at scale 1.0.
 _PROFILES = {
-    "bottle": [(0.0, 0.0), (0.034, 0.0), (0.036, 0.01), (0.036, 0.14), (0.03, 0.17), (0.015, 0.2), (0.013, 0.24), (0.0, 0.24)],
+    "bottle": [
+        (0.0, 0.0),
+        (0.034, 0.0),
+        (0.036, 0.01),
+        (0.036, 0.14),
+        (0.03, 0.17),
+        (0.015, 0.2),
+        (0.013, 0.24),
+        (0.0, 0.24),
+    ],
     # Hamburger-sauce squeeze bottle: wide belly tapering to a cap.
-    "sauce_bottle": [(0.0, 0.0), (0.03, 0.0), (0.04, 0.03), (0.042, 0.08), (0.036, 0.14), (0.02, 0.165), (0.012, 0.19), (0.0, 0.19)],
+    "sauce_bottle": [
+        (0.0, 0.0),
+        (0.03, 0.0),
+        (0.04, 0.03),
+        (0.042, 0.08),
+        (0.036, 0.14),
+        (0.02, 0.165),
+        (0.012, 0.19),
+        (0.0, 0.19),
+    ],
     "cone": [(0.0, 0.0), (0.045, 0.0), (0.02, 0.16), (0.0, 0.16)],
     "pitcher": [(0.0, 0.0), (0.045, 0.0), (0.05, 0.05), (0.048, 0.17), (0.04, 0.2), (0.0, 0.2)],
     "shampoo": [(0.0, 0.0), (0.03, 0.0), (0.032, 0.15), (0.018, 0.18), (0.011, 0.2), (0.0, 0.2)],
     "cup": [(0.0, 0.0), (0.03, 0.0), (0.04, 0.1), (0.0, 0.1)],
     "mug": [(0.0, 0.0), (0.04, 0.0), (0.04, 0.1), (0.0, 0.1)],
     # Figure 3.7's real set.
-    "orange_bottle": [(0.0, 0.0), (0.033, 0.0), (0.035, 0.02), (0.035, 0.12), (0.025, 0.16), (0.014, 0.19), (0.0, 0.19)],
+    "orange_bottle": [
+        (0.0, 0.0),
+        (0.033, 0.0),
+        (0.035, 0.02),
+        (0.035, 0.12),
+        (0.025, 0.16),
+        (0.014, 0.19),
+        (0.0, 0.19),
+    ],
     "blue_bottle": [(0.0, 0.0), (0.03, 0.0), (0.03, 0.15), (0.02, 0.19), (0.012, 0.22), (0.0, 0.22)],
     "white_bottle": [(0.0, 0.0), (0.038, 0.0), (0.04, 0.05), (0.036, 0.13), (0.016, 0.17), (0.0, 0.17)],
     # Figure 3.9's planner set: a small heavy salt bottle, a tall soft pink bottle, two cups.
@@ -66,19 +92,59 @@ _PRIMITIVES = {
 _PRIMITIVE_SHAPE = {"deformable_cylinder": "cylinder"}
 _SOFT = {"cylindrical_bottle": 4000.0, "pink_bottle": 6000.0}  # contact stiffness, N/m (see the docstring)
 # Masses at scale 1.0 (kg); mass grows with volume under scaling.
-_MASSES = {"box": 0.35, "cylinder": 0.3, "sphere": 0.25, "bottle": 0.4, "sauce_bottle": 0.35, "cone": 0.2,
-           "pitcher": 0.45, "shampoo": 0.3, "cup": 0.15, "mug": 0.3, "deformable_cylinder": 0.2,
-           "orange_bottle": 0.35, "blue_bottle": 0.3, "white_bottle": 0.35, "salt_bottle": 0.35, "pink_bottle": 0.4,
-           "white_cup": 0.08, "green_cup": 0.12, "oval_bottle": 0.45, "cylindrical_bottle": 0.35, "spray_bottle": 0.45}
-_CLASSES = {"sauce_bottle": "bottle", "shampoo": "bottle", "mug": "cup", "deformable_cylinder": "cylinder",
-            "orange_bottle": "bottle", "blue_bottle": "bottle", "white_bottle": "bottle", "salt_bottle": "bottle",
-            "pink_bottle": "bottle", "white_cup": "cup", "green_cup": "cup", "oval_bottle": "bottle",
-            "cylindrical_bottle": "bottle", "spray_bottle": "bottle"}
+_MASSES = {
+    "box": 0.35,
+    "cylinder": 0.3,
+    "sphere": 0.25,
+    "bottle": 0.4,
+    "sauce_bottle": 0.35,
+    "cone": 0.2,
+    "pitcher": 0.45,
+    "shampoo": 0.3,
+    "cup": 0.15,
+    "mug": 0.3,
+    "deformable_cylinder": 0.2,
+    "orange_bottle": 0.35,
+    "blue_bottle": 0.3,
+    "white_bottle": 0.35,
+    "salt_bottle": 0.35,
+    "pink_bottle": 0.4,
+    "white_cup": 0.08,
+    "green_cup": 0.12,
+    "oval_bottle": 0.45,
+    "cylindrical_bottle": 0.35,
+    "spray_bottle": 0.45,
+}
+_CLASSES = {
+    "sauce_bottle": "bottle",
+    "shampoo": "bottle",
+    "mug": "cup",
+    "deformable_cylinder": "cylinder",
+    "orange_bottle": "bottle",
+    "blue_bottle": "bottle",
+    "white_bottle": "bottle",
+    "salt_bottle": "bottle",
+    "pink_bottle": "bottle",
+    "white_cup": "cup",
+    "green_cup": "cup",
+    "oval_bottle": "bottle",
+    "cylindrical_bottle": "bottle",
+    "spray_bottle": "bottle",
+}
 
 THESIS_SIMULATED = ("box", "cylinder", "sphere", "bottle", "sauce_bottle")  # thesis figure 3.4
 THESIS_REAL_SHAPES = ("cone", "pitcher", "shampoo", "cup", "mug")
-THESIS_REAL_SET = ("box", "cylinder", "cone", "orange_bottle", "pitcher", "shampoo", "deformable_cylinder",
-                   "blue_bottle", "white_bottle")  # thesis figure 3.7
+THESIS_REAL_SET = (
+    "box",
+    "cylinder",
+    "cone",
+    "orange_bottle",
+    "pitcher",
+    "shampoo",
+    "deformable_cylinder",
+    "blue_bottle",
+    "white_bottle",
+)  # thesis figure 3.7
 THESIS_PLANNER = ("spray_bottle", "pink_bottle", "salt_bottle", "white_cup", "green_cup")  # thesis figure 3.9
 THESIS_POSE = ("box", "oval_bottle", "cylindrical_bottle", "spray_bottle")  # thesis figure 4.1
 SCALES = (0.75, 1.0, 1.25)
@@ -108,7 +174,9 @@ class ObjectSpec:
         if self.shape == "box":
             m = trimesh.creation.box(extents=np.asarray(self.params["extents"]) * s)
         elif self.shape == "cylinder":
-            m = trimesh.creation.cylinder(radius=self.params["radius"] * s, height=self.params["height"] * s, sections=32)
+            m = trimesh.creation.cylinder(
+                radius=self.params["radius"] * s, height=self.params["height"] * s, sections=32
+            )
         elif self.shape == "sphere":
             m = trimesh.creation.icosphere(subdivisions=3, radius=self.params["radius"] * s)
         elif self.shape in _PROFILES:
@@ -143,20 +211,29 @@ def thesis_object(name: str, scale: float = 1.0, **overrides) -> ObjectSpec:
     else:
         raise KeyError(f"unknown object {name!r}; known: {', '.join([*_PRIMITIVES, *_PROFILES])}")
     object_class = _CLASSES.get(name, name)
-    spec = ObjectSpec(name=name, object_class=object_class, shape=shape, scale=scale,
-                      mass=_MASSES[name] * scale**3, params=params)
+    spec = ObjectSpec(
+        name=name, object_class=object_class, shape=shape, scale=scale, mass=_MASSES[name] * scale**3, params=params
+    )
     return replace(spec, **overrides)
 
 
-def file_object(path: str | Path, *, scale: float = 1.0, mass: float = 0.3, friction: float = 0.8,
-                object_class: str = "user") -> ObjectSpec:
+def file_object(
+    path: str | Path, *, scale: float = 1.0, mass: float = 0.3, friction: float = 0.8, object_class: str = "user"
+) -> ObjectSpec:
     """An object from a user's URDF or mesh file (OBJ, STL, PLY: anything trimesh reads)."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such object file")
     shape = "urdf" if path.suffix.lower() == ".urdf" else "mesh"
-    return ObjectSpec(name=path.stem, object_class=object_class, shape=shape, scale=scale, mass=mass,
-                      friction=friction, path=str(path))
+    return ObjectSpec(
+        name=path.stem,
+        object_class=object_class,
+        shape=shape,
+        scale=scale,
+        mass=mass,
+        friction=friction,
+        path=str(path),
+    )
 
 
 _MESH_DIR = Path(tempfile.gettempdir()) / "graspbench-meshes"
@@ -181,9 +258,16 @@ def create_body(p, client: int, spec: ObjectSpec, position, orientation) -> int:
     else:
         s = spec.scale
         if spec.shape == "box":
-            col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(np.asarray(spec.params["extents"]) * s / 2), physicsClientId=client)
+            col = p.createCollisionShape(
+                p.GEOM_BOX, halfExtents=list(np.asarray(spec.params["extents"]) * s / 2), physicsClientId=client
+            )
         elif spec.shape == "cylinder":
-            col = p.createCollisionShape(p.GEOM_CYLINDER, radius=spec.params["radius"] * s, height=spec.params["height"] * s, physicsClientId=client)
+            col = p.createCollisionShape(
+                p.GEOM_CYLINDER,
+                radius=spec.params["radius"] * s,
+                height=spec.params["height"] * s,
+                physicsClientId=client,
+            )
         elif spec.shape == "sphere":
             col = p.createCollisionShape(p.GEOM_SPHERE, radius=spec.params["radius"] * s, physicsClientId=client)
         else:
@@ -196,11 +280,19 @@ def create_body(p, client: int, spec: ObjectSpec, position, orientation) -> int:
             baseInertialFramePosition=list(spec.com_offset),
             physicsClientId=client,
         )
-    p.changeDynamics(body, -1, lateralFriction=spec.friction, rollingFriction=0.0,
-                     spinningFriction=spec.params.get("spinning_friction", 0.001), physicsClientId=client)
+    p.changeDynamics(
+        body,
+        -1,
+        lateralFriction=spec.friction,
+        rollingFriction=0.0,
+        spinningFriction=spec.params.get("spinning_friction", 0.001),
+        physicsClientId=client,
+    )
     if "contact_stiffness" in spec.params:  # a soft contact: the body gives under the fingers
         k = spec.params["contact_stiffness"]
-        p.changeDynamics(body, -1, contactStiffness=k, contactDamping=2 * np.sqrt(k * spec.mass), physicsClientId=client)
+        p.changeDynamics(
+            body, -1, contactStiffness=k, contactDamping=2 * np.sqrt(k * spec.mass), physicsClientId=client
+        )
     if spec.shape != "urdf":
         p.changeDynamics(body, -1, mass=spec.mass, physicsClientId=client)
     return body

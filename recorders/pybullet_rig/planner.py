@@ -20,6 +20,7 @@ outcome, as table 3.11 compares them.
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 import trimesh
 from scipy.spatial.transform import Rotation
@@ -35,10 +36,9 @@ ORIENTATIONS = {
 }
 
 
-
-
 def orientation(name: str) -> tuple:
-    """One of ``ORIENTATIONS`` by name, or ``"yaw<deg>"``: standing, turned about the vertical (thesis 5.2.2's 45 deg steps)."""
+    """One of ``ORIENTATIONS`` by name, or ``"yaw<deg>"``: standing, turned about the vertical
+    (thesis 5.2.2's 45 deg steps)."""
     if name in ORIENTATIONS:
         return ORIENTATIONS[name]
     if name.startswith("yaw"):
@@ -80,8 +80,9 @@ def minimum_box(points: np.ndarray) -> Box:
     return Box(world[:3, 3].copy(), world[:3, :3].copy(), np.asarray(extents, float))
 
 
-def decompose(points: np.ndarray, *, max_depth: int = 2, min_gain: float = 0.08, cuts: int = 19,
-              min_points: int = 60) -> list[Box]:
+def decompose(
+    points: np.ndarray, *, max_depth: int = 2, min_gain: float = 0.08, cuts: int = 19, min_points: int = 60
+) -> list[Box]:
     """Boxes covering ``points``: the minimum box, split recursively where splitting saves volume."""
     box = minimum_box(points)
     if max_depth == 0 or len(points) < 2 * min_points:
@@ -109,8 +110,15 @@ def surface_points(obj: ObjectSpec, n: int = 3000) -> np.ndarray:
     return np.vstack([mesh.vertices, sampled])
 
 
-def hypotheses(boxes: list[Box], points: np.ndarray, orientation, *, max_span_m: float = 0.12,
-               cover_m: float = 0.004, support_cos: float = 0.7) -> list[Hypothesis]:
+def hypotheses(
+    boxes: list[Box],
+    points: np.ndarray,
+    orientation,
+    *,
+    max_span_m: float = 0.12,
+    cover_m: float = 0.004,
+    support_cos: float = 0.7,
+) -> list[Hypothesis]:
     """Grasps on the free faces of ``boxes``; ``orientation`` (x, y, z, w) turns the object in the world."""
     down_in_object = Rotation.from_quat(orientation).inv().apply([0.0, 0.0, -1.0])
     out = []
@@ -146,8 +154,9 @@ def _planned(key: tuple, obj: ObjectSpec, orientations: tuple[str, ...], offsets
     return _CACHE[key]
 
 
-def planned_grasps(obj: ObjectSpec, *, orientations=tuple(ORIENTATIONS), offsets=(0.0, 0.01, 0.02, 0.03),
-                   seed: int = 0):
+def planned_grasps(
+    obj: ObjectSpec, *, orientations=tuple(ORIENTATIONS), offsets=(0.0, 0.01, 0.02, 0.03), seed: int = 0
+):
     """(boxes, [(orientation name, hypothesis, offset)]) for ``obj``, in a fixed shuffled order.
 
     Every hypothesis comes once per orientation and offset (0 and the three ∆); a recording walks

@@ -39,8 +39,9 @@ def friction_cone(normal: np.ndarray, mu: float, edges: int) -> np.ndarray:
     return n + mu * (np.cos(angles)[:, None] * t1 + np.sin(angles)[:, None] * t2)
 
 
-def grasp_quality(points: np.ndarray, normals: np.ndarray, com: np.ndarray, mu: float, *,
-                  cone_edges: int = 8) -> np.ndarray:
+def grasp_quality(
+    points: np.ndarray, normals: np.ndarray, com: np.ndarray, mu: float, *, cone_edges: int = 8
+) -> np.ndarray:
     """``(epsilon_force, epsilon_torque, epsilon_cmc)`` of contacts on an object.
 
     ``normals`` point into the object (the direction the hand pushes).

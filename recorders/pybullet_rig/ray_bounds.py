@@ -85,9 +85,20 @@ def object_bound(p, client: int, body: int) -> RayBound | None:
             return None
         # getMeshData gives the vertices in the base (inertial) frame, collision offset applied
         # (checked with an offset centre of mass in tests/recorders): no further placement
-        return RayBound(np.zeros(3), np.eye(3), vertices.min(axis=0), vertices.max(axis=0),
-                        radial=float(np.linalg.norm(vertices[:, :2], axis=1).max()))
+        return RayBound(
+            np.zeros(3),
+            np.eye(3),
+            vertices.min(axis=0),
+            vertices.max(axis=0),
+            radial=float(np.linalg.norm(vertices[:, :2], axis=1).max()),
+        )
     else:
         return None
-    return RayBound(np.asarray(local_position, float), quat.matrix(np.asarray(local_orientation, float)),
-                    -high, high, radial=radial, radius=radius)
+    return RayBound(
+        np.asarray(local_position, float),
+        quat.matrix(np.asarray(local_orientation, float)),
+        -high,
+        high,
+        radial=radial,
+        radius=radius,
+    )

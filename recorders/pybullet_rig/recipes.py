@@ -38,8 +38,22 @@ from recorders.pybullet_rig.trial import OutcomeTest, TrialSettings
 FILE_SUFFIXES = (".urdf", ".obj", ".stl", ".ply", ".off", ".glb")
 RECIPE_DIR = Path(__file__).with_name("recipes")
 GROUP_FIELDS = ("object", "scale", "strategy")
-_KEYS = {"name", "version", "description", "episodes", "thesis_episodes", "balanced", "balance_by", "objects",
-         "scales", "strategies", "object_strategies", "outcome", "trial", "options"}
+_KEYS = {
+    "name",
+    "version",
+    "description",
+    "episodes",
+    "thesis_episodes",
+    "balanced",
+    "balance_by",
+    "objects",
+    "scales",
+    "strategies",
+    "object_strategies",
+    "outcome",
+    "trial",
+    "options",
+}
 
 
 @dataclass(frozen=True)
@@ -86,12 +100,16 @@ def _settings(spec: dict, where: str) -> TrialSettings:
     outcome = spec.get("outcome", {})
     unknown = set(outcome) - outcome_fields
     if unknown:
-        raise ValueError(f"{where}: [outcome] has no field {sorted(unknown)[0]!r}; known: {', '.join(sorted(outcome_fields))}")
+        raise ValueError(
+            f"{where}: [outcome] has no field {sorted(unknown)[0]!r}; known: {', '.join(sorted(outcome_fields))}"
+        )
     trial = dict(spec.get("trial", {}))
     trial_fields = {f.name for f in fields(TrialSettings)} - {"physics", "tactile", "outcome", "thresholds"}
     unknown = set(trial) - trial_fields
     if unknown:
-        raise ValueError(f"{where}: [trial] has no field {sorted(unknown)[0]!r}; known: {', '.join(sorted(trial_fields))}")
+        raise ValueError(
+            f"{where}: [trial] has no field {sorted(unknown)[0]!r}; known: {', '.join(sorted(trial_fields))}"
+        )
     if "torques" in trial:
         trial["torques"] = tuple(trial["torques"])
     return TrialSettings(outcome=OutcomeTest(**outcome), **trial)
@@ -124,15 +142,27 @@ def parse_recipe(spec: dict, where: str = "recipe") -> Recipe:
     if set(balance_by) - set(GROUP_FIELDS):
         raise ValueError(f"{where}: balance_by takes {', '.join(GROUP_FIELDS)}; got {list(balance_by)}")
     # Objects vary fastest, then scales, then strategies, so that even a short recording covers every object.
-    combos = tuple((o, float(s), st) for st in spec["strategies"] for s in spec.get("scales", [1.0]) for o in spec["objects"]
-                   if st in per_object.get(o, spec["strategies"]))
+    combos = tuple(
+        (o, float(s), st)
+        for st in spec["strategies"]
+        for s in spec.get("scales", [1.0])
+        for o in spec["objects"]
+        if st in per_object.get(o, spec["strategies"])
+    )
     if not combos:
         raise ValueError(f"{where}: no (object, scale, strategy) combination")
     return Recipe(
-        name=spec["name"], version=int(spec["version"]), combos=combos, default_episodes=int(spec["episodes"]),
-        balanced=bool(spec.get("balanced", True)), settings=_settings(spec, where),
-        description=" ".join(spec.get("description", "").split()), thesis_episodes=spec.get("thesis_episodes"),
-        balance_by=balance_by, options=spec.get("options", {}), source=where,
+        name=spec["name"],
+        version=int(spec["version"]),
+        combos=combos,
+        default_episodes=int(spec["episodes"]),
+        balanced=bool(spec.get("balanced", True)),
+        settings=_settings(spec, where),
+        description=" ".join(spec.get("description", "").split()),
+        thesis_episodes=spec.get("thesis_episodes"),
+        balance_by=balance_by,
+        options=spec.get("options", {}),
+        source=where,
     )
 
 

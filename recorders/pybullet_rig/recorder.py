@@ -30,10 +30,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from graspbench.data import contacts, lift_poses
-from graspbench.errors import DatasetError, GraspbenchError
-from graspbench.rigs import RecordRequest, work_folder
 from graspbench.data.validate import validate
 from graspbench.data.writer import EpisodeMeta, GraspDatasetWriter
+from graspbench.errors import DatasetError, GraspbenchError
+from graspbench.rigs import RecordRequest, work_folder
 from recorders.pybullet_rig.recipes import FILE_SUFFIXES, Recipe, get_recipe
 from recorders.pybullet_rig.sim_hand import hand_description
 from recorders.pybullet_rig.strategies import plan_grasp
@@ -62,9 +62,12 @@ def simulate(recipe: Recipe, seed: int, index: int, *, gui: bool = False, settin
     from recorders.pybullet_rig.trial import run_trial
 
     obj, strategy, rng = recipe.trial(index, seed)
-    plan = plan_grasp(strategy, obj, obj.mesh().vertices, rng, trial_round=recipe.round(index),
-                      options=recipe.options.get(strategy))
-    return run_trial(p, _client(gui), obj, plan, settings or recipe.settings, rng=rng, seed=int(seed) * 1_000_003 + index)
+    plan = plan_grasp(
+        strategy, obj, obj.mesh().vertices, rng, trial_round=recipe.round(index), options=recipe.options.get(strategy)
+    )
+    return run_trial(
+        p, _client(gui), obj, plan, settings or recipe.settings, rng=rng, seed=int(seed) * 1_000_003 + index
+    )
 
 
 def _save(path: Path, result) -> None:
@@ -87,11 +90,14 @@ def load_trial(path: Path) -> tuple[list[dict], EpisodeMeta, dict]:
     with np.load(path) as z:
         meta = json.loads(str(z["meta"]))
         # each z[key] inflates the whole array from the zip again: read every array once
-        tactile = {k[len("tactile."):]: z[k] for k in z.files if k.startswith("tactile.")}
+        tactile = {k[len("tactile.") :]: z[k] for k in z.files if k.startswith("tactile.")}
         series = {key: z[key] for key in ("state", "wrist_pose", "object_pose", "action")}
-        extra = {"analytic_stable": bool(z["analytic_stable"]), "contact": bool(z["contact"]),
-                 "felt": {k[len("felt."):]: z[k] for k in z.files if k.startswith("felt.")},
-                 "lift_poses": {k[len("lift."):]: z[k] for k in z.files if k.startswith("lift.")}}
+        extra = {
+            "analytic_stable": bool(z["analytic_stable"]),
+            "contact": bool(z["contact"]),
+            "felt": {k[len("felt.") :]: z[k] for k in z.files if k.startswith("felt.")},
+            "lift_poses": {k[len("lift.") :]: z[k] for k in z.files if k.startswith("lift.")},
+        }
     frames = [
         {"tactile": {pad: arr[t] for pad, arr in tactile.items()}, **{key: arr[t] for key, arr in series.items()}}
         for t in range(len(series["state"]))
@@ -155,8 +161,9 @@ def select(done: dict[int, str], n: int, balanced: bool, group=None, groups=((),
     return (sorted(i for g in picked.values() for k in g.values() for i in k) if complete else None), prefix
 
 
-def _next_batch(done: dict[int, str], n: int, balanced: bool, prefix: int, width: int, group=None,
-                groups=((),)) -> list[int]:
+def _next_batch(
+    done: dict[int, str], n: int, balanced: bool, prefix: int, width: int, group=None, groups=((),)
+) -> list[int]:
     if balanced:
         group = group or (lambda i: ())
         need = quotas(list(groups), n)
@@ -192,8 +199,11 @@ class _Progress:
         self.ran += 1
         labels = list(done.values())
         rate = self.ran / max(time.perf_counter() - self.start, 1e-9)
-        self.bar.set_postfix_str(f"{rate:.2f} trials/s, stable {labels.count('stable')}, unstable "
-                                 f"{labels.count('unstable')}, skipped {labels.count('skip')}", refresh=False)
+        self.bar.set_postfix_str(
+            f"{rate:.2f} trials/s, stable {labels.count('stable')}, unstable "
+            f"{labels.count('unstable')}, skipped {labels.count('skip')}",
+            refresh=False,
+        )
         self.bar.update()
 
     def close(self) -> None:
@@ -210,23 +220,39 @@ def effective_recipe(request: RecordRequest, config: PyBulletRigConfig) -> Recip
         missing = [f for f in files if not Path(f).is_file()]
         if missing:
             raise DatasetError(f"{missing[0]}: no such object file")
-        combos = [(str(Path(f).resolve()), s, st) for st in (config.strategies or ("spherical",))
-                  for s in (config.scales or (1.0,)) for f in files]
+        combos = [
+            (str(Path(f).resolve()), s, st)
+            for st in (config.strategies or ("spherical",))
+            for s in (config.scales or (1.0,))
+            for f in files
+        ]
         return replace(recipe, name=f"{recipe.name}+files", combos=tuple(combos))
     if request.objects or config.scales or config.strategies:
-        combos = [c for c in recipe.combos
-                  if (not request.objects or c[0] in request.objects)
-                  and (not config.scales or c[1] in config.scales)
-                  and (not config.strategies or c[2] in config.strategies)]
+        combos = [
+            c
+            for c in recipe.combos
+            if (not request.objects or c[0] in request.objects)
+            and (not config.scales or c[1] in config.scales)
+            and (not config.strategies or c[2] in config.strategies)
+        ]
         if not combos:
-            raise DatasetError(f"recipe {recipe.id}: no (object, scale, strategy) left after the --objects/--scales/--strategies filters")
+            raise DatasetError(
+                f"recipe {recipe.id}: no (object, scale, strategy) left after the "
+                "--objects/--scales/--strategies filters"
+            )
         recipe = replace(recipe, combos=tuple(combos))
     return recipe
 
 
 def _manifest(recipe: Recipe, request: RecordRequest, n: int, balanced: bool) -> dict:
-    return {"recipe": recipe.id, "combos": [list(c) for c in recipe.combos], "seed": request.seed,
-            "episodes": n, "balanced": balanced, "settings": repr(recipe.settings)}
+    return {
+        "recipe": recipe.id,
+        "combos": [list(c) for c in recipe.combos],
+        "seed": request.seed,
+        "episodes": n,
+        "balanced": balanced,
+        "settings": repr(recipe.settings),
+    }
 
 
 def episode_count(recipe: Recipe, request: RecordRequest, config: PyBulletRigConfig) -> int:
@@ -310,8 +336,14 @@ def _run(recipe, request, config, n, balanced, trials, done, progress, workers) 
                     from distributed import Client
 
                     client = Client(config.scheduler)
-                futures = client.map(run_and_save, [recipe] * len(batch), [request.seed] * len(batch), batch,
-                                     [str(trials)] * len(batch), pure=False)
+                futures = client.map(
+                    run_and_save,
+                    [recipe] * len(batch),
+                    [request.seed] * len(batch),
+                    batch,
+                    [str(trials)] * len(batch),
+                    pure=False,
+                )
                 from distributed import as_completed as dask_completed
 
                 results = (f.result() for f in dask_completed(futures))
@@ -343,20 +375,34 @@ def _inline(recipe, request, config, index, trials):
     return run_and_save(recipe, request.seed, index, str(trials))
 
 
-def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: RecordRequest,
-           config: PyBulletRigConfig) -> Path:
+def _write(
+    out: Path, kept: list[int], trials: Path, recipe: Recipe, request: RecordRequest, config: PyBulletRigConfig
+) -> Path:
     tmp = out.with_name(out.name + ".writing")
     shutil.rmtree(tmp, ignore_errors=True)  # a write cut short: the checkpoints are still there
     from tqdm import tqdm
 
     from graspbench import __version__
 
-    recorded = {"rig": "pybullet", "recipe": recipe.id, "seed": request.seed, "episodes": len(kept),
-                "balanced": recipe.balanced if config.balanced is None else config.balanced,
-                "trials_run": len(_scan(trials)), "graspbench": __version__,
-                "outcome_test": recipe.settings.outcome.kind, "about": recipe.description}
-    with GraspDatasetWriter.create(tmp, hand_description(), repo_id=f"local/{out.name}", recorded=recorded,
-                                   fps=recipe.settings.physics.fps, robot_type="graspbench_sdh_pybullet") as writer:
+    recorded = {
+        "rig": "pybullet",
+        "recipe": recipe.id,
+        "seed": request.seed,
+        "episodes": len(kept),
+        "balanced": recipe.balanced if config.balanced is None else config.balanced,
+        "trials_run": len(_scan(trials)),
+        "graspbench": __version__,
+        "outcome_test": recipe.settings.outcome.kind,
+        "about": recipe.description,
+    }
+    with GraspDatasetWriter.create(
+        tmp,
+        hand_description(),
+        repo_id=f"local/{out.name}",
+        recorded=recorded,
+        fps=recipe.settings.physics.fps,
+        robot_type="graspbench_sdh_pybullet",
+    ) as writer:
         contacts.write_sensor(tmp, recipe.settings.tactile.to_params())
         without_contacts = 0
         poses = {}
@@ -374,13 +420,19 @@ def _write(out: Path, kept: list[int], trials: Path, recipe: Recipe, request: Re
     if poses:
         lift_poses.write(tmp, poses)
     if without_contacts:
-        log.warning("%s: %d trials were checkpointed without contacts; the dataset keeps none, so the "
-                    "sensor-shift track cannot render it", out, without_contacts)
+        log.warning(
+            "%s: %d trials were checkpointed without contacts; the dataset keeps none, so the "
+            "sensor-shift track cannot render it",
+            out,
+            without_contacts,
+        )
         shutil.rmtree(tmp / contacts.CONTACTS_DIR)
     problems = validate(tmp)
     one_class = [p for p in problems if "only one class" in p.message]
     if one_class:  # an unbalanced recording may hold one class; it is data all the same, so keep it
-        log.warning("%s: %s; `graspbench validate` refuses it until both classes are recorded", out, one_class[0].message)
+        log.warning(
+            "%s: %s; `graspbench validate` refuses it until both classes are recorded", out, one_class[0].message
+        )
     problems = [p for p in problems if p not in one_class]
     if problems:
         raise GraspbenchError(f"{tmp}: the recorded dataset fails validation: {problems[0]}")

@@ -24,8 +24,6 @@ strategy's preshapes (7th joint, deg) can be changed with the ``preshapes_deg`` 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -59,7 +57,9 @@ def _any_direction(rng) -> tuple[np.ndarray, np.ndarray]:
     return -u / np.linalg.norm(u), rng.normal(size=3)
 
 
-def spherical(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, preshapes_deg=None, **kw) -> GraspPlan:
+def spherical(
+    obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, preshapes_deg=None, **kw
+) -> GraspPlan:
     approach, closing = _any_direction(rng)
     if preshapes_deg is None:
         angle = PRESHAPES[("parallel", "ball", "opposed")[rng.integers(3)]]
@@ -68,7 +68,9 @@ def spherical(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *
     return _plan(obj, vertices, approach, closing, np.append(_open_fingers(rng), angle), "spherical", 1, rng, **kw)
 
 
-def sphere(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, preshapes_deg=(60, 0), **kw) -> GraspPlan:
+def sphere(
+    obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, preshapes_deg=(60, 0), **kw
+) -> GraspPlan:
     approach, closing = _any_direction(rng)
     preshape = np.append(_open_fingers(rng), _pick_preshape(rng, preshapes_deg))
     return _plan(obj, vertices, approach, closing, preshape, "sphere", 3, rng, **kw)
@@ -91,7 +93,9 @@ def side(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, **kw) 
     elevation = np.deg2rad(rng.uniform(0, 20))  # the hand sits above the horizon, pointing down to the COM
     approach = -np.array([np.cos(elevation) * np.cos(azimuth), np.cos(elevation) * np.sin(azimuth), np.sin(elevation)])
     closing = np.cross([0.0, 0.0, 1.0], approach)  # fingers close horizontally, across the vertical axis
-    return _plan(obj, vertices, approach, closing, np.append(_open_fingers(rng), PRESHAPES["parallel"]), "side", 3, rng, **kw)
+    return _plan(
+        obj, vertices, approach, closing, np.append(_open_fingers(rng), PRESHAPES["parallel"]), "side", 3, rng, **kw
+    )
 
 
 def top(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, **kw) -> GraspPlan:
@@ -100,12 +104,24 @@ def top(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, **kw) -
     approach = -np.array([np.sin(tilt) * np.cos(azimuth), np.sin(tilt) * np.sin(azimuth), np.cos(tilt)])
     roll = rng.uniform(0, 2 * np.pi)
     closing = np.array([np.cos(roll), np.sin(roll), 0.0])
-    return _plan(obj, vertices, approach, closing, np.append(_open_fingers(rng), PRESHAPES["ball"]), "top", 3, rng, **kw)
+    return _plan(
+        obj, vertices, approach, closing, np.append(_open_fingers(rng), PRESHAPES["ball"]), "top", 3, rng, **kw
+    )
 
 
-def planner(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, trial_round: int = 0,
-            orientations=None, offsets_m=(0.0, 0.01, 0.02, 0.03), standoff_m: float = 0.1, back_off_m: float = 0.005,
-            noise_m=(0.002, 0.002), **_) -> GraspPlan:
+def planner(
+    obj: ObjectSpec,
+    vertices: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    trial_round: int = 0,
+    orientations=None,
+    offsets_m=(0.0, 0.01, 0.02, 0.03),
+    standoff_m: float = 0.1,
+    back_off_m: float = 0.005,
+    noise_m=(0.002, 0.002),
+    **_,
+) -> GraspPlan:
     """Hypothesis ``trial_round`` of the object's plan; ``noise_m`` = (low, high) of the per-axis
     standard deviation of the executed hand position (thesis 5.2.2: 0.4-1.1 cm on real executions)."""
     from recorders.pybullet_rig.planner import ORIENTATIONS, orientation, planned_grasps
@@ -119,12 +135,31 @@ def planner(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, 
     target = rot.apply(hyp.face_centre) + rng.normal(0.0, sigma)
     wrist = target - approach * (standoff_m + PALM_TOP)
     preshape = np.append(np.deg2rad([-80.0, 0.0] * 3), PRESHAPES["parallel"])
-    return GraspPlan("planner", 3, approach, wrist, quat_from_matrix(palm_frame(approach, closing)), preshape,
-                     object_orientation=tuple(q), approach_until_contact=True, back_off_m=back_off_m + offset)
+    return GraspPlan(
+        "planner",
+        3,
+        approach,
+        wrist,
+        quat_from_matrix(palm_frame(approach, closing)),
+        preshape,
+        object_orientation=tuple(q),
+        approach_until_contact=True,
+        back_off_m=back_off_m + offset,
+    )
 
 
-def explore(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, initial=None, sigma_p_m: float = 0.01,
-            kappa: float = 500.0, lying_fraction: float = 0.5, gap_m: float = 0.01, **_) -> GraspPlan:
+def explore(
+    obj: ObjectSpec,
+    vertices: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    initial=None,
+    sigma_p_m: float = 0.01,
+    kappa: float = 500.0,
+    lying_fraction: float = 0.5,
+    gap_m: float = 0.01,
+    **_,
+) -> GraspPlan:
     """A grasp from P(g_r | g_i) around the object's initial grasp (:mod:`.exploration`)."""
     from recorders.pybullet_rig.exploration import initial_grasp, object_pose, sample_grasp
 
@@ -135,17 +170,34 @@ def explore(obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *, 
     wrist_rot = rot * Rotation.from_quat(q_rel)
     approach = wrist_rot.as_matrix()[:, 2]
     preshape = np.append(np.deg2rad([-80.0, 0.0] * 3), PRESHAPES["parallel"])
-    return GraspPlan("explore", 3, approach, rot.apply(position), wrist_rot.as_quat(), preshape,
-                     object_orientation=tuple(q_obj))
+    return GraspPlan(
+        "explore", 3, approach, rot.apply(position), wrist_rot.as_quat(), preshape, object_orientation=tuple(q_obj)
+    )
 
 
-STRATEGIES = {"spherical": spherical, "side": side, "top": top, "box": box, "sphere": sphere,
-              "planner": planner, "explore": explore}
+STRATEGIES = {
+    "spherical": spherical,
+    "side": side,
+    "top": top,
+    "box": box,
+    "sphere": sphere,
+    "planner": planner,
+    "explore": explore,
+}
 _PLACED = ("spherical", "side", "top", "box", "sphere")  # strategies that place the palm a random gap off the surface
 
 
-def plan_grasp(strategy: str, obj: ObjectSpec, vertices: np.ndarray, rng: np.random.Generator, *,
-               gap_range=(0.0, 0.08), lateral_m: float = 0.015, trial_round: int = 0, options=None) -> GraspPlan:
+def plan_grasp(
+    strategy: str,
+    obj: ObjectSpec,
+    vertices: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    gap_range=(0.0, 0.08),
+    lateral_m: float = 0.015,
+    trial_round: int = 0,
+    options=None,
+) -> GraspPlan:
     """Plan one grasp; ``options`` are the strategy's keyword options from the recipe."""
     try:
         fn = STRATEGIES[strategy]

@@ -28,13 +28,13 @@ import numpy as np
 
 from graspbench.data.analytic import QualityThresholds
 from graspbench.data.writer import EpisodeMeta
+from graspbench.sensing.tactile_model import TactileModel
 from recorders.pybullet_rig import quat
+from recorders.pybullet_rig.grasp_plan import GraspPlan
 from recorders.pybullet_rig.objects import ObjectSpec, create_body
 from recorders.pybullet_rig.quality import grasp_quality
 from recorders.pybullet_rig.ray_bounds import object_bound
 from recorders.pybullet_rig.sim_hand import PALM_COM, SimHand
-from recorders.pybullet_rig.grasp_plan import GraspPlan
-from graspbench.sensing.tactile_model import TactileModel
 
 OBJECT_GROUP = 2  # collision filter group of the grasped object; pad rays see nothing else
 
@@ -90,7 +90,9 @@ class TrialResult:
     analytic_stable: bool
     contact: bool
     felt: list = field(default_factory=list)  # one PadContacts per frame (graspbench.data.contacts stores them)
-    lift_poses: dict = field(default_factory=dict)  # tracked poses before and after the lift (graspbench.data.lift_poses)
+    lift_poses: dict = field(
+        default_factory=dict
+    )  # tracked poses before and after the lift (graspbench.data.lift_poses)
 
 
 def _relative(hand_pose: np.ndarray, obj_pos, obj_orn) -> tuple[np.ndarray, np.ndarray]:
@@ -102,21 +104,44 @@ def _relative(hand_pose: np.ndarray, obj_pos, obj_orn) -> tuple[np.ndarray, np.n
 class _Sim:
     """A PyBullet world with one object and the hand."""
 
-    def __init__(self, p, client, obj: ObjectSpec, plan: GraspPlan, settings: TrialSettings,
-                 object_orientation=(0.0, 0.0, 0.0, 1.0)):
+    def __init__(
+        self,
+        p,
+        client,
+        obj: ObjectSpec,
+        plan: GraspPlan,
+        settings: TrialSettings,
+        object_orientation=(0.0, 0.0, 0.0, 1.0),
+    ):
         self.p, self.c, self.settings = p, client, settings
         ph = settings.physics
         p.resetSimulation(physicsClientId=client)
-        p.setPhysicsEngineParameter(fixedTimeStep=ph.dt, numSolverIterations=ph.solver_iterations,
-                                    deterministicOverlappingPairs=1, physicsClientId=client)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=ph.dt,
+            numSolverIterations=ph.solver_iterations,
+            deterministicOverlappingPairs=1,
+            physicsClientId=client,
+        )
         p.setGravity(0, 0, -9.81, physicsClientId=client)
         self.obj = create_body(p, client, obj, [0, 0, 0], list(object_orientation))
         p.setCollisionFilterGroupMask(self.obj, -1, OBJECT_GROUP, 0xFFFF, physicsClientId=client)
         self.spec = obj
         mass = p.getDynamicsInfo(self.obj, -1, physicsClientId=client)[0]
-        self.fixture = p.createConstraint(self.obj, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 0],
-                                          childFrameOrientation=list(object_orientation), physicsClientId=client)
-        p.changeConstraint(self.fixture, maxForce=settings.fixture_force_factor * mass * 9.81 + 1.0, physicsClientId=client)
+        self.fixture = p.createConstraint(
+            self.obj,
+            -1,
+            -1,
+            -1,
+            p.JOINT_FIXED,
+            [0, 0, 0],
+            [0, 0, 0],
+            [0, 0, 0],
+            childFrameOrientation=list(object_orientation),
+            physicsClientId=client,
+        )
+        p.changeConstraint(
+            self.fixture, maxForce=settings.fixture_force_factor * mass * 9.81 + 1.0, physicsClientId=client
+        )
         self.mass = mass
         self.ray_bound = object_bound(p, client, self.obj)
         self.hand = SimHand(p, client, plan.wrist_position, plan.wrist_quaternion)
@@ -178,14 +203,25 @@ def _tracked(pos, orn, rng: np.random.Generator, settings: TrialSettings):
     return pos, orn
 
 
-def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialSettings, *,
-              rng: np.random.Generator, seed: int, object_orientation=None) -> TrialResult:
+def run_trial(
+    p,
+    client: int,
+    obj: ObjectSpec,
+    plan: GraspPlan,
+    settings: TrialSettings,
+    *,
+    rng: np.random.Generator,
+    seed: int,
+    object_orientation=None,
+) -> TrialResult:
     """Run one trial in ``client`` and return its frames and episode fields.
 
     The object's centre of mass is at the origin, turned by ``object_orientation`` (a lying box;
     default: the plan's).
     """
-    sim = _Sim(p, client, obj, plan, settings, plan.object_orientation if object_orientation is None else object_orientation)
+    sim = _Sim(
+        p, client, obj, plan, settings, plan.object_orientation if object_orientation is None else object_orientation
+    )
     wrist = _approach_until_contact(sim, plan) if plan.approach_until_contact else _back_off(sim, plan)
     sensor_rng = rng if settings.sensor_noise else None
     tracker = settings.tracker_noise_m > 0 or settings.tracker_noise_deg > 0
@@ -198,8 +234,9 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
         if tracker:
             pos, orn = _tracked(pos, orn, rng, settings)
         return {
-            "tactile": sim.hand.sense(sim.obj, settings.tactile, sensor_rng, object_mask=OBJECT_GROUP,
-                                      bound=sim.ray_bound, felt=felt),
+            "tactile": sim.hand.sense(
+                sim.obj, settings.tactile, sensor_rng, object_mask=OBJECT_GROUP, bound=sim.ray_bound, felt=felt
+            ),
             "state": sim.hand.joint_angles(),
             "wrist_pose": sim.hand.wrist_pose(),
             "object_pose": np.concatenate([pos, orn]),
@@ -239,8 +276,11 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
     free_height = _free_height(sim, points, wrist) if settings.outcome.handover_free_m > 0 else np.inf
     manipulations: dict[str, bool] = {}  # which task manipulations held, filled by a "tasks" outcome test
     lift_poses: dict = {}
-    stage, drift, rotation = (_outcome(sim, plan, wrist, settings.outcome, manipulations, lift_poses) if contact
-                              else ("reached", np.inf, np.inf))
+    stage, drift, rotation = (
+        _outcome(sim, plan, wrist, settings.outcome, manipulations, lift_poses)
+        if contact
+        else ("reached", np.inf, np.inf)
+    )
     if lift_poses and tracker:  # as the tracker saw them; a generator of its own leaves the trial's stream alone
         noise = np.random.default_rng([seed, 1])
         for key in ("object_before", "object_after"):
@@ -261,8 +301,11 @@ def run_trial(p, client: int, obj: ObjectSpec, plan: GraspPlan, settings: TrialS
         drift_m=float(min(drift, 1e3)),
         rotation_rad=float(min(rotation, 1e3)),
         quality=np.where(np.isfinite(quality), quality, 1e3).astype(np.float32),
-        task_labels=(task_labels(manipulations, plan, obj.object_class, settings.outcome, free_height)
-                     if settings.outcome.kind == "tasks" else np.full(3, -1, np.int8)),
+        task_labels=(
+            task_labels(manipulations, plan, obj.object_class, settings.outcome, free_height)
+            if settings.outcome.kind == "tasks"
+            else np.full(3, -1, np.int8)
+        ),
     )
     return TrialResult(frames, meta, analytic_stable, contact, felt, lift_poses)
 
@@ -276,8 +319,13 @@ def _free_height(sim: _Sim, points: np.ndarray, wrist: np.ndarray) -> float:
     return float(max(z.max() - covered.max(), covered.min() - z.min(), 0.0))
 
 
-def task_labels(held: dict[str, bool], plan: GraspPlan, object_class: str = "", test: OutcomeTest | None = None,
-                free_height: float = np.inf) -> np.ndarray:
+def task_labels(
+    held: dict[str, bool],
+    plan: GraspPlan,
+    object_class: str = "",
+    test: OutcomeTest | None = None,
+    free_height: float = np.inf,
+) -> np.ndarray:
     """(hand-over, pouring, dishwashing) from the manipulations held and the geometric constraints.
 
     The top is free when the grasp does not come from above the object (its own up, turned by the
@@ -289,9 +337,14 @@ def task_labels(held: dict[str, bool], plan: GraspPlan, object_class: str = "", 
     up = quat.rotate(np.asarray(plan.object_orientation, float), np.array([0.0, 0.0, 1.0]))
     top_free = approach @ up > -np.sqrt(0.5)  # not approaching from above the object's top
     dishwasher = not test.dishwashing_classes or object_class in test.dishwashing_classes
-    return np.array([held.get("Tr", False) and free_height >= test.handover_free_m,
-                     held.get("R90", False) and top_free,
-                     held.get("R180", False) and top_free and dishwasher], np.int8)
+    return np.array(
+        [
+            held.get("Tr", False) and free_height >= test.handover_free_m,
+            held.get("R90", False) and top_free,
+            held.get("R180", False) and top_free and dishwasher,
+        ],
+        np.int8,
+    )
 
 
 STAGES_IN_ORDER = ("reached", "lifted", "transported", "rotated", "pushed")
@@ -302,8 +355,14 @@ def _label(stage: str, test: OutcomeTest) -> str:
     return "stable" if STAGES_IN_ORDER.index(stage) >= STAGES_IN_ORDER.index(needed) else "unstable"
 
 
-def _outcome(sim: _Sim, plan: GraspPlan, wrist: np.ndarray, test: OutcomeTest,
-             manipulations: dict[str, bool] | None = None, lift_poses: dict | None = None) -> tuple[str, float, float]:
+def _outcome(
+    sim: _Sim,
+    plan: GraspPlan,
+    wrist: np.ndarray,
+    test: OutcomeTest,
+    manipulations: dict[str, bool] | None = None,
+    lift_poses: dict | None = None,
+) -> tuple[str, float, float]:
     """Run the outcome test; returns the highest stage held and the worst drift and rotation.
 
     A ``"tasks"`` test also records in ``manipulations`` which of Tr, R90 and R180 held; every test
@@ -377,8 +436,9 @@ def _outcome(sim: _Sim, plan: GraspPlan, wrist: np.ndarray, test: OutcomeTest,
     direction = np.cross(axis, [0.0, 0.0, 1.0]) if abs(axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
     direction /= np.linalg.norm(direction)
     for _ in range(int(0.2 / dt)):
-        p.applyExternalForce(sim.obj, -1, (direction * test.push_n).tolist(), sim.object_pose()[0], p.WORLD_FRAME,
-                             physicsClientId=c)
+        p.applyExternalForce(
+            sim.obj, -1, (direction * test.push_n).tolist(), sim.object_pose()[0], p.WORLD_FRAME, physicsClientId=c
+        )
         sim.step()
     sim.step(int(0.15 / dt))
     return ("pushed" if held() else "rotated"), *worst

@@ -29,8 +29,14 @@ from typing import Any
 from lerobot.teleoperators.config import TeleoperatorConfig
 from lerobot.teleoperators.teleoperator import Teleoperator
 
-MOTION = {"w": ("delta_x", 1), "s": ("delta_x", -1), "a": ("delta_y", 1), "d": ("delta_y", -1),
-          "r": ("delta_z", 1), "f": ("delta_z", -1)}
+MOTION = {
+    "w": ("delta_x", 1),
+    "s": ("delta_x", -1),
+    "a": ("delta_y", 1),
+    "d": ("delta_y", -1),
+    "r": ("delta_z", 1),
+    "f": ("delta_z", -1),
+}
 GRIPPER = {"c": 0.0, "o": 2.0}
 
 

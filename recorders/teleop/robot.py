@@ -113,7 +113,9 @@ class GraspRigRobot(Robot):
             target = self.wrist.copy()
             target[:3] += np.clip(delta, -1, 1) * self.config.step_m
             lo, hi = self.rig.limits().workspace
-            if np.all(target[:3] >= lo) and np.all(target[:3] <= hi):  # past the edge the wrist stays, as an arm's limits hold it
+            if np.all(target[:3] >= lo) and np.all(
+                target[:3] <= hi
+            ):  # past the edge the wrist stays, as an arm's limits hold it
                 self.rig.send({"wrist": target.tolist()})
                 self.wrist = target
                 sent |= dict(zip(("delta_x", "delta_y", "delta_z"), delta.tolist()))

@@ -29,8 +29,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from graspbench.errors import GraspbenchError
 from graspbench.data.writer import EpisodeMeta, GraspDatasetWriter
+from graspbench.errors import GraspbenchError
 from recorders.pybullet_rig import quat
 from recorders.rig import CommandError, RigError
 
@@ -171,10 +171,21 @@ class OperatorSession:
             size = 1.0
         first = frames[0]
         approach = quat.rotate(np.asarray(first.wrist_pose[3:], float), np.array([0.0, 0.0, 1.0]))
-        return EpisodeMeta(object_id=obj, object_class=name, object_scale=size, strategy="teleop",
-                           level=3, preshape=np.asarray(first.joints, np.float32), approach=approach,
-                           rig=self.config.rig_name, seed=0, label=label, stage=stage,
-                           drift_m=float(result.get("drift_m", np.nan)), rotation_rad=float(result.get("rotation_rad", np.nan)))
+        return EpisodeMeta(
+            object_id=obj,
+            object_class=name,
+            object_scale=size,
+            strategy="teleop",
+            level=3,
+            preshape=np.asarray(first.joints, np.float32),
+            approach=approach,
+            rig=self.config.rig_name,
+            seed=0,
+            label=label,
+            stage=stage,
+            drift_m=float(result.get("drift_m", np.nan)),
+            rotation_rad=float(result.get("rotation_rad", np.nan)),
+        )
 
     # --- what survives -------------------------------------------------------------------------
     def _resumed(self) -> list[tuple[str, str]]:
@@ -200,10 +211,20 @@ class OperatorSession:
         frames, meta = trial
         n = len(list(self.trials.glob("*.npz")))
         _atomic_npz(self.trials / f"{n:05d}.streams", _stream_times(frames))  # first: the .npz marks the trial kept
-        rows = [{"tactile": f.tactile, "state": f.joints, "wrist_pose": f.wrist_pose, "object_pose": f.object_pose,
-                 "action": _action(f)} for f in frames]
-        _save(self.trials / f"{n:05d}.npz", SimpleNamespace(frames=rows, meta=meta, analytic_stable=False,
-                                                            contact=True, felt=[], lift_poses={}))
+        rows = [
+            {
+                "tactile": f.tactile,
+                "state": f.joints,
+                "wrist_pose": f.wrist_pose,
+                "object_pose": f.object_pose,
+                "action": _action(f),
+            }
+            for f in frames
+        ]
+        _save(
+            self.trials / f"{n:05d}.npz",
+            SimpleNamespace(frames=rows, meta=meta, analytic_stable=False, contact=True, felt=[], lift_poses={}),
+        )
         self.kept.append((meta.object_id, meta.label))
         self.message = f"kept: {meta.object_id} {meta.label} ({len(self.kept)} trials)"
 
@@ -219,10 +240,20 @@ class OperatorSession:
         new = Path(str(out) + ".new")
         shutil.rmtree(new, ignore_errors=True)
         hand = self.robot.rig.describe()
-        recorded = {"rig": self.config.rig_name, "teleoperated": True, "objects": list(self.config.objects),
-                    **self.config.extra}
-        with GraspDatasetWriter.create(new, hand, repo_id=f"local/{out.name}", recorded=recorded, fps=int(self.config.fps),
-                                       robot_type=f"graspbench_{self.config.rig_name}") as writer:
+        recorded = {
+            "rig": self.config.rig_name,
+            "teleoperated": True,
+            "objects": list(self.config.objects),
+            **self.config.extra,
+        }
+        with GraspDatasetWriter.create(
+            new,
+            hand,
+            repo_id=f"local/{out.name}",
+            recorded=recorded,
+            fps=int(self.config.fps),
+            robot_type=f"graspbench_{self.config.rig_name}",
+        ) as writer:
             for path in checkpoints:
                 frames, meta, _ = load_trial(path)
                 for frame in frames:
@@ -242,8 +273,10 @@ class OperatorSession:
 
         problems = [p for p in validate(target) if "only one class" not in p.message]
         if problems:
-            raise GraspbenchError(f"{target}: the session's dataset fails validation: {problems[0]}; "
-                                  f"the trials are still in {self.trials}")
+            raise GraspbenchError(
+                f"{target}: the session's dataset fails validation: {problems[0]}; "
+                f"the trials are still in {self.trials}"
+            )
         if out.exists():
             old = Path(str(out) + ".old")
             out.replace(old)
@@ -259,9 +292,12 @@ class OperatorSession:
     def _draw(self, frame, obj: str, phase: str) -> None:
         counts = self._counts()
         labels = [label for _, label in self.kept]
-        lines = [f"graspbench teleop | {self.config.rig_name} | trial on {obj} | phase: {phase}",
-                 f"kept {len(self.kept)}: stable {labels.count('stable')}, unstable {labels.count('unstable')} | "
-                 + ", ".join(f"{o} {counts.get(o, 0)}/{self.config.per_object}" for o in self.config.objects), ""]
+        lines = [
+            f"graspbench teleop | {self.config.rig_name} | trial on {obj} | phase: {phase}",
+            f"kept {len(self.kept)}: stable {labels.count('stable')}, unstable {labels.count('unstable')} | "
+            + ", ".join(f"{o} {counts.get(o, 0)}/{self.config.per_object}" for o in self.config.objects),
+            "",
+        ]
         pads = list(frame.tactile.items())
         rows = max(v.shape[0] for _, v in pads)
         lines.append("  ".join(f"{name[:12]:<{max(12, v.shape[1])}}" for name, v in pads))
@@ -269,8 +305,12 @@ class OperatorSession:
             cells = []
             for _, v in pads:
                 row = v[r] if r < v.shape[0] else np.zeros(v.shape[1])
-                cells.append("".join(SHADES[min(int(x / 250 * (len(SHADES) - 1) + 0.999), len(SHADES) - 1)] if x > 0.5
-                                     else " " for x in row).ljust(max(12, v.shape[1])))
+                cells.append(
+                    "".join(
+                        SHADES[min(int(x / 250 * (len(SHADES) - 1) + 0.999), len(SHADES) - 1)] if x > 0.5 else " "
+                        for x in row
+                    ).ljust(max(12, v.shape[1]))
+                )
             lines.append("  ".join(cells))
         lines += ["", self.message]
         self.screen(lines)
@@ -302,8 +342,11 @@ def _merged(out: Path, new: Path) -> Path:
 
     merged = Path(str(out) + ".merged")
     shutil.rmtree(merged, ignore_errors=True)
-    merge_datasets([LeRobotDataset(f"local/{out.name}", root=out), LeRobotDataset(f"local/{new.name}", root=new)],
-                   output_repo_id=f"local/{out.name}", output_dir=merged)
+    merge_datasets(
+        [LeRobotDataset(f"local/{out.name}", root=out), LeRobotDataset(f"local/{new.name}", root=new)],
+        output_repo_id=f"local/{out.name}",
+        output_dir=merged,
+    )
     return merged
 
 
@@ -318,11 +361,15 @@ def run_session(robot, teleop, config: SessionConfig, screen=None) -> Path | Non
     try:
         return OperatorSession(robot, teleop, config, screen).run()
     except RigError as exc:
-        raise GraspbenchError(f"{exc}; the trials kept so far are in {Path(str(config.out) + '.session')} "
-                              f"and the next session on {config.out} resumes from them") from None
+        raise GraspbenchError(
+            f"{exc}; the trials kept so far are in {Path(str(config.out) + '.session')} "
+            f"and the next session on {config.out} resumes from them"
+        ) from None
     except KeyboardInterrupt:
-        raise GraspbenchError(f"interrupted; the trials kept so far are in {Path(str(config.out) + '.session')} "
-                              f"and the next session on {config.out} resumes from them") from None
+        raise GraspbenchError(
+            f"interrupted; the trials kept so far are in {Path(str(config.out) + '.session')} "
+            f"and the next session on {config.out} resumes from them"
+        ) from None
     finally:
         teleop.disconnect()
         try:

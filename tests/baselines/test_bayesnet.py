@@ -67,7 +67,9 @@ def test_inference_matches_enumeration_of_the_joint(evidence):
 def synthetic(tmp_path_factory):
     """60 synthetic episodes, and the first 40 of them written as a dataset of their own."""
     base = tmp_path_factory.mktemp("bn")
-    return write_synthetic_dataset(base / "sixty", n_episodes=60, seed=4), write_synthetic_dataset(base / "forty", n_episodes=40, seed=4)
+    return write_synthetic_dataset(base / "sixty", n_episodes=60, seed=4), write_synthetic_dataset(
+        base / "forty", n_episodes=40, seed=4
+    )
 
 
 def test_partial_observation_marginalises_exactly_what_is_not_known_before_execution(synthetic):
@@ -105,8 +107,14 @@ def test_the_harness_scores_the_bn_on_full_and_partial_observation(synthetic):
     from graspbench.harness.tasks import Task
 
     ds, _ = synthetic
-    task = Task("bn-partial", 1, "synthetic", protocol={"kind": "holdout", "repeats": 3, "test_size": 0.2, "inner": 2},
-                partial_modalities=("object", "pose"), main_score="roc_auc")
+    task = Task(
+        "bn-partial",
+        1,
+        "synthetic",
+        protocol={"kind": "holdout", "repeats": 3, "test_size": 0.2, "inner": 2},
+        partial_modalities=("object", "pose"),
+        main_score="roc_auc",
+    )
     record = evaluate(BayesNetStability(), task, ds)
     assert record["failed"] == [] and record["run"]["partial_modalities"] == ["object", "pose"]
     partial = record["variant_summary"]["partial_observation"][""]["roc_auc"]["mean"]

@@ -18,8 +18,10 @@ from baselines.svm import SVMStability
 
 def test_klr_newton_matches_an_independent_scipy_fit():
     rng = np.random.default_rng(0)
-    X = np.concatenate([rng.normal(size=(60, 30)), rng.normal(0, 0.05, (60, 3)),
-                        rng.normal(size=(60, 4)), rng.uniform(0, 3, (60, 1))], axis=1)
+    X = np.concatenate(
+        [rng.normal(size=(60, 30)), rng.normal(0, 0.05, (60, 3)), rng.normal(size=(60, 4)), rng.uniform(0, 3, (60, 1))],
+        axis=1,
+    )
     X[:, 33:37] /= np.linalg.norm(X[:, 33:37], axis=1, keepdims=True)
     y = (X[:, 0] + X[:, 30] * 20 + rng.normal(0, 0.5, 60) > 0).astype(float)
     K = product_kernel(X, X, n_tactile=30, variant="tactile+pose", sigma_t=3.0, sigma_p=0.05, sigma_o=5.0, sigma_a=1.0)
@@ -30,20 +32,25 @@ def test_klr_newton_matches_an_independent_scipy_fit():
         f = K @ v
         return klr_objective(v, K, y, c), K @ (expit(f) - y) + 2 * c * K @ v
 
-    ref = minimize(fun, np.zeros(len(y)), jac=True, method="L-BFGS-B", options={"gtol": 1e-12, "ftol": 1e-15, "maxiter": 10000})
+    ref = minimize(
+        fun, np.zeros(len(y)), jac=True, method="L-BFGS-B", options={"gtol": 1e-12, "ftol": 1e-15, "maxiter": 10000}
+    )
     assert klr_objective(v, K, y, c) <= ref.fun + 1e-9
     np.testing.assert_allclose(expit(K @ v), expit(K @ ref.x), atol=1e-6)
 
 
 def test_klr_nystroem_approximates_the_exact_fit():
     rng = np.random.default_rng(1)
+
     def draw(n):  # two informative tactile columns, the rest silent
         return np.concatenate([rng.normal(size=(n, 2)), np.zeros((n, 36))], axis=1)
 
     X = draw(400)
     y = (X[:, 0] * X[:, 1] > 0).astype(int)  # XOR-like: not linear, needs the kernel
     exact = KernelLogisticRegression(variant="tactile", sigma_t=0.7, c=0.001).fit(X, y)
-    approx = KernelLogisticRegression(variant="tactile", sigma_t=0.7, c=0.001, nystroem_threshold=100, n_landmarks=200).fit(X, y)
+    approx = KernelLogisticRegression(
+        variant="tactile", sigma_t=0.7, c=0.001, nystroem_threshold=100, n_landmarks=200
+    ).fit(X, y)
     assert approx.landmarks_ is not None and exact.landmarks_ is None
     test = draw(300)
     truth = (test[:, 0] * test[:, 1] > 0).astype(int)
@@ -112,12 +119,20 @@ def test_svm_on_its_precomputed_gram_is_sklearns_rbf_svm(synthetic_root):
 
     ds = graspbench.load(synthetic_root)
     est = SVMStability(gamma=0.05, C=2.0).fit(ds[:24], ds.labels[:24])
-    ref = make_pipeline(MomentFeatures(), StandardScaler(), CalibratedClassifierCV(
-        SVC(kernel="rbf", gamma=0.05, C=2.0), method="sigmoid", ensemble=False,
-        cv=StratifiedKFold(3, shuffle=True, random_state=0))).fit(ds[:24], ds.labels[:24])
+    ref = make_pipeline(
+        MomentFeatures(),
+        StandardScaler(),
+        CalibratedClassifierCV(
+            SVC(kernel="rbf", gamma=0.05, C=2.0),
+            method="sigmoid",
+            ensemble=False,
+            cv=StratifiedKFold(3, shuffle=True, random_state=0),
+        ),
+    ).fit(ds[:24], ds.labels[:24])
     np.testing.assert_allclose(est.predict_proba(ds[24:]), ref.predict_proba(ds[24:]), atol=1e-7)
-    np.testing.assert_array_equal(est.predict(ds[24:]), ref.steps[-1][1].calibrated_classifiers_[0].estimator.predict(
-        ref[:-1].transform(ds[24:])))
+    np.testing.assert_array_equal(
+        est.predict(ds[24:]), ref.steps[-1][1].calibrated_classifiers_[0].estimator.predict(ref[:-1].transform(ds[24:]))
+    )
 
 
 @pytest.mark.parametrize("threshold", [10_000, 100])  # exact, then Nystroem

@@ -16,11 +16,15 @@ BASELINES = [n for n in available_predictors() if n in ("adaboost", "svm", "hmm"
 @pytest.fixture(scope="session")
 def cylinder(tmp_path_factory):
     """60 balanced side and top grasps on the cylinder: one object, as chapter 4's KLR is trained."""
-    return record_rig(tmp_path_factory, "cylinder-60", episodes=60, seed=5, objects=("cylinder",), strategies=("side", "top"))
+    return record_rig(
+        tmp_path_factory, "cylinder-60", episodes=60, seed=5, objects=("cylinder",), strategies=("side", "top")
+    )
 
 
 def _score(est, ds):
-    return cross_val_score(est, ds.restrict(est.modalities()), ds.labels, cv=StratifiedKFold(5, shuffle=True, random_state=0))
+    return cross_val_score(
+        est, ds.restrict(est.modalities()), ds.labels, cv=StratifiedKFold(5, shuffle=True, random_state=0)
+    )
 
 
 # KLR's pose kernel compares object-relative hand poses, which mean something per object: on the

@@ -16,7 +16,11 @@ def test_the_two_loops_reject_before_and_after_execution():
     full = np.array([0.9, 0.3, 0.6, 0.9])
     # 0: rejected before execution; 1: executed, rejected after closing; 2: accepted by both
     assert adapt(partial, full) == {"lifted": 2, "rejected_partial": 1, "rejected_full": 1}
-    assert adapt(np.array([0.1, 0.2]), np.array([0.9, 0.9])) == {"lifted": None, "rejected_partial": 2, "rejected_full": 0}
+    assert adapt(np.array([0.1, 0.2]), np.array([0.9, 0.9])) == {
+        "lifted": None,
+        "rejected_partial": 2,
+        "rejected_full": 0,
+    }
 
 
 def test_adaptation_runs_on_recorded_scenes(tmp_path):
@@ -33,5 +37,7 @@ def test_adaptation_runs_on_recorded_scenes(tmp_path):
     assert s["scenes_with_no_accepted_grasp"] == s["scenes"] - len(lifted)
     assert all(r["rejected_partial"] + r["rejected_full"] == r["lifted"] for r in lifted)
     assert 0 <= s["first_hypothesis_success_rate"] <= 1 and s["target"] == "label"
-    with pytest.raises(SystemExit, match="pouring label takes fewer than two values"):  # synthetic data has no task labels
+    with pytest.raises(
+        SystemExit, match="pouring label takes fewer than two values"
+    ):  # synthetic data has no task labels
         run(train, scene_data, per_scene=2, target="pouring")

@@ -15,8 +15,15 @@ def test_the_replay_counts_what_each_policy_does():
     p = [[0.9, 0.2, 0.7], [0.1, 0.3, 0.2]]
     holds = [[False, False, True], [True, False, True]]
     assert closed_loop.replay(p, holds, threshold=None).to_dict() == {
-        "scenes": 2, "attempts": 4, "lifts": 4, "drops": 2, "successes": 2,
-        "drops_per_100_lifts": 50.0, "attempts_per_success": 2.0, "unsolved": 0}
+        "scenes": 2,
+        "attempts": 4,
+        "lifts": 4,
+        "drops": 2,
+        "successes": 2,
+        "drops_per_100_lifts": 50.0,
+        "attempts_per_success": 2.0,
+        "unsolved": 0,
+    }
     gated = closed_loop.replay(p, holds, threshold=0.5)  # lifts 0.9 (drops) and 0.7; nothing in scene 2
     assert (gated.lifts, gated.drops, gated.successes, gated.attempts, gated.unsolved) == (2, 1, 1, 6, 1)
     oracle = closed_loop.replay(p, holds, threshold=None, oracle=True)
@@ -27,8 +34,31 @@ def test_gating_with_a_trained_baseline_drops_fewer_objects_than_open_loop(mixed
     from graspbench.cli.main import main
 
     out = tmp_path / "operate"  # scenes with seed 1000: trials the training recording (seed 11) never ran
-    assert main(["operate", "--rig", "pybullet", "--predictor", "svm", "--train", str(mixed.root), "--scenes", "20",
-                 "--max-attempts", "3", "--seed", "1000", "--workers", "2", "--out", str(out), "--no-progress"]) == 0
+    assert (
+        main(
+            [
+                "operate",
+                "--rig",
+                "pybullet",
+                "--predictor",
+                "svm",
+                "--train",
+                str(mixed.root),
+                "--scenes",
+                "20",
+                "--max-attempts",
+                "3",
+                "--seed",
+                "1000",
+                "--workers",
+                "2",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     result = json.loads((out / "closed_loop.json").read_text())
     open_loop, gated, oracle = (result["policies"][k] for k in ("open loop", "svm gating", "oracle"))
     assert result["n_scenes"] >= 15 and open_loop["drops"] > 0  # each object instance's grasps cut into scenes of 3

@@ -5,15 +5,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from experiments.reproduce import figures, report
+from experiments.reproduce.findings import (
+    estimate,
+    finding_analytic,
+    finding_pose_noise,
+    finding_pose_touch,
+    noise_variant,
+)
+from experiments.reproduce.plan import OBJECTS, POSE_NOISE
 from graspbench.data.analytic import analytic_labels
 from graspbench.harness.evaluate import evaluate
 from graspbench.harness.statistics import HELD, INCONCLUSIVE, NOT_HELD, combine, wilson
-from graspbench.predictors.registry import make_predictor
-from experiments.reproduce import figures, report
-from experiments.reproduce.findings import (estimate, finding_analytic, finding_pose_noise, finding_pose_touch,
-                                           noise_variant)
-from experiments.reproduce.plan import OBJECTS, POSE_NOISE
 from graspbench.harness.tasks import Task
+from graspbench.predictors.registry import make_predictor
 
 pytest.importorskip("pybullet")
 
@@ -21,13 +26,24 @@ pytest.importorskip("pybullet")
 @pytest.fixture(scope="module")
 def klr_records(mixed, tmp_path_factory):
     """KLR on touch, pose and both over the whole recording, with pose noise, reused for every object."""
-    task = Task("pose-touch-mixed", 1, mixed.root.name, {}, ("tactile", "pose", "joints", "sequence"),
-                {"kind": "rdcv", "repeats": 2, "outer": 5, "inner": 3})
+    task = Task(
+        "pose-touch-mixed",
+        1,
+        mixed.root.name,
+        {},
+        ("tactile", "pose", "joints", "sequence"),
+        {"kind": "rdcv", "repeats": 2, "outer": 5, "inner": 3},
+    )
     store = tmp_path_factory.mktemp("splits")
     records = {}
     for variant in ("tactile", "pose", "tactile+pose"):
-        r = evaluate(make_predictor("klr", variant=variant), task, mixed, split_store=store,
-                     pose_noise=list(POSE_NOISE) if variant != "tactile" else None)
+        r = evaluate(
+            make_predictor("klr", variant=variant),
+            task,
+            mixed,
+            split_store=store,
+            pose_noise=list(POSE_NOISE) if variant != "tactile" else None,
+        )
         for o in OBJECTS:
             records[f"sim-pose-touch-{o}-klr-{variant}"] = r
     return records
@@ -66,15 +82,26 @@ def test_table_3_11s_rate_is_counted_from_the_recorded_quality(mixed):
 
 def test_the_report_carries_every_verdict_and_its_figures(klr_records, mixed, tmp_path):
     findings = [finding_pose_touch(klr_records), finding_pose_noise(klr_records), finding_analytic(mixed)]
-    meta = {"scale": "test", "command": "graspbench reproduce thesis", "date": "today", "version": "0", "git": "abc",
-            "machine": "here", "datasets": [mixed.root.name], "wall_min": 0.1}
+    meta = {
+        "scale": "test",
+        "command": "graspbench reproduce thesis",
+        "date": "today",
+        "version": "0",
+        "git": "abc",
+        "machine": "here",
+        "datasets": [mixed.root.name],
+        "wall_min": 0.1,
+    }
     path = report.write(findings, [], {}, meta, tmp_path)
     text = path.read_text()
     for f in findings:
         assert f"## {f.title} — {report.MARK[f.verdict]}" in text and f"[{f.title}](#{f.id})" in text
     assert (tmp_path / "findings.json").stat().st_size > 0
-    for png in (figures.pose_touch(klr_records, tmp_path), figures.roc(klr_records, tmp_path),
-                figures.pose_noise(klr_records, tmp_path)):
+    for png in (
+        figures.pose_touch(klr_records, tmp_path),
+        figures.roc(klr_records, tmp_path),
+        figures.pose_noise(klr_records, tmp_path),
+    ):
         assert png.stat().st_size > 10_000 and f"]({png.name})" in text
 
 
@@ -90,8 +117,11 @@ def test_one_record_at_every_level_claims_no_trend(mixed, tmp_path):
     rdcv = {"kind": "rdcv", "repeats": 2, "outer": 5, "inner": 3}
     one = {p: _on_mixed(mixed, tmp_path, p, rdcv) for p in ("svm", "adaboost")}
     nodes = [t.removeprefix("graspbench/").removesuffix("-v1") for tids in hierarchy_tasks().values() for t in tids]
-    same = {f"{n}-{p}": one[p] for n in nodes + ["sim-known-object", "sim-unknown-object", "sim-natural-object",
-                                                 "sim-primitive-to-natural"] for p in one}
+    same = {
+        f"{n}-{p}": one[p]
+        for n in nodes + ["sim-known-object", "sim-unknown-object", "sim-natural-object", "sim-primitive-to-natural"]
+        for p in one
+    }
     for f in (finding_hierarchy(same), finding_known_unknown(same)):
         assert f.verdict == INCONCLUSIVE, f.statistic  # Δ = 0 everywhere: neither held nor reversed
     same.update({"sim-hierarchy-L1-hmm-lr": one["svm"], "sim-hierarchy-L1-hmm-erg": one["svm"]})
@@ -104,9 +134,11 @@ def test_table_5_2s_comparison_pairs_the_bn_and_klr_hold_outs(mixed, tmp_path):
 
     holdout = {"kind": "holdout", "repeats": 2, "test_size": 0.25, "inner": 3}
     mods, partial = ("object", "pose", "joints", "tactile"), ("object", "pose")
-    runs = {"bn": _on_mixed(mixed, tmp_path, "bn", holdout, mods, partial),
-            "klr-full": _on_mixed(mixed, tmp_path, "klr", holdout, mods, partial),
-            "klr-partial": _on_mixed(mixed, tmp_path, "klr", holdout, mods, partial, variant="pose")}
+    runs = {
+        "bn": _on_mixed(mixed, tmp_path, "bn", holdout, mods, partial),
+        "klr-full": _on_mixed(mixed, tmp_path, "klr", holdout, mods, partial),
+        "klr-partial": _on_mixed(mixed, tmp_path, "klr", holdout, mods, partial, variant="pose"),
+    }
     for r in runs.values():
         r["task"]["target"] = "hand_over"  # the thesis row it is printed next to
     f = finding_partial({f"{name}-{k}": r for name in CHAPTER5_TASKS for k, r in runs.items()})

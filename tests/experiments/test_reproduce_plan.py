@@ -4,11 +4,11 @@ import shlex
 
 import pytest
 
+from experiments.reproduce.plan import SCALES, hierarchy_tasks, thesis_runs
 from graspbench.cli.main import build_parser, main
 from graspbench.errors import TaskError
-from graspbench.predictors.registry import available_predictors
-from experiments.reproduce.plan import SCALES, hierarchy_tasks, thesis_runs
 from graspbench.harness.tasks import TASKS
+from graspbench.predictors.registry import available_predictors
 
 
 @pytest.mark.parametrize("scale", SCALES)
@@ -31,8 +31,12 @@ def test_the_small_scale_runs_a_prefix_of_the_full_scales_repeats():
     for key, r in small.items():
         assert (r.repeats is None) == (full[key].repeats is None)
         assert r.repeats is None or r.repeats <= full[key].repeats
-        assert (r.task, r.predictor, r.params, r.pose_noise) == (full[key].task, full[key].predictor,
-                                                                full[key].params, full[key].pose_noise)
+        assert (r.task, r.predictor, r.params, r.pose_noise) == (
+            full[key].task,
+            full[key].predictor,
+            full[key].params,
+            full[key].pose_noise,
+        )
     every_node = [t for tids in hierarchy_tasks().values() for t in tids]
     assert len(every_node) == 14
     assert {r.task for r in full.values() if r.predictor == "hmm"} >= set(every_node)  # table 3.9 at full scale
@@ -53,7 +57,9 @@ def test_runs_compared_fold_by_fold_have_the_same_repeats(scale):
         assert runs[f"{name}-bn"].repeats == runs[f"{name}-klr-full"].repeats == runs[f"{name}-klr-partial"].repeats
     for o in ("box", "bottle"):
         assert len({runs[f"sim-pose-touch-{o}-klr-{v}"].repeats for v in ("tactile", "pose", "tactile+pose")}) == 1
-    assert runs["sim-hierarchy-L3-cylinder-side-hmm-lr"].repeats == runs["sim-hierarchy-L3-cylinder-side-hmm-erg"].repeats
+    assert (
+        runs["sim-hierarchy-L3-cylinder-side-hmm-lr"].repeats == runs["sim-hierarchy-L3-cylinder-side-hmm-erg"].repeats
+    )
 
 
 def test_an_out_that_is_a_file_is_refused_before_anything_runs(tmp_path, capsys):

@@ -19,8 +19,9 @@ def test_the_track_writes_a_train_by_test_table_and_its_figure(tmp_path):
     record("pybullet", data, episodes=20, seed=9, progress=False, recipe="sim-hierarchy-v1", workers=2)
     tasks = shift_tasks(["thesis", "coarse"], repeats=1, outer=3, inner=2)
     assert [t.sensor_shift.train for t in tasks] == ["thesis", "coarse", "randomised"]
-    table_md = run(data=graspbench.load(data), out=tmp_path / "out", jobs=1, predictors=("svm-raw",), tasks=tasks,
-                   progress=False)
+    table_md = run(
+        data=graspbench.load(data), out=tmp_path / "out", jobs=1, predictors=("svm-raw",), tasks=tasks, progress=False
+    )
     table = json.loads((tmp_path / "out" / "table.json").read_text())
     acc = table["accuracy"]["svm-raw"]
     assert set(acc) == {"thesis", "coarse", "randomised"} and all(set(acc[a]) >= {"thesis", "coarse"} for a in acc)

@@ -13,16 +13,24 @@ from pathlib import Path
 
 import pytest
 
+from graspbench.harness.tasks import Task
 from leaderboard.site import build_site, records_in
 from leaderboard.submit import submit
-from graspbench.harness.tasks import Task
 
 ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
-TINY = Task("tiny-board", 1, "synthetic", protocol={"kind": "rdcv", "repeats": 2, "outer": 3, "inner": 2}, seed=0,
-            description="two repeats of 3 x 2 folds on the synthetic test dataset")
+TINY = Task(
+    "tiny-board",
+    1,
+    "synthetic",
+    protocol={"kind": "rdcv", "repeats": 2, "outer": 3, "inner": 2},
+    seed=0,
+    description="two repeats of 3 x 2 folds on the synthetic test dataset",
+)
 
-pytestmark = pytest.mark.skipif(not (CHROMIUM and DRIVER), reason="needs chromium and chromedriver (./dev installs them)")
+pytestmark = pytest.mark.skipif(
+    not (CHROMIUM and DRIVER), reason="needs chromium and chromedriver (./dev installs them)"
+)
 
 
 @pytest.fixture(scope="module")
@@ -41,9 +49,18 @@ def browser(tmp_path_factory):
 
     options = webdriver.ChromeOptions()
     options.binary_location = CHROMIUM
-    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                 f"--user-data-dir={tmp_path_factory.mktemp('chromium')}", "--window-size=1400,1000"):
+    for flag in (
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={tmp_path_factory.mktemp('chromium')}",
+        "--window-size=1400,1000",
+    ):
         options.add_argument(flag)
     driver = webdriver.Chrome(service=Service(DRIVER), options=options)
     yield driver
@@ -51,8 +68,10 @@ def browser(tmp_path_factory):
 
 
 def _column(driver, table, col):
-    return [row.find_elements("tag name", "td")[col].get_attribute("data-sort")
-            for row in table.find_elements("css selector", "tbody tr")]
+    return [
+        row.find_elements("tag name", "td")[col].get_attribute("data-sort")
+        for row in table.find_elements("css selector", "tbody tr")
+    ]
 
 
 def test_the_page_sorts_opens_an_entry_and_shows_its_plots(site, browser):

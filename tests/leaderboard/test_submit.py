@@ -5,8 +5,8 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
-import shutil
 import re
+import shutil
 import textwrap
 from pathlib import Path
 
@@ -14,17 +14,23 @@ import pytest
 
 from graspbench.errors import SubmissionError
 from graspbench.harness.results import load, save
-from leaderboard.sandbox import isolation
-from leaderboard.submit import submit
 from graspbench.harness.tasks import Task
-from leaderboard.signing import sign
 from leaderboard.audit import verify_leaderboard
+from leaderboard.sandbox import isolation
+from leaderboard.signing import sign
+from leaderboard.submit import submit
 from tests.conftest import tree_digest
 from tests.graspbench.hub.loopback_server import LoopbackServer
 
 ROOT = Path(__file__).resolve().parents[2]
-TINY = Task("tiny-submission", 1, "synthetic", protocol={"kind": "rdcv", "repeats": 2, "outer": 3, "inner": 2}, seed=0,
-            description="two repeats of 3 x 2 folds on the synthetic test dataset")
+TINY = Task(
+    "tiny-submission",
+    1,
+    "synthetic",
+    protocol={"kind": "rdcv", "repeats": 2, "outer": 3, "inner": 2},
+    seed=0,
+    description="two repeats of 3 x 2 folds on the synthetic test dataset",
+)
 ISOLATED = isolation()["network"].startswith("none")
 
 
@@ -37,7 +43,8 @@ def _faulty(tmp_path: Path, kind: str, body: str) -> str:
     """A submission that behaves like the example except, on the benchmark's data (not on
     check_predictor's small dataset), in its fit."""
     path = tmp_path / f"faulty_{kind}.py"
-    path.write_text(textwrap.dedent(f'''
+    path.write_text(
+        textwrap.dedent(f"""
         import sys
         sys.path.insert(0, {str(ROOT / "examples")!r})
         from total_pressure import TotalPressure
@@ -49,17 +56,27 @@ def _faulty(tmp_path: Path, kind: str, body: str) -> str:
 
             def fit(self, X, y):
                 if "graspbench-check" not in str(X.root):
-        ''') + textwrap.indent(textwrap.dedent(body), " " * 12) + "        return super().fit(X, y)\n")
+        """)
+        + textwrap.indent(textwrap.dedent(body), " " * 12)
+        + "        return super().fit(X, y)\n"
+    )
     return f"{path}:Faulty"
 
 
 FAULTS = {
     "raise": ('raise RuntimeError("the submission broke")\n', "folds failed .*RuntimeError: the submission broke", {}),
     "hang": ("import time; time.sleep(3600)\n", "exceeded the wall-clock limit of 25 s", {"time_limit": 25}),
-    "memory": ("import numpy as np; hog = [np.ones(50_000_000) for _ in range(20)]\n",
-               "exceeded the memory limit of 3000 MB", {"memory_limit_mb": 3000}),
-    "fork": ("import subprocess; kids = [subprocess.Popen(['sleep', '60']) for _ in range(80)]; import time; time.sleep(60)\n",
-             "started more than 64 processes", {}),
+    "memory": (
+        "import numpy as np; hog = [np.ones(50_000_000) for _ in range(20)]\n",
+        "exceeded the memory limit of 3000 MB",
+        {"memory_limit_mb": 3000},
+    ),
+    "fork": (
+        "import subprocess; kids = [subprocess.Popen(['sleep', '60']) for _ in range(80)]; "
+        "import time; time.sleep(60)\n",
+        "started more than 64 processes",
+        {},
+    ),
 }
 
 
@@ -70,7 +87,9 @@ def test_a_faulty_submission_ends_cleanly_and_changes_nothing(kind, synthetic_ro
     board.mkdir()
     before, data_before = tree_digest(board), tree_digest(synthetic_root)
     with pytest.raises(SubmissionError, match=message):
-        submit(_faulty(tmp_path, kind, body), [TINY], data=synthetic_root, leaderboard=board, split_store=store, **limits)
+        submit(
+            _faulty(tmp_path, kind, body), [TINY], data=synthetic_root, leaderboard=board, split_store=store, **limits
+        )
     assert tree_digest(board) == before and tree_digest(synthetic_root) == data_before
 
 
@@ -79,8 +98,13 @@ def test_a_submission_cannot_reach_the_network(synthetic_root, store, tmp_path):
     with LoopbackServer() as server:
         body = f'import urllib.request; urllib.request.urlopen("{server.url}/leak", timeout=5)\n'
         with pytest.raises(SubmissionError, match="folds failed .*(unreachable|refused)"):
-            submit(_faulty(tmp_path, "network", body), [TINY], data=synthetic_root, leaderboard=tmp_path / "board",
-                   split_store=store)
+            submit(
+                _faulty(tmp_path, "network", body),
+                [TINY],
+                data=synthetic_root,
+                leaderboard=tmp_path / "board",
+                split_store=store,
+            )
     assert server.log == []
 
 
@@ -100,8 +124,13 @@ def test_a_submission_cannot_write_to_the_data_or_the_leaderboard(synthetic_root
 @pytest.fixture(scope="module")
 def board(synthetic_root, store, tmp_path_factory):
     board = tmp_path_factory.mktemp("board")
-    (path,) = submit(f"{ROOT / 'examples' / 'total_pressure.py'}:TotalPressure", [TINY], data=synthetic_root,
-                     leaderboard=board, split_store=store)
+    (path,) = submit(
+        f"{ROOT / 'examples' / 'total_pressure.py'}:TotalPressure",
+        [TINY],
+        data=synthetic_root,
+        leaderboard=board,
+        split_store=store,
+    )
     return board, path
 
 
@@ -151,7 +180,9 @@ def test_a_record_of_another_task_version_is_caught(board, tmp_path):
         r["verification"] = sign(r)["verification"]  # digests re-forged: the task definition still disagrees
 
     problems = _tampered(board, tmp_path, edit)
-    assert any("task graspbench/tiny-submission-v1 differs from its current definition in protocol" in p for p in problems)
+    assert any(
+        "task graspbench/tiny-submission-v1 differs from its current definition in protocol" in p for p in problems
+    )
 
 
 def test_a_record_of_another_dataset_is_caught(board, tmp_path):
@@ -173,7 +204,13 @@ def test_a_newcomer_writes_a_predictor_from_the_readme_and_it_is_ranked(syntheti
     code = readme.split("<!-- submitter-guide-example -->", 1)[1].split("```python", 1)[1].split("```", 1)[0]
     (tmp_path / "my_predictor.py").write_text(code)
     board = tmp_path / "board"
-    submit(f"{tmp_path / 'my_predictor.py'}:MeanPressure", [TINY], data=synthetic_root, leaderboard=board, split_store=store)
+    submit(
+        f"{tmp_path / 'my_predictor.py'}:MeanPressure",
+        [TINY],
+        data=synthetic_root,
+        leaderboard=board,
+        split_store=store,
+    )
     submit("adaboost", [TINY], data=synthetic_root, leaderboard=board, split_store=store)
     index = build_site(records_in(board / "records"), tmp_path / "site").read_text()
     assert "my-mean-pressure 0.1" in index and "adaboost" in index
@@ -184,8 +221,12 @@ def test_a_newcomer_writes_a_predictor_from_the_readme_and_it_is_ranked(syntheti
 
 def test_a_submission_without_authors_or_licence_is_refused(synthetic_root, store, tmp_path):
     path = tmp_path / "anonymous.py"
-    path.write_text((ROOT / "examples" / "total_pressure.py").read_text()
-                    .replace('authors=("graspbench developers",),', "").replace('license="Apache-2.0",', ""))
+    path.write_text(
+        (ROOT / "examples" / "total_pressure.py")
+        .read_text()
+        .replace('authors=("graspbench developers",),', "")
+        .replace('license="Apache-2.0",', "")
+    )
     with pytest.raises(SubmissionError, match="incomplete card: card.authors is empty; card.license is empty"):
         submit(f"{path}:TotalPressure", [TINY], data=synthetic_root, leaderboard=tmp_path / "board", split_store=store)
     assert not (tmp_path / "board" / "records").exists()

@@ -76,20 +76,26 @@ def test_a_client_without_the_token_is_refused_before_it_can_command(bridge):
         Bridge(_rig("pybullet", 100), token="")
 
 
-@pytest.mark.parametrize("command, message", [
-    ({"wrist": [2.0, 0, 0, 0, 0, 0, 1]}, "outside the workspace"),
-    ({"wrist": [0, 0, 0, 0, 0, 0, 0]}, "is not a rotation"),
-    ({"preshape": 2.5}, "outside the joint's limits"),
-    ({"close": [9.0] * 6}, "torques"),
-    ({"close": [0.1] * 5}, "expected 6 finite numbers"),
-    ({"wrist": [float("nan")] * 7}, "finite"),
-    ({"fly": 1}, "unknown command 'fly'"),
-    ("close", "one-key dict"),
-])
+@pytest.mark.parametrize(
+    "command, message",
+    [
+        ({"wrist": [2.0, 0, 0, 0, 0, 0, 1]}, "outside the workspace"),
+        ({"wrist": [0, 0, 0, 0, 0, 0, 0]}, "is not a rotation"),
+        ({"preshape": 2.5}, "outside the joint's limits"),
+        ({"close": [9.0] * 6}, "torques"),
+        ({"close": [0.1] * 5}, "expected 6 finite numbers"),
+        ({"wrist": [float("nan")] * 7}, "finite"),
+        ({"fly": 1}, "unknown command 'fly'"),
+        ("close", "one-key dict"),
+    ],
+)
 def test_the_bridge_refuses_malformed_and_out_of_range_commands(bridge, command, message):
     with _raw_session(bridge) as sock:  # straight to the wire: the client's own check is bypassed
-        commanded = lambda: (bridge.rig.wrist.tolist(), bridge.rig.sim.hand.preshape_angle,  # noqa: E731
-                             bridge.rig.sim.hand.torques.tolist())
+        commanded = lambda: (
+            bridge.rig.wrist.tolist(),
+            bridge.rig.sim.hand.preshape_angle,  # noqa: E731
+            bridge.rig.sim.hand.torques.tolist(),
+        )
         before = commanded()
         wire.send(sock, {"op": "command", "id": 7, "command": command})
         answer = wire.receive(sock)

@@ -8,13 +8,13 @@ import pytest
 pybullet = pytest.importorskip("pybullet")
 
 from graspbench.data.hand import sdh_hand  # noqa: E402
+from graspbench.sensing.tactile_model import TactileModel  # noqa: E402
+from recorders.pybullet_rig.grasp_plan import PALM_TOP, GraspPlan, palm_frame, support  # noqa: E402
+from recorders.pybullet_rig.grasp_plan import quat_from_matrix as _quat_from_matrix  # noqa: E402
 from recorders.pybullet_rig.objects import THESIS_REAL_SHAPES, THESIS_SIMULATED, thesis_object  # noqa: E402
 from recorders.pybullet_rig.recipes import get_recipe  # noqa: E402
 from recorders.pybullet_rig.recorder import simulate  # noqa: E402
 from recorders.pybullet_rig.sim_hand import ASSET, SimHand, hand_description  # noqa: E402
-from recorders.pybullet_rig.grasp_plan import PALM_TOP, GraspPlan, palm_frame, support  # noqa: E402
-from recorders.pybullet_rig.grasp_plan import quat_from_matrix as _quat_from_matrix  # noqa: E402
-from graspbench.sensing.tactile_model import TactileModel  # noqa: E402
 from recorders.pybullet_rig.trial import OBJECT_GROUP, TrialSettings, run_trial  # noqa: E402
 
 OPEN = np.deg2rad([-80, 0, -80, 0, -80, 0, 0])
@@ -60,7 +60,9 @@ def test_a_flat_face_pressed_on_a_pad_reads_as_a_filled_patch(client):
     for _ in range(300):
         hand.reapply_torques()
         p.stepSimulation(physicsClientId=client)
-    contacts = [c for c in p.getContactPoints(hand.id, slab, physicsClientId=client) if c[3] == hand.links["finger2_proximal"]]
+    contacts = [
+        c for c in p.getContactPoints(hand.id, slab, physicsClientId=client) if c[3] == hand.links["finger2_proximal"]
+    ]
     assert 1 <= len(contacts) <= 4
     image = hand.sense(slab, TactileModel(noise_kpa=0.0), None, object_mask=OBJECT_GROUP)["finger2_proximal"]
     pressed = image > 0.5
@@ -82,7 +84,9 @@ def _side_plan(obj, gap):
 
 def test_a_centred_side_grasp_on_the_cylinder_is_stable(client):
     obj = thesis_object("cylinder")
-    result = run_trial(pybullet, client, obj, _side_plan(obj, 0.005), TrialSettings(), rng=np.random.default_rng(0), seed=0)
+    result = run_trial(
+        pybullet, client, obj, _side_plan(obj, 0.005), TrialSettings(), rng=np.random.default_rng(0), seed=0
+    )
     assert result.contact and result.meta.label == "stable" and result.meta.stage in ("rotated", "pushed")
     assert result.meta.drift_m < 0.02
     assert len(result.frames) >= 3
@@ -98,8 +102,9 @@ def test_a_fingertip_grasp_at_the_end_of_a_lying_box_is_not(client):
     rot = palm_frame(approach, np.array([1.0, 0, 0]))
     wrist = np.array([0, 0.065, 0]) - approach * (support(vertices, -approach) + 0.06 + PALM_TOP)
     plan = GraspPlan("top", 3, approach, wrist, _quat_from_matrix(rot), OPEN)
-    result = run_trial(pybullet, client, box, plan, TrialSettings(), rng=np.random.default_rng(0), seed=0,
-                       object_orientation=lying)
+    result = run_trial(
+        pybullet, client, box, plan, TrialSettings(), rng=np.random.default_rng(0), seed=0, object_orientation=lying
+    )
     assert result.contact and result.meta.label == "unstable"
 
 
@@ -177,7 +182,9 @@ def test_the_ray_bound_keeps_every_segment_that_meets_the_shape():
     half = np.array([0.02, 0.03, 0.05])
     box = RayBound(np.array([0.01, 0, 0]), np.eye(3), -half, half)
     sphere = RayBound(np.zeros(3), np.eye(3), -np.full(3, 0.03), np.full(3, 0.03), radius=0.03)
-    cylinder = RayBound(np.zeros(3), np.eye(3), -np.array([0.02, 0.02, 0.05]), np.array([0.02, 0.02, 0.05]), radial=0.02)
+    cylinder = RayBound(
+        np.zeros(3), np.eye(3), -np.array([0.02, 0.02, 0.05]), np.array([0.02, 0.02, 0.05]), radial=0.02
+    )
     inside = {
         "box": lambda x: (np.abs(x - [0.01, 0, 0]) <= half).all(-1),
         "sphere": lambda x: np.linalg.norm(x, axis=-1) <= 0.03,
@@ -223,11 +230,17 @@ def test_the_ray_bound_drops_no_hit_with_an_offset_centre_of_mass(client):
     rng = np.random.default_rng(1)
     for name in THESIS_SIMULATED:
         spec = replace(thesis_object(name, scale=1.0), com_offset=(0.01, -0.015, 0.02))
-        body = create_body(pybullet, client, spec, [0.05, 0.1, 0.2], list(pybullet.getQuaternionFromEuler([0.3, 0.5, 0.7])))
+        body = create_body(
+            pybullet, client, spec, [0.05, 0.1, 0.2], list(pybullet.getQuaternionFromEuler([0.3, 0.5, 0.7]))
+        )
         starts = rng.uniform(-0.15, 0.15, (3000, 3)) + [0.05, 0.1, 0.2]
         ends = starts + rng.normal(0, 0.03, (3000, 3))
-        hit = np.array([h[0] == body for h in pybullet.rayTestBatch(starts.tolist(), ends.tolist(), physicsClientId=client)])
-        mask = object_bound(pybullet, client, body).candidates(starts, ends, *pybullet.getBasePositionAndOrientation(body, physicsClientId=client))
+        hit = np.array(
+            [h[0] == body for h in pybullet.rayTestBatch(starts.tolist(), ends.tolist(), physicsClientId=client)]
+        )
+        mask = object_bound(pybullet, client, body).candidates(
+            starts, ends, *pybullet.getBasePositionAndOrientation(body, physicsClientId=client)
+        )
         assert hit.sum() > 20 and not (hit & ~mask).any(), name
         assert mask.sum() < len(mask) / 2, name  # and it does spare most of the rays
         pybullet.removeBody(body, physicsClientId=client)

@@ -15,8 +15,8 @@ from scipy.spatial.transform import Rotation  # noqa: E402
 
 from graspbench.errors import DatasetError  # noqa: E402
 from graspbench.rigs import RecordRequest, record  # noqa: E402
-from recorders.pybullet_rig.config import PyBulletRigConfig  # noqa: E402
 from recorders.pybullet_rig import exploration  # noqa: E402
+from recorders.pybullet_rig.config import PyBulletRigConfig  # noqa: E402
 from recorders.pybullet_rig.objects import thesis_object  # noqa: E402
 from recorders.pybullet_rig.planner import ORIENTATIONS, decompose, hypotheses, planned_grasps, surface_points  # noqa: E402
 from recorders.pybullet_rig.recipes import RECIPE_DIR, get_recipe, read_recipe, shipped  # noqa: E402
@@ -29,8 +29,15 @@ PHYSICS_ONLY = TrialSettings(sense=False)
 
 def test_every_shipped_recipe_reads_and_names_resolve_to_the_newest_version():
     recipes = shipped()
-    assert {"sim-hierarchy-v1", "sim-hierarchy-v2", "sim-real-set-v1", "sim-planner-v1", "sim-pose-v1",
-            "sim-tasks-v1", "sim-tasks-v2"} <= set(recipes)
+    assert {
+        "sim-hierarchy-v1",
+        "sim-hierarchy-v2",
+        "sim-real-set-v1",
+        "sim-planner-v1",
+        "sim-pose-v1",
+        "sim-tasks-v1",
+        "sim-tasks-v2",
+    } <= set(recipes)
     assert get_recipe("sim-hierarchy").id == "sim-hierarchy-v2" and get_recipe("sim-tasks").version == 2
     for recipe in recipes.values():
         assert recipe.thesis_episodes and recipe.default_episodes <= recipe.thesis_episodes
@@ -59,9 +66,11 @@ def test_a_copied_recipe_file_records_with_its_edits(tmp_path):
 
 
 def test_balance_quotas_share_pairs_between_groups_and_select_fills_each():
-    assert quotas([("a",), ("b",), ("c",)], 8) == {("a",): {"stable": 2, "unstable": 2},
-                                                  ("b",): {"stable": 1, "unstable": 1},
-                                                  ("c",): {"stable": 1, "unstable": 1}}
+    assert quotas([("a",), ("b",), ("c",)], 8) == {
+        ("a",): {"stable": 2, "unstable": 2},
+        ("b",): {"stable": 1, "unstable": 1},
+        ("c",): {"stable": 1, "unstable": 1},
+    }
     group = lambda i: ("ab"[i % 2],)  # noqa: E731
     done = dict(enumerate(["stable", "stable", "stable", "unstable", "unstable", "skip", "stable", "unstable"]))
     kept, prefix = select(done, 4, True, group, [("a",), ("b",)])
@@ -88,13 +97,21 @@ def test_planner_hypotheses_cover_every_face_of_a_box_part_and_execute_to_contac
     free = hypotheses([part], points, ORIENTATIONS["standing"], support_cos=1.1)  # no table: all six faces
     assert sorted({h.face for h in free}) == [0, 1, 2, 3, 4, 5]
     standing = hypotheses([part], points, ORIENTATIONS["standing"])
-    assert len({h.face for h in standing}) == 5 and all(h.approach[2] < 0.7 for h in standing)  # not from under the table
+    assert len({h.face for h in standing}) == 5 and all(
+        h.approach[2] < 0.7 for h in standing
+    )  # not from under the table
     # The hand approaches each free face until contact, then closes on the box.
     _, table = planned_grasps(box, orientations=("standing",), offsets=(0.0,))
     by_face = {h.face: k for k, (_, h, _) in enumerate(table)}
     for face, k in sorted(by_face.items()):
-        plan = plan_grasp("planner", box, box.mesh().vertices, np.random.default_rng(k), trial_round=k,
-                          options={"orientations": ["standing"], "offsets_m": [0.0]})
+        plan = plan_grasp(
+            "planner",
+            box,
+            box.mesh().vertices,
+            np.random.default_rng(k),
+            trial_round=k,
+            options={"orientations": ["standing"], "offsets_m": [0.0]},
+        )
         result = run_trial(pybullet, client, box, plan, PHYSICS_ONLY, rng=np.random.default_rng(k), seed=k)
         assert result.contact, face
         normal = -table[k][1].approach
@@ -106,10 +123,23 @@ def test_planner_offsets_move_the_hand_back_along_the_approach(client):
     obj = thesis_object("salt_bottle")
     ends = []
     for offset in (0.0, 0.03):
-        plan = plan_grasp("planner", obj, obj.mesh().vertices, np.random.default_rng(0), trial_round=0,
-                          options={"orientations": ["standing"], "offsets_m": [offset], "noise_m": [0.0, 0.0]})
-        result = run_trial(pybullet, client, obj, plan, TrialSettings(outcome=OutcomeTest(kind="lift")),
-                           rng=np.random.default_rng(0), seed=0)
+        plan = plan_grasp(
+            "planner",
+            obj,
+            obj.mesh().vertices,
+            np.random.default_rng(0),
+            trial_round=0,
+            options={"orientations": ["standing"], "offsets_m": [offset], "noise_m": [0.0, 0.0]},
+        )
+        result = run_trial(
+            pybullet,
+            client,
+            obj,
+            plan,
+            TrialSettings(outcome=OutcomeTest(kind="lift")),
+            rng=np.random.default_rng(0),
+            seed=0,
+        )
         ends.append(result.frames[0]["wrist_pose"][:3] @ plan.approach)
     assert ends[0] - ends[1] == pytest.approx(0.03, abs=0.004)
 
@@ -164,7 +194,9 @@ def test_a_mug_held_from_the_side_affords_pouring_and_one_covered_from_above_doe
 def test_dishwashing_is_for_mugs_and_hand_over_needs_free_height():
     from recorders.pybullet_rig.trial import task_labels
 
-    plan = plan_grasp("side", thesis_object("bottle"), thesis_object("bottle").mesh().vertices, np.random.default_rng(0))
+    plan = plan_grasp(
+        "side", thesis_object("bottle"), thesis_object("bottle").mesh().vertices, np.random.default_rng(0)
+    )
     held = {"Tr": True, "R90": True, "R180": True}
     test = get_recipe("sim-tasks-v2").settings.outcome
     assert task_labels(held, plan, "bottle", test, free_height=0.1).tolist() == [1, 1, 0]
@@ -179,8 +211,9 @@ def test_a_per_object_balanced_recording_shows_its_balance_in_info(tmp_path, cap
     record("pybullet", out, episodes=8, seed=2, progress=False, recipe="sim-pose-v1", workers=2)
     assert main(["info", str(out), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
-    assert summary["labels_by_object"] == {f"{o}@1.00": {"stable": 1, "unstable": 1}
-                                           for o in ("box", "cylindrical_bottle", "oval_bottle", "spray_bottle")}
+    assert summary["labels_by_object"] == {
+        f"{o}@1.00": {"stable": 1, "unstable": 1} for o in ("box", "cylindrical_bottle", "oval_bottle", "spray_bottle")
+    }
     assert summary["labels_by_strategy"] == {"explore": {"stable": 4, "unstable": 4}}
     assert main(["validate", str(out)]) == 0
     from graspbench.data import lift_poses

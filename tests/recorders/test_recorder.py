@@ -36,7 +36,9 @@ def _assert_same(a_root, b_root):
     assert list(a.episodes.label) == list(b.episodes.label)
     for pad, arr in a.tactile(final=False).items():
         np.testing.assert_array_equal(arr.values, b.tactile(final=False)[pad].values)
-    np.testing.assert_array_equal(a.sequence("observation.object_pose").values, b.sequence("observation.object_pose").values)
+    np.testing.assert_array_equal(
+        a.sequence("observation.object_pose").values, b.sequence("observation.object_pose").values
+    )
 
 
 def test_the_recipe_gives_a_valid_balanced_dataset(reference):
@@ -59,8 +61,23 @@ def test_two_workers_record_the_same_dataset(reference, tmp_path):
 
 def test_sigkill_then_resume_loses_and_duplicates_nothing(reference, tmp_path):
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "graspbench.cli.main", "record", "--rig", "pybullet", "--recipe", "sim-hierarchy-v1",
-           "--episodes", str(EPISODES), "--seed", str(SEED), "--out", str(out), "--no-progress"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "graspbench.cli.main",
+        "record",
+        "--rig",
+        "pybullet",
+        "--recipe",
+        "sim-hierarchy-v1",
+        "--episodes",
+        str(EPISODES),
+        "--seed",
+        str(SEED),
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     trials = out.with_name("killed.recording") / "trials"
     deadline = time.monotonic() + 120
@@ -92,8 +109,9 @@ def test_resume_refuses_a_different_recording(tmp_path):
 
 def test_recording_on_a_dask_cluster_on_loopback(reference, tmp_path):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+    ) as cluster:
         _assert_same(reference, _record(tmp_path / "dask", scheduler=cluster.scheduler_address))
 
 
@@ -102,13 +120,23 @@ def test_a_users_mesh_file_can_be_recorded(tmp_path):
 
     mesh = tmp_path / "capsule.obj"
     mesh.write_text(trimesh.exchange.obj.export_obj(trimesh.creation.capsule(height=0.1, radius=0.03)))
-    out = record("pybullet", tmp_path / "mine", objects=(str(mesh),), episodes=2, progress=False, strategies=("side",),
-                 balanced=False)
+    out = record(
+        "pybullet",
+        tmp_path / "mine",
+        objects=(str(mesh),),
+        episodes=2,
+        progress=False,
+        strategies=("side",),
+        balanced=False,
+    )
     ds = graspbench.load(out)
     assert len(ds) == 2 and set(ds.episodes.object_id) == {"capsule@1.00"}
     problems = [str(p) for p in graspbench.validate(out)]
-    assert problems in ([], ["data: field episode.label: only one class ('stable'); a stability dataset needs both"],
-                        ["data: field episode.label: only one class ('unstable'); a stability dataset needs both"])
+    assert problems in (
+        [],
+        ["data: field episode.label: only one class ('stable'); a stability dataset needs both"],
+        ["data: field episode.label: only one class ('unstable'); a stability dataset needs both"],
+    )
 
 
 def _card_balance(card: str) -> dict[tuple[str, str], tuple[int, int, int]]:
@@ -133,13 +161,22 @@ def test_the_card_of_a_fresh_recording_counts_what_is_in_it(reference):
 
 
 def test_regenerating_a_catalogued_dataset_records_it_from_its_recipe(reference, tmp_path, monkeypatch):
-    from graspbench.hub.download import download
     from graspbench.data.fingerprint import fingerprint
+    from graspbench.hub.download import download
 
     catalogue = tmp_path / "catalogue.json"
-    catalogue.write_text(json.dumps([{"name": "tiny-hierarchy", "version": 1, "description": "eight trials",
-                                      "recipe": {"rig": "pybullet", "recipe": "sim-hierarchy-v1", "episodes": EPISODES,
-                                                 "seed": SEED}}]))
+    catalogue.write_text(
+        json.dumps(
+            [
+                {
+                    "name": "tiny-hierarchy",
+                    "version": 1,
+                    "description": "eight trials",
+                    "recipe": {"rig": "pybullet", "recipe": "sim-hierarchy-v1", "episodes": EPISODES, "seed": SEED},
+                }
+            ]
+        )
+    )
     monkeypatch.setenv("GRASPBENCH_CATALOGUE", str(catalogue))
     monkeypatch.setenv("GRASPBENCH_CACHE", str(tmp_path / "cache"))
     path = download("tiny-hierarchy", regenerate=True, workers=1, progress=False)

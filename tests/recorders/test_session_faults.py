@@ -15,8 +15,8 @@ import pytest
 pytest.importorskip("pybullet")
 
 import graspbench  # noqa: E402
-from graspbench.errors import GraspbenchError  # noqa: E402
 from graspbench.data.validate import validate  # noqa: E402
+from graspbench.errors import GraspbenchError  # noqa: E402
 from recorders.net.bridge import Bridge, _rig  # noqa: E402
 from recorders.net.client import NetRig  # noqa: E402
 from recorders.rig import RigFrame  # noqa: E402
@@ -33,10 +33,16 @@ def trial(*decision: str) -> list[str]:
 
 
 def _run(tmp_path, bridge, steps, *, timeout=2.0):
-    robot = GraspRigRobot(GraspRigRobotConfig(rig=NetRig(f"{bridge.address[0]}:{bridge.address[1]}", token=TOKEN,
-                                                         timeout=timeout), calibration_dir=tmp_path / "cal"))
+    robot = GraspRigRobot(
+        GraspRigRobotConfig(
+            rig=NetRig(f"{bridge.address[0]}:{bridge.address[1]}", token=TOKEN, timeout=timeout),
+            calibration_dir=tmp_path / "cal",
+        )
+    )
     teleop = ScriptedKeysTeleop(ScriptedKeysTeleopConfig(steps=steps, calibration_dir=tmp_path / "cal"))
-    cfg = SessionConfig(out=tmp_path / "trials", objects=OBJECTS, per_object=2, outcome="staged", rig_name="net:pybullet")
+    cfg = SessionConfig(
+        out=tmp_path / "trials", objects=OBJECTS, per_object=2, outcome="staged", rig_name="net:pybullet"
+    )
     return run_session(robot, teleop, cfg, screen=lambda lines: None)
 
 

@@ -30,8 +30,14 @@ def _session(tmp_path, steps, *, out=None, rig=None, **config):
     lines = []
     robot = GraspRigRobot(GraspRigRobotConfig(rig=rig, calibration_dir=tmp_path / "calibration"))
     teleop = ScriptedKeysTeleop(ScriptedKeysTeleopConfig(steps=steps, calibration_dir=tmp_path / "calibration"))
-    cfg = SessionConfig(out=out or tmp_path / "teleop", objects=OBJECTS, per_object=3, outcome="staged",
-                        rig_name="net:pybullet", **config)
+    cfg = SessionConfig(
+        out=out or tmp_path / "teleop",
+        objects=OBJECTS,
+        per_object=3,
+        outcome="staged",
+        rig_name="net:pybullet",
+        **config,
+    )
     return run_session(robot, teleop, cfg, screen=lines.append), lines
 
 
@@ -105,8 +111,13 @@ def test_a_killed_session_resumes_with_every_kept_trial_and_no_half_trial(tmp_pa
     session.run()
     robot.disconnect()
     (session.trials / "00002.npz.tmp").write_bytes(b"half a checkpoint, as a kill leaves it")
-    assert sorted(p.name for p in session.trials.iterdir()) == ["00000.npz", "00000.streams", "00001.npz",
-                                                                "00001.streams", "00002.npz.tmp"]
+    assert sorted(p.name for p in session.trials.iterdir()) == [
+        "00000.npz",
+        "00000.streams",
+        "00001.npz",
+        "00001.streams",
+        "00002.npz.tmp",
+    ]
     out, _ = _session(tmp_path, trial("2", "y", "k") + ["q"], rig=_NoOutcome(), out=tmp_path / "killed")
     eps = graspbench.load(out).episodes
     assert list(eps.label) == ["stable", "unstable", "stable"] and validate(out) == []
@@ -123,8 +134,11 @@ def test_the_rig_takes_lerobot_end_effector_actions_as_keyboard_ee_and_gamepad_e
         assert set(obs) == set(robot.observation_features)
         assert obs["tactile.finger1_proximal"].shape == robot.observation_features["tactile.finger1_proximal"]
         start = robot.wrist.copy()
-        assert robot.send_action({"delta_x": 1.0, "delta_y": 0.0, "delta_z": -1.0, "gripper": 1.0}) == \
-            {"delta_x": 1.0, "delta_y": 0.0, "delta_z": -1.0}
+        assert robot.send_action({"delta_x": 1.0, "delta_y": 0.0, "delta_z": -1.0, "gripper": 1.0}) == {
+            "delta_x": 1.0,
+            "delta_y": 0.0,
+            "delta_z": -1.0,
+        }
         np.testing.assert_allclose(robot.wrist[:3] - start[:3], [0.004, 0.0, -0.004])
         assert robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0, "gripper": 0.0}) == {"gripper": 0.0}
         assert robot.closed and robot.rig.sim.hand.torques.max() > 0

@@ -46,8 +46,14 @@ def _wait_for(session: str, text: str, timeout: float = 90.0) -> str:
 @pytest.fixture
 def bridge():
     env = {**os.environ, "GRASPBENCH_BRIDGE_TOKEN": TOKEN}
-    proc = subprocess.Popen([sys.executable, "-m", "recorders.net.bridge", "--port", "0", "--hz", "100"], cwd=ROOT,
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "recorders.net.bridge", "--port", "0", "--hz", "100"],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
     line = proc.stdout.readline()
     while line and not line.startswith("bridge: serving"):
         line = proc.stdout.readline()
@@ -62,8 +68,10 @@ def _start(tmp_path, bridge, out, episodes: int, name: str) -> str:
     token = tmp_path / "token"
     token.write_text(TOKEN)
     graspbench_cli = Path(sys.executable).with_name("graspbench")
-    command = (f"cd {ROOT} && {graspbench_cli} record --rig net --address {bridge} --token-file {token} "
-               f"--teleop keyboard --objects sphere@1.00 --episodes {episodes} --out {out}; echo SESSION-EXIT-$?; sleep 60")
+    command = (
+        f"cd {ROOT} && {graspbench_cli} record --rig net --address {bridge} --token-file {token} "
+        f"--teleop keyboard --objects sphere@1.00 --episodes {episodes} --out {out}; echo SESSION-EXIT-$?; sleep 60"
+    )
     _tmux("new-session", "-d", "-s", session, "-x", "160", "-y", "40", command)
     return session
 
@@ -121,7 +129,10 @@ def test_an_interrupted_or_killed_session_resumes_where_it_stopped(bridge, tmp_p
     finally:
         subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
     assert not out.exists()  # nothing half-written where the dataset goes
-    assert [p.name for p in sorted((tmp_path / "stopped.session" / "trials").iterdir())] == ["00000.npz", "00000.streams"]
+    assert [p.name for p in sorted((tmp_path / "stopped.session" / "trials").iterdir())] == [
+        "00000.npz",
+        "00000.streams",
+    ]
     session = _start(tmp_path, bridge, out, 2, how + "-again")
     try:
         screen = _wait_for(session, "phase: approach")

@@ -16,8 +16,9 @@ BROKEN = f"{Path(__file__).parents[1] / 'predictors' / 'predictors_for_tests.py'
 
 
 def graspbench(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "graspbench.cli.main", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "graspbench.cli.main", *map(str, args)], capture_output=True, text=True, cwd=cwd
+    )
 
 
 @pytest.mark.parametrize("command", SUBCOMMANDS)
@@ -55,8 +56,9 @@ def test_predictors_lists_without_crashing():
 
 def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
     out = tmp_path / "demo"
-    first = graspbench("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE,
-                       "--repeats", 1)
+    first = graspbench(
+        "demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE, "--repeats", 1
+    )
     assert first.returncode == 0, first.stderr[-2000:]
     assert "[4/4] graspbench/demo-demo-v1: 1 x 5 outer x 3 inner folds on 30 episodes" in first.stdout
     assert "example-total-pressure" in first.stdout and "adaboost" in first.stdout
@@ -66,8 +68,20 @@ def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
     assert (results / "figures" / "demo-demo-roc.png").exists()
     index = results / "site" / "index.html"
     assert f"leaderboard: open {index.resolve().as_uri()}" in first.stdout and "adaboost 1.0" in index.read_text()
-    second = graspbench("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE,
-                        "--no-baselines", "--repeats", 1)
+    second = graspbench(
+        "demo",
+        "--rig",
+        "synthetic",
+        "--out",
+        out,
+        "--episodes",
+        30,
+        "--predictor",
+        EXAMPLE,
+        "--no-baselines",
+        "--repeats",
+        1,
+    )
     assert second.returncode == 0 and "reusing the dataset" in second.stdout
 
 

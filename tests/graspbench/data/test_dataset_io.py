@@ -10,9 +10,9 @@ import pytest
 
 import graspbench
 from graspbench.data import schema
-from graspbench.errors import DatasetError, ModalityError, SchemaError
 from graspbench.data.synthetic import synthetic_episodes
 from graspbench.data.writer import EpisodeMeta, GraspDatasetWriter
+from graspbench.errors import DatasetError, ModalityError, SchemaError
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +78,9 @@ def test_final_frames_and_sequences_match_what_was_written(synthetic_root, writt
         for pad, arr in final.items():
             np.testing.assert_array_equal(arr[i], frames[-1]["tactile"][pad].astype(np.float32))
         assert seq.lengths[i] == len(frames)
-        np.testing.assert_array_equal(seq[i], np.stack([f["tactile"]["finger2_proximal"] for f in frames]).astype(np.float32))
+        np.testing.assert_array_equal(
+            seq[i], np.stack([f["tactile"]["finger2_proximal"] for f in frames]).astype(np.float32)
+        )
     state = ds.final_frame(schema.STATE)
     assert state.shape == (36, 7) and state.dtype == np.float32
     assert final["finger1_proximal"].shape == (36, 14, 6)
@@ -146,8 +148,18 @@ def _frame(hand, **overrides):
 
 
 def _meta(**overrides):
-    meta = dict(object_id="box@1.00", object_class="box", object_scale=1.0, strategy="side", level=3,
-                preshape=np.zeros(7), approach=[1.0, 0, 0], rig="test", seed=1, label="stable")
+    meta = dict(
+        object_id="box@1.00",
+        object_class="box",
+        object_scale=1.0,
+        strategy="side",
+        level=3,
+        preshape=np.zeros(7),
+        approach=[1.0, 0, 0],
+        rig="test",
+        seed=1,
+        label="stable",
+    )
     meta.update(overrides)
     return EpisodeMeta(**meta)
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from graspbench.data import schema
-from graspbench.errors import SchemaError
 from graspbench.data.hand import HandDescription, sdh_hand
+from graspbench.errors import SchemaError
 
 
 def test_sdh_hand_matches_the_thesis():

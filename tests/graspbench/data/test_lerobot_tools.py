@@ -29,7 +29,9 @@ def _same_episodes(a, b, rows_a):
     for col in ("object_id", "label", "stage", "seed", "length"):
         assert list(ea[col]) == list(eb[col]), col
     np.testing.assert_array_equal(a[rows_a].tactile()["finger3_distal"], b.tactile()["finger3_distal"])
-    np.testing.assert_array_equal(a[rows_a].sequence("observation.state").values, b.sequence("observation.state").values)
+    np.testing.assert_array_equal(
+        a[rows_a].sequence("observation.state").values, b.sequence("observation.state").values
+    )
 
 
 def test_delete_episodes(lerobot_dataset, synthetic_root, tmp_path):
@@ -72,9 +74,26 @@ def test_lerobots_dataset_viewer_opens_a_graspbench_dataset(synthetic_root, tmp_
 
     viz = shutil.which("lerobot-dataset-viz", path=str(Path(sys.executable).parent))
     assert viz, "lerobot installs lerobot-dataset-viz next to python"
-    done = subprocess.run([viz, "--repo-id", "local/synthetic", "--root", str(synthetic_root), "--episode-index", "2",
-                           "--save", "1", "--output-dir", str(tmp_path), "--num-workers", "0"],
-                          capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [
+            viz,
+            "--repo-id",
+            "local/synthetic",
+            "--root",
+            str(synthetic_root),
+            "--episode-index",
+            "2",
+            "--save",
+            "1",
+            "--output-dir",
+            str(tmp_path),
+            "--num-workers",
+            "0",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     (recording,) = tmp_path.glob("*.rrd")
     assert recording.stat().st_size > 10_000  # rerun's recording of every frame's tactile, state and action

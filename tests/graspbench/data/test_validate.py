@@ -71,8 +71,12 @@ def missing_feature(root):
 def extra_feature(root):
     table = _table(root)
     _write(root, table.append_column("observation.temperature", pa.array(np.zeros(len(table), np.float32))))
-    _edit_info(root, lambda info: info["features"].update(
-        {"observation.temperature": {"dtype": "float32", "shape": [1], "names": None}}))
+    _edit_info(
+        root,
+        lambda info: info["features"].update(
+            {"observation.temperature": {"dtype": "float32", "shape": [1], "names": None}}
+        ),
+    )
 
 
 def wrong_shape(root):
@@ -145,15 +149,30 @@ CASES = [
     (corrupt, r"^data/chunk-000/file-000.parquet: (field \S+: )?unreadable parquet"),
     (missing_feature, r"^meta/info.json: field observation.object_pose: missing feature$"),
     (extra_feature, r"^meta/info.json: field observation.temperature: unexpected feature$"),
-    (wrong_shape, r"^data/chunk-000/file-000.parquet: field observation.state: wrong shape \(expected 7 values per frame, found 6\)$"),
+    (
+        wrong_shape,
+        r"^data/chunk-000/file-000.parquet: field observation.state: wrong shape \(expected 7 values per frame, found 6\)$",  # noqa: E501
+    ),
     (wrong_dtype, r"^data/chunk-000/file-000.parquet: field observation.state: dtype float64, schema says float32$"),
-    (nan_reading, r"^data/chunk-000/file-000.parquet: episode 4: field observation.tactile.finger2_distal: NaN reading$"),
+    (
+        nan_reading,
+        r"^data/chunk-000/file-000.parquet: episode 4: field observation.tactile.finger2_distal: NaN reading$",
+    ),
     (infinite_reading, r"^data/chunk-000/file-000.parquet: episode 5: field observation.state: infinite reading$"),
-    (negative_pressure, r"^data/chunk-000/file-000.parquet: episode 6: field observation.tactile.finger1_proximal: negative pressure \(-3 kPa\)$"),
+    (
+        negative_pressure,
+        r"^data/chunk-000/file-000.parquet: episode 6: field observation.tactile.finger1_proximal: negative pressure \(-3 kPa\)$",  # noqa: E501
+    ),
     (no_frames, r"^data: episode 3: no frames$"),
-    (unknown_label, r"^data/chunk-000/file-000.parquet: episode 2: field episode.label: unknown value 'wobbly' \(expected one of unstable, stable\)$"),
+    (
+        unknown_label,
+        r"^data/chunk-000/file-000.parquet: episode 2: field episode.label: unknown value 'wobbly' \(expected one of unstable, stable\)$",  # noqa: E501
+    ),
     (one_class, r"^data: field episode.label: only one class \('stable'\); a stability dataset needs both$"),
-    (label_changes_within_episode, r"^data/chunk-000/file-000.parquet: episode 1: field episode.label: changes within the episode$"),
+    (
+        label_changes_within_episode,
+        r"^data/chunk-000/file-000.parquet: episode 1: field episode.label: changes within the episode$",
+    ),
     (bad_info_json, r"^meta/info.json: not valid JSON"),
     (not_graspbench, r"^meta/info.json: field observation.state: no graspbench hand description"),
 ]
@@ -185,8 +204,9 @@ def test_bad_input_is_named_and_nothing_changes(dataset_copy, corrupt_fn, expect
 def test_cli_validate_exits_non_zero_with_one_line_per_problem(dataset_copy, corrupt_fn, expected):
     corrupt_fn(dataset_copy)
     before = tree_digest(dataset_copy)
-    proc = subprocess.run([sys.executable, "-m", "graspbench.cli.main", "validate", str(dataset_copy)],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "graspbench.cli.main", "validate", str(dataset_copy)], capture_output=True, text=True
+    )
     assert proc.returncode == 1
     assert "Traceback" not in proc.stderr
     lines = proc.stderr.strip().splitlines()
@@ -196,7 +216,8 @@ def test_cli_validate_exits_non_zero_with_one_line_per_problem(dataset_copy, cor
 
 
 def test_cli_validate_of_a_good_dataset_exits_zero(synthetic_root):
-    proc = subprocess.run([sys.executable, "-m", "graspbench.cli.main", "validate", str(synthetic_root)],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "graspbench.cli.main", "validate", str(synthetic_root)], capture_output=True, text=True
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().endswith("valid")

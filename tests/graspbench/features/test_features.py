@@ -72,8 +72,10 @@ def test_sequence_transforms_equal_scikit_learns(synthetic_root):
     seqs = MomentFeatures(frames="sequence").fit_transform(ds)
     ours = hmm.pca_.transform(hmm.scaler_.transform(seqs))
     scaled = [hmm.scaler_.model_.transform(s) for s in seqs]
-    theirs = [np.concatenate([m.transform(s[:, g]) for m, g in zip(hmm.pca_.models_, hmm.pca_.groups_)], axis=1)
-              for s in scaled]
+    theirs = [
+        np.concatenate([m.transform(s[:, g]) for m, g in zip(hmm.pca_.models_, hmm.pca_.groups_)], axis=1)
+        for s in scaled
+    ]
     for a, b in zip(ours, theirs):
         np.testing.assert_allclose(a, b, atol=1e-10)
 
@@ -85,9 +87,18 @@ def test_grasp_variables_of_table_5_1(synthetic_root):
     names = ["obcl", "size", "dir", "npos", "rad", "fcon", "iG", "iC"]
     v = grasp_variables(ds, names)
     assert {k: a.shape[1:] for k, a in v.items() if k != "obcl"} == {
-        "size": (1,), "dir": (4,), "npos": (3,), "rad": (1,), "fcon": (7,), "iG": (30,), "iC": (12,)}
+        "size": (1,),
+        "dir": (4,),
+        "npos": (3,),
+        "rad": (1,),
+        "fcon": (7,),
+        "iG": (30,),
+        "iC": (12,),
+    }
     assert set(v["obcl"]) == set(ds.episodes["object_class"])
-    np.testing.assert_allclose(np.linalg.norm(v["dir"], axis=1), 1) and np.testing.assert_allclose(np.linalg.norm(v["npos"], axis=1), 1)
+    np.testing.assert_allclose(np.linalg.norm(v["dir"], axis=1), 1) and np.testing.assert_allclose(
+        np.linalg.norm(v["npos"], axis=1), 1
+    )
     assert {n for n, var in VARIABLES.items() if var.before_execution} == {"obcl", "size", "dir", "npos", "rad"}
     # computed once per dataset, sliced per view: a view reads the same rows as the whole
     half = grasp_variables(ds[10:20], names)
@@ -103,8 +114,8 @@ def test_grasp_variables_of_table_5_1(synthetic_root):
 def test_spatial_pressure_of_one_pressed_texel():
     """Pressure on a single texel: pC is that texel's centre, aNV its normal, pG zero."""
     from graspbench.data import schema
-    from graspbench.features.grasp_variables import spatial_pressure
     from graspbench.data.hand import sdh_hand
+    from graspbench.features.grasp_variables import spatial_pressure
     from graspbench.sensing.kinematics import texel_geometry
 
     hand = sdh_hand(urdf="package://recorders/pybullet_rig/assets/sdh.urdf")

@@ -130,8 +130,12 @@ class FailsForLargeC(Pressure):
 class PartiallyObserving(Pressure):
     """Pressure and joints on full observation; the joints alone (its partial model) when shown less."""
 
-    card = PredictorCard(name="partially-observing", version="1", modalities=("tactile", "joints"),
-                         capabilities=("predict_proba_partial",))
+    card = PredictorCard(
+        name="partially-observing",
+        version="1",
+        modalities=("tactile", "joints"),
+        capabilities=("predict_proba_partial",),
+    )
     param_grid = {}
 
     def _x(self, X):

@@ -11,9 +11,9 @@ import graspbench
 from graspbench.harness.evaluate import evaluate
 from graspbench.harness.results import load as load_record
 from graspbench.harness.results import rescore, summary
+from graspbench.harness.tasks import Task
 from graspbench.predictors.checks import check_search_predict
 from graspbench.predictors.contract import declared_grid
-from graspbench.harness.tasks import Task
 from tests.graspbench.harness.harness_predictors import FailsForLargeC, FailsOn, Interrupts, Memoriser, Pressure, Spy
 from tests.graspbench.harness.test_splits_and_metrics import PROTOCOLS, task_for
 
@@ -41,7 +41,7 @@ def test_the_predictor_never_sees_a_test_episode_while_it_is_trained_or_tuned(na
     assert len(calls) == sum(per_unit)
     start = 0
     for unit, n in zip(record["units"], per_unit):
-        block, start = calls[start:start + n], start + n
+        block, start = calls[start : start + n], start + n
         test = set(unit["episode_index"])
         for what, episodes in block[:-2]:
             assert not test & set(episodes), f"{name}: unit {unit['unit']} {what} saw a test episode"
@@ -72,13 +72,16 @@ def test_splits_are_identical_across_predictors(ds):
     assert [u["episode_index"] for u in a["units"]] == [u["episode_index"] for u in b["units"]]
 
 
-@pytest.mark.parametrize("how, limits, message", [
-    ("raise", {}, "RuntimeError: deliberate failure"),
-    ("nan", {}, "NaN"),
-    ("not-proba", {}, "not probabilities"),
-    ("sleep", {"time_limit": 3}, "exceeded the time limit of 3 s"),
-    ("memory", {"memory_limit_mb": 150}, "exceeded the memory limit of 150 MB"),
-])
+@pytest.mark.parametrize(
+    "how, limits, message",
+    [
+        ("raise", {}, "RuntimeError: deliberate failure"),
+        ("nan", {}, "NaN"),
+        ("not-proba", {}, "not probabilities"),
+        ("sleep", {"time_limit": 3}, "exceeded the time limit of 3 s"),
+        ("memory", {"memory_limit_mb": 150}, "exceeded the memory limit of 150 MB"),
+    ],
+)
 def test_a_fold_that_fails_is_recorded_and_the_others_complete(how, limits, message, ds, tmp_path):
     task = Task("fails", 1, "synthetic", protocol={"kind": "kfold", "folds": 3})
     out = tmp_path / "r.json"
@@ -152,7 +155,9 @@ def test_the_inner_loop_chooses_what_gridsearchcv_chooses(cls, ds):
     y = ds.labels
     for u, unit in enumerate(record["units"]):
         train, test = splits.train(u), splits.test(u)
-        search = GridSearchCV(est, est.param_grid, cv=splits.inner_folds(u), scoring="accuracy").fit(ds[train], y[train])
+        search = GridSearchCV(est, est.param_grid, cv=splits.inner_folds(u), scoring="accuracy").fit(
+            ds[train], y[train]
+        )
         assert search.best_params_ == unit["params"]
         np.testing.assert_allclose(search.cv_results_["mean_test_score"], unit["inner_means"], atol=1e-12)
         assert search.score(ds[test], y[test]) == np.mean(np.array(unit["pred"]) == y[test])
@@ -241,8 +246,13 @@ def test_evaluate_compare_and_plot_commands(synthetic_root, tmp_path):
 def test_partial_observation_is_scored_from_the_same_fitted_model(ds):
     from tests.graspbench.harness.harness_predictors import PartiallyObserving
 
-    task = Task("partial", 1, "synthetic", protocol={"kind": "rdcv", "repeats": 2, "outer": 3, "inner": 2},
-                partial_modalities=("joints", "object"))
+    task = Task(
+        "partial",
+        1,
+        "synthetic",
+        protocol={"kind": "rdcv", "repeats": 2, "outer": 3, "inner": 2},
+        partial_modalities=("joints", "object"),
+    )
     record = evaluate(PartiallyObserving(), task, ds)
     assert record["failed"] == [] and set(record["variant_summary"]) == {"partial_observation"}
     unit = record["units"][0]
@@ -259,9 +269,9 @@ def test_a_task_label_target_selects_labelled_episodes_and_is_what_is_scored(tmp
     """target="pouring": episodes without a pouring label are left out; y is the pouring label, not stability."""
     from dataclasses import replace
 
-    from graspbench.errors import TaskError
     from graspbench.data.synthetic import synthetic_episodes
     from graspbench.data.writer import GraspDatasetWriter
+    from graspbench.errors import TaskError
 
     hand = graspbench.sdh_hand()
     rng = np.random.default_rng(3)
@@ -272,8 +282,9 @@ def test_a_task_label_target_selects_labelled_episodes_and_is_what_is_scored(tmp
                 writer.add_frame(**frame)
             writer.save_episode(replace(meta, task_labels=np.array([1, pouring, 0], np.int8)))
     ds = graspbench.load(tmp_path / "tasks")
-    task = Task("pour", 1, "tasks", protocol={"kind": "holdout", "repeats": 2, "test_size": 0.25, "inner": 2},
-                target="pouring")
+    task = Task(
+        "pour", 1, "tasks", protocol={"kind": "holdout", "repeats": 2, "test_size": 0.25, "inner": 2}, target="pouring"
+    )
     episodes = task.select(ds)
     column = np.asarray(ds.episode_field("task_labels"))[:, 1]
     assert len(episodes) == (column >= 0).sum() == 32

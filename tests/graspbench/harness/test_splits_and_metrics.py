@@ -13,10 +13,19 @@ PROTOCOLS = {
     "kfold": {"kind": "kfold", "folds": 4, "inner": 3},
     "holdout": {"kind": "holdout", "repeats": 5, "test_size": 0.25, "inner": 3},
     "logo": {"kind": "logo", "group_by": "object_class", "inner": 2},
-    "transfer": {"kind": "transfer", "train": {"object_class": ["box", "cylinder"]},
-                 "test": {"object_class": "sphere"}, "inner": 3},
-    "learning_curve": {"kind": "learning_curve", "sizes_per_class": [3, 5], "repeats": 2, "test_size": 0.25,
-                       "inner": 2},
+    "transfer": {
+        "kind": "transfer",
+        "train": {"object_class": ["box", "cylinder"]},
+        "test": {"object_class": "sphere"},
+        "inner": 3,
+    },
+    "learning_curve": {
+        "kind": "learning_curve",
+        "sizes_per_class": [3, 5],
+        "repeats": 2,
+        "test_size": 0.25,
+        "inner": 2,
+    },
 }
 
 
@@ -91,7 +100,9 @@ def test_shipped_tasks_are_versioned_and_select_episodes(synthetic_root):
     ds = graspbench.load(synthetic_root)
     l3 = get_task("sim-hierarchy-L3-cylinder-side-v1").select(ds)
     assert set(l3.episode_field("object_class")) == {"cylinder"} and set(l3.episode_field("strategy")) == {"side"}
-    assert len(l3) == ((ds.episode_field("object_class") == "cylinder") & (ds.episode_field("strategy") == "side")).sum()
+    assert (
+        len(l3) == ((ds.episode_field("object_class") == "cylinder") & (ds.episode_field("strategy") == "side")).sum()
+    )
     with pytest.raises(graspbench.GraspbenchError, match="unknown task"):
         get_task("no-such-task")
 

@@ -3,8 +3,17 @@
 import numpy as np
 import pytest
 
-from graspbench.harness.statistics import (HELD, INCONCLUSIVE, NOT_HELD, Estimate, at_least, combine, greater, margin_test,
-                                 wilson)
+from graspbench.harness.statistics import (
+    HELD,
+    INCONCLUSIVE,
+    NOT_HELD,
+    Estimate,
+    at_least,
+    combine,
+    greater,
+    margin_test,
+    wilson,
+)
 
 
 def test_the_estimate_uses_the_corrected_resampled_variance():

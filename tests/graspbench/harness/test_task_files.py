@@ -59,14 +59,20 @@ def test_a_new_task_is_a_toml_file_and_nothing_else(tmp_path, monkeypatch, synth
     assert {u["tag"] for u in record["units"]} == {""} and len(record["units"]) == 12
 
 
-@pytest.mark.parametrize("change, message", [
-    (('main_score = "balanced_accuracy"', 'main_score = "balanced_accuracy"\ncolour = "blue"'), "unknown task key 'colour'"),
-    (('kind = "rdcv"', 'kind = "bootstrap"'), "unknown protocol kind 'bootstrap'"),
-    (("outer = 3", "folds = 3"), "protocol rdcv: unknown key 'folds'"),
-    (('[track]\nid = "my-lab"', '[track]\nid = "my-lab"\nshape = "round"'), "[track] has an unknown key 'shape'"),
-    (("[[tasks]]", "[[task]]"), "unknown table 'task'"),
-    (('dataset = "my-grasps-v1"', 'dataset = "my-grasps-v1'), "not valid TOML"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (
+            ('main_score = "balanced_accuracy"', 'main_score = "balanced_accuracy"\ncolour = "blue"'),
+            "unknown task key 'colour'",
+        ),
+        (('kind = "rdcv"', 'kind = "bootstrap"'), "unknown protocol kind 'bootstrap'"),
+        (("outer = 3", "folds = 3"), "protocol rdcv: unknown key 'folds'"),
+        (('[track]\nid = "my-lab"', '[track]\nid = "my-lab"\nshape = "round"'), "[track] has an unknown key 'shape'"),
+        (("[[tasks]]", "[[task]]"), "unknown table 'task'"),
+        (('dataset = "my-grasps-v1"', 'dataset = "my-grasps-v1'), "not valid TOML"),
+    ],
+)
 def test_a_bad_task_file_is_one_line_naming_the_file(tmp_path, change, message):
     path = tmp_path / "bad.toml"
     path.write_text(NEW_TRACK.replace(*change))
@@ -80,7 +86,9 @@ def test_a_task_id_declared_twice_is_an_error_naming_both_files(tmp_path, monkey
     (tmp_path / "a.toml").write_text(NEW_TRACK)
     (tmp_path / "b.toml").write_text(NEW_TRACK)
     monkeypatch.setenv(TASKS_ENV, str(tmp_path))
-    with pytest.raises(TaskError, match=r"b\.toml: task graspbench/my-lab-cylinders-v3 is already declared by .*a\.toml"):
+    with pytest.raises(
+        TaskError, match=r"b\.toml: task graspbench/my-lab-cylinders-v3 is already declared by .*a\.toml"
+    ):
         get_task("my-lab-cylinders")
 
 
@@ -88,15 +96,18 @@ def test_a_protocol_kind_registered_twice_is_refused():
     with pytest.raises(TaskError, match="registered twice"):
         register_protocol("rdcv")(type("Again", (Protocol,), {}))
     assert PROTOCOLS["rdcv"] is RepeatedDoubleCV
-    assert protocol_from_dict({"kind": "holdout"}).to_dict() == {"kind": "holdout", "inner": 0, "repeats": 50,
-                                                                 "test_size": 0.2}
+    assert protocol_from_dict({"kind": "holdout"}).to_dict() == {
+        "kind": "holdout",
+        "inner": 0,
+        "repeats": 50,
+        "test_size": 0.2,
+    }
 
 
 class BudgetedGood(Good):
     """A slow predictor's budget, declared on its card: two repeats of a repeated double CV."""
 
-    card = PredictorCard(name="test-budgeted", version="1", modalities=("tactile", "joints"),
-                         budget={"rdcv": 2})
+    card = PredictorCard(name="test-budgeted", version="1", modalities=("tactile", "joints"), budget={"rdcv": 2})
 
 
 def test_a_slow_predictors_budget_is_its_card_alone(tmp_path, monkeypatch, synthetic_root):
@@ -109,8 +120,17 @@ def test_a_slow_predictors_budget_is_its_card_alone(tmp_path, monkeypatch, synth
     assert evaluate(Good(), task, ds, split_store=store)["splits"]["repeats"] == 4  # no budget: every repeat
     assert evaluate(BudgetedGood(), task, ds, repeats=3, split_store=store)["splits"]["repeats"] == 3  # a run's option
     with pytest.raises(Exception, match="budget"):
-        graspbench.check_predictor(type("Bad", (Good,), {"card": PredictorCard(
-            name="test-bad-budget", version="1", modalities=("tactile",), budget={"rdcv": 0})})())
+        graspbench.check_predictor(
+            type(
+                "Bad",
+                (Good,),
+                {
+                    "card": PredictorCard(
+                        name="test-bad-budget", version="1", modalities=("tactile",), budget={"rdcv": 0}
+                    )
+                },
+            )()
+        )
 
 
 def test_a_refusal_names_the_option_that_would_fit():

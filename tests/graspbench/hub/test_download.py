@@ -15,10 +15,10 @@ from pathlib import Path
 import pytest
 
 import graspbench
-from graspbench.hub.download import download
-from graspbench.errors import DatasetError
-from graspbench.hub.fetch import fetch
 from graspbench.data.fingerprint import fingerprint
+from graspbench.errors import DatasetError
+from graspbench.hub.download import download
+from graspbench.hub.fetch import fetch
 from tests.conftest import tree_digest
 from tests.graspbench.hub.loopback_server import LoopbackServer
 
@@ -62,11 +62,15 @@ def _nothing_left(cache: Path, name: str = "lab-grasps-v1") -> None:
 
 
 def test_a_catalogued_archive_downloads_checks_and_is_then_served_offline(
-        archive, synthetic_root, server, cache, tmp_path, monkeypatch):
+    archive, synthetic_root, server, cache, tmp_path, monkeypatch
+):
     server.files["/grasps.tar.gz"] = archive
-    _catalogue(tmp_path, monkeypatch, source={"url": server.url + "/grasps.tar.gz",
-                                              "sha256": hashlib.sha256(archive).hexdigest()},
-               fingerprint=fingerprint(synthetic_root))
+    _catalogue(
+        tmp_path,
+        monkeypatch,
+        source={"url": server.url + "/grasps.tar.gz", "sha256": hashlib.sha256(archive).hexdigest()},
+        fingerprint=fingerprint(synthetic_root),
+    )
     path = download("lab-grasps", progress=False)
     assert path == cache / "datasets" / "lab-grasps-v1"
     ds = graspbench.load(path)
@@ -84,7 +88,11 @@ def test_a_catalogued_archive_downloads_checks_and_is_then_served_offline(
 
 def test_load_by_name_downloads_on_first_use(archive, server, cache, tmp_path, monkeypatch):
     server.files["/grasps.tar.gz"] = archive
-    _catalogue(tmp_path, monkeypatch, source={"url": server.url + "/grasps.tar.gz", "sha256": hashlib.sha256(archive).hexdigest()})
+    _catalogue(
+        tmp_path,
+        monkeypatch,
+        source={"url": server.url + "/grasps.tar.gz", "sha256": hashlib.sha256(archive).hexdigest()},
+    )
     assert len(graspbench.load("lab-grasps-v1")) == 36
     assert len(server.log) == 1
 
@@ -115,7 +123,11 @@ def test_a_corrupt_archive_is_rejected_and_nothing_is_left(archive, server, cach
     corrupt = bytearray(archive)
     corrupt[len(corrupt) // 2] ^= 0xFF
     server.files["/grasps.tar.gz"] = bytes(corrupt)
-    _catalogue(tmp_path, monkeypatch, source={"url": server.url + "/grasps.tar.gz", "sha256": hashlib.sha256(archive).hexdigest()})
+    _catalogue(
+        tmp_path,
+        monkeypatch,
+        source={"url": server.url + "/grasps.tar.gz", "sha256": hashlib.sha256(archive).hexdigest()},
+    )
     with pytest.raises(DatasetError, match="sha256 .* does not match .* deleted"):
         download("lab-grasps", progress=False)
     _nothing_left(cache)
@@ -200,8 +212,13 @@ def _hub_cache(hub: Path, repo: str, dataset: Path) -> str:
 
 
 def _cli(*args, env):
-    return subprocess.run([sys.executable, "-m", "graspbench.cli.main", *args], capture_output=True, text=True,
-                          env={**os.environ, **env}, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "graspbench.cli.main", *args],
+        capture_output=True,
+        text=True,
+        env={**os.environ, **env},
+        timeout=300,
+    )
 
 
 def test_the_hub_path_runs_from_huggingface_hubs_offline_cache(synthetic_root, tmp_path):
@@ -221,10 +238,22 @@ def test_the_hub_path_runs_from_huggingface_hubs_offline_cache(synthetic_root, t
     assert "hf://lab/grasps" in (tmp_path / "copy" / "meta" / "graspbench_source.json").read_text()
 
     catalogue = tmp_path / "catalogue.json"
-    catalogue.write_text(json.dumps([{"name": "lab-hub", "version": 1, "description": "on the Hub",
-                                      "source": {"hub": "lab/grasps", "revision": "main"}}]))
+    catalogue.write_text(
+        json.dumps(
+            [
+                {
+                    "name": "lab-hub",
+                    "version": 1,
+                    "description": "on the Hub",
+                    "source": {"hub": "lab/grasps", "revision": "main"},
+                }
+            ]
+        )
+    )
     listed = _cli("datasets", env={**env, "GRASPBENCH_CATALOGUE": str(catalogue)})
-    assert listed.returncode == 0 and re.search(r"lab-hub-v1 .* cached\n  hf://lab/grasps@main", listed.stdout), listed.stdout
+    assert listed.returncode == 0 and re.search(r"lab-hub-v1 .* cached\n  hf://lab/grasps@main", listed.stdout), (
+        listed.stdout
+    )
 
     missing = _cli("download", "lab/elsewhere", env=env)
     assert missing.returncode == 2 and "not in the local Hub cache" in missing.stderr
@@ -233,15 +262,23 @@ def test_the_hub_path_runs_from_huggingface_hubs_offline_cache(synthetic_root, t
 
 def test_publish_stops_with_a_clear_error_and_changes_nothing(synthetic_root, dataset_copy, tmp_path):
     before = tree_digest(dataset_copy)
-    no_token = _cli("publish", str(dataset_copy), "--repo-id", "lab/grasps",
-                    env={"HF_HOME": str(tmp_path / "hf"), "HF_TOKEN": ""})
+    no_token = _cli(
+        "publish", str(dataset_copy), "--repo-id", "lab/grasps", env={"HF_HOME": str(tmp_path / "hf"), "HF_TOKEN": ""}
+    )
     assert no_token.returncode == 2 and "no Hugging Face token" in no_token.stderr
-    offline = _cli("publish", str(dataset_copy), "--repo-id", "lab/grasps", env={"HF_HUB_OFFLINE": "1", "HF_TOKEN": "hf_x"})
+    offline = _cli(
+        "publish", str(dataset_copy), "--repo-id", "lab/grasps", env={"HF_HUB_OFFLINE": "1", "HF_TOKEN": "hf_x"}
+    )
     assert offline.returncode == 2 and "HF_HUB_OFFLINE is set" in offline.stderr
     with LoopbackServer() as hub:  # as far as the network: the Hub API's first request arrives and is refused
         hub.status = 503
-        refused = _cli("publish", str(dataset_copy), "--repo-id", "lab/grasps",
-                       env={"HF_ENDPOINT": hub.url, "HF_TOKEN": "hf_x", "HF_HUB_OFFLINE": "0"})
+        refused = _cli(
+            "publish",
+            str(dataset_copy),
+            "--repo-id",
+            "lab/grasps",
+            env={"HF_ENDPOINT": hub.url, "HF_TOKEN": "hf_x", "HF_HUB_OFFLINE": "0"},
+        )
     assert refused.returncode == 2 and f"the Hub at {hub.url} refused lab/grasps" in refused.stderr, refused.stderr
     assert ("POST", "/api/repos/create", None) in hub.log
     assert tree_digest(dataset_copy) == before

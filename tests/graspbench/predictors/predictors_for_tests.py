@@ -91,8 +91,9 @@ class NoCard(ClassifierMixin, BaseEstimator):
 
 
 class UnknownModality(Good):
-    card = PredictorCard(name="test-unknown-modality", version="1", modalities=("tactile", "joints"),
-                         capabilities=("modalities",))
+    card = PredictorCard(
+        name="test-unknown-modality", version="1", modalities=("tactile", "joints"), capabilities=("modalities",)
+    )
 
     def modalities(self):
         return {"tactile", "smell"}
@@ -157,8 +158,9 @@ class Unpicklable(Good):
 class WrongSearch(Good):
     """A search_predict that is not the same as fitting each grid point."""
 
-    card = PredictorCard(name="test-wrong-search", version="1", modalities=("tactile", "joints"),
-                         capabilities=("search_predict",))
+    card = PredictorCard(
+        name="test-wrong-search", version="1", modalities=("tactile", "joints"), capabilities=("search_predict",)
+    )
     param_grid = {"C": [0.1, 10.0]}
 
     def search_predict(self, X, y, folds, grid, method):
@@ -168,8 +170,12 @@ class WrongSearch(Good):
 class PeeksInPartial(Good):
     """Its partial-observation answer reads touch, which is not known before the grasp is executed."""
 
-    card = PredictorCard(name="test-peeks", version="1", modalities=("tactile", "joints", "object"),
-                         capabilities=("predict_proba_partial",))
+    card = PredictorCard(
+        name="test-peeks",
+        version="1",
+        modalities=("tactile", "joints", "object"),
+        capabilities=("predict_proba_partial",),
+    )
 
     def predict_proba_partial(self, X):
         return self.predict_proba(X)

@@ -56,8 +56,9 @@ def test_a_broken_predictor_fails_the_named_check(ds, failed):
 
 
 def test_an_expected_failure_is_reported_as_xfail_and_an_unexpected_pass_is_said(ds):
-    report = graspbench.check_predictor(p.BatchNormalises(), ds,
-                                        expected_failed_checks={"predict_proba_batch_independent": "known: issue 99"})
+    report = graspbench.check_predictor(
+        p.BatchNormalises(), ds, expected_failed_checks={"predict_proba_batch_independent": "known: issue 99"}
+    )
     assert report.ok and report.status("predict_proba_batch_independent") == "xfail"
     report = graspbench.check_predictor(p.Good(), ds, expected_failed_checks={"pickle_roundtrip": "thought so"})
     assert report.status("pickle_roundtrip") == "passed"

@@ -58,8 +58,14 @@ def test_file_whose_card_name_is_installed_collides(site, tmp_path):
 
 
 def test_bad_specs_give_one_line_errors(site, tmp_path):
-    install_dist(site, "nocard", {"no-card": "tests.graspbench.predictors.predictors_for_tests:NoCard",
-                                   "broken-import": "no_such_module_xyz:Thing"})
+    install_dist(
+        site,
+        "nocard",
+        {
+            "no-card": "tests.graspbench.predictors.predictors_for_tests:NoCard",
+            "broken-import": "no_such_module_xyz:Thing",
+        },
+    )
     with pytest.raises(RegistryError, match="unknown predictor 'nope'"):
         resolve_predictor("nope")
     with pytest.raises(RegistryError, match="does not follow the predictor contract: no `card`"):

@@ -14,7 +14,9 @@ from tests.graspbench.predictors.test_registry import install_dist
 def echo(tmp_path, monkeypatch):
     site = tmp_path / "site"
     monkeypatch.syspath_prepend(str(site))
-    install_dist(site, "echorig", {"echo": "tests.graspbench.rigs.rigs_for_tests:EchoRigConfig"}, group="graspbench.rigs")
+    install_dist(
+        site, "echorig", {"echo": "tests.graspbench.rigs.rigs_for_tests:EchoRigConfig"}, group="graspbench.rigs"
+    )
     return tmp_path
 
 
@@ -22,9 +24,30 @@ def test_a_new_rig_option_is_its_config_field_alone(echo, capsys):
     with pytest.raises(SystemExit):
         main(["record", "--help"])
     help_text = capsys.readouterr().out
-    assert "options of --rig echo" in help_text and "--greeting GREETING" in help_text and "what the rig writes" in help_text
-    assert main(["record", "--rig", "echo", "--greeting", "hi there", "--loud", "--episodes", "3", "--seed", "7",
-                 "--out", str(echo / "out")]) == 0
+    assert (
+        "options of --rig echo" in help_text
+        and "--greeting GREETING" in help_text
+        and "what the rig writes" in help_text
+    )
+    assert (
+        main(
+            [
+                "record",
+                "--rig",
+                "echo",
+                "--greeting",
+                "hi there",
+                "--loud",
+                "--episodes",
+                "3",
+                "--seed",
+                "7",
+                "--out",
+                str(echo / "out"),
+            ]
+        )
+        == 0
+    )
     assert (echo / "out" / "greeting.txt").read_text() == "HI THERE x3 seed 7"
     assert record("echo", echo / "again", episodes=1, greeting="bonjour") == echo / "again"
     assert (echo / "again" / "greeting.txt").read_text() == "bonjour x1 seed 0"
@@ -43,8 +66,10 @@ def test_every_installed_rigs_config_builds_without_its_heavy_dependencies():
     import subprocess
     import sys
 
-    code = ("import sys; from graspbench.rigs import rig_configs; rig_configs(); "
-            "print(','.join(m for m in ('pybullet', 'msgpack', 'lerobot') if m in sys.modules))")
+    code = (
+        "import sys; from graspbench.rigs import rig_configs; rig_configs(); "
+        "print(','.join(m for m in ('pybullet', 'msgpack', 'lerobot') if m in sys.modules))"
+    )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == ""
     assert RecordRequest(out=None).seed == 0

@@ -14,11 +14,11 @@ import graspbench  # noqa: E402
 from graspbench.data import contacts, schema  # noqa: E402
 from graspbench.errors import DatasetError  # noqa: E402
 from graspbench.harness.evaluate import evaluate  # noqa: E402
-from graspbench.rigs import record  # noqa: E402
-from graspbench.sensing.sensors import PRESETS, preset_pads, render_episode  # noqa: E402
-from graspbench.sensing.rerender import recorded_model, with_sensor  # noqa: E402
-from graspbench.sensing.tactile_model import TactileModel  # noqa: E402
 from graspbench.harness.tasks import TASKS, Task  # noqa: E402
+from graspbench.rigs import record  # noqa: E402
+from graspbench.sensing.rerender import recorded_model, with_sensor  # noqa: E402
+from graspbench.sensing.sensors import PRESETS, preset_pads, render_episode  # noqa: E402
+from graspbench.sensing.tactile_model import TactileModel  # noqa: E402
 from recorders.pybullet_rig.sim_hand import SimHand  # noqa: E402
 from recorders.pybullet_rig.trial import OBJECT_GROUP  # noqa: E402
 
@@ -87,7 +87,11 @@ def test_presets_change_the_frames_as_they_say(recorded):
     assert never.sum() == round(0.05 * flat_d.shape[1])  # 5% of the texels, dead in every frame
     np.testing.assert_array_equal(flat_d[:, ~never], flat_t[:, ~never])  # the others read as before
     coarse = with_sensor(recorded, "coarse")
-    assert coarse.hand.pad("finger1_proximal").shape == (10, 4) and coarse.tactile()["finger1_proximal"].shape == (24, 10, 4)
+    assert coarse.hand.pad("finger1_proximal").shape == (10, 4) and coarse.tactile()["finger1_proximal"].shape == (
+        24,
+        10,
+        4,
+    )
     soft = _tactile(with_sensor(recorded, "soft"))
     pressed = lambda images: sum(int((v > 1.0).sum()) for v in images.values())  # noqa: E731
     assert pressed(soft) > 1.2 * pressed(thesis)  # a thicker skin with a wider response presses more texels
@@ -112,8 +116,9 @@ def test_a_rendered_view_travels_to_workers_as_its_recipe(recorded):
     blob = pickle.dumps(view)
     assert len(blob) < 20_000  # the dataset path and the preset, not the rendered columns
     back = pickle.loads(blob)
-    np.testing.assert_array_equal(back.final_frame(schema.tactile_key("finger2_distal")),
-                                  view.final_frame(schema.tactile_key("finger2_distal")))
+    np.testing.assert_array_equal(
+        back.final_frame(schema.tactile_key("finger2_distal")), view.final_frame(schema.tactile_key("finger2_distal"))
+    )
 
 
 def test_every_sensor_shift_task_draws_the_same_splits(recorded):
@@ -155,6 +160,8 @@ def test_validate_names_a_missing_or_truncated_contacts_file(recorded, tmp_path)
     shutil.copytree(recorded.root, copy)
     assert validate(copy) == []
     contacts.episode_path(copy, 3).unlink()
-    assert [str(p) for p in validate(copy)] == ["contacts/episode_000003.npz: missing; episode 3 has no stored contacts"]
+    assert [str(p) for p in validate(copy)] == [
+        "contacts/episode_000003.npz: missing; episode 3 has no stored contacts"
+    ]
     contacts.episode_path(copy, 3).write_bytes(b"not an npz")
     assert "contacts/episode_000003.npz: unreadable contacts of episode 3" in str(validate(copy)[0])

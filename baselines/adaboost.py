@@ -28,6 +28,7 @@ THESIS = "Bekiroglu, Learning to Assess Grasp Stability from Vision, Touch and P
 class AdaBoostStability(PipelinePredictor):
     card = PredictorCard(
         name="adaboost",
+        kind="baseline",
         version="1.0",
         modalities=("tactile", "joints"),
         authors=("graspbench developers",),

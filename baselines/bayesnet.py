@@ -51,6 +51,7 @@ TARGET = "S"
 class BayesNetStability(ClassifierMixin, BaseEstimator):
     card = PredictorCard(
         name="bn",
+        kind="baseline",
         version="1.0",
         modalities=("object", "pose", "joints", "tactile"),
         authors=("graspbench developers",),

@@ -169,6 +169,7 @@ class HMMStability(ClassifierMixin, BaseEstimator):
 
     card = PredictorCard(
         name="hmm",
+        kind="baseline",
         version="1.0",
         modalities=("tactile", "joints", "sequence"),
         authors=("graspbench developers",),

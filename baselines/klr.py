@@ -341,6 +341,7 @@ class KLRStability(ClassifierMixin, BaseEstimator):
 
     card = PredictorCard(
         name="klr",
+        kind="baseline",
         version="1.1",
         modalities=("tactile", "pose"),
         authors=("graspbench developers",),

@@ -32,6 +32,7 @@ def _batch(seqs, torch):
 class GRUStability(ClassifierMixin, BaseEstimator):
     card = PredictorCard(
         name="gru",
+        kind="baseline",
         version="1.0",
         modalities=("tactile", "joints", "sequence"),
         authors=("graspbench developers",),

@@ -40,6 +40,7 @@ from graspbench.features import MomentFeatures
 class SVMStability(ClassifierMixin, BaseEstimator):
     card = PredictorCard(
         name="svm",
+        kind="baseline",
         version="1.1",
         modalities=("tactile", "joints"),
         authors=("graspbench developers",),

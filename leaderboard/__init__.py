@@ -1,10 +1,17 @@
-"""The leaderboard: signed result records, one file per submission and task, and the site built from them.
+"""The leaderboard room: accepting, isolating, scoring, signing, verifying and rendering submissions,
+and the records it has filed.
 
-Layout (written by ``graspbench submit``, read by ``graspbench leaderboard build|verify``)::
+Code: :mod:`leaderboard.submit` (the trusted scoring side of a submission), :mod:`leaderboard.ingest`
+(the ingestion program the submission runs in), :mod:`leaderboard.sandbox` (bubblewrap),
+:mod:`leaderboard.signing` (digests and Ed25519 signatures), :mod:`leaderboard.audit` (``verify``,
+``rescore``), :mod:`leaderboard.site` (the static page), :mod:`leaderboard.refresh` (the maintainers'
+shipped records), and the commands ``submit`` and ``leaderboard`` (:mod:`leaderboard.commands`).
 
-    leaderboard/records/<task name>-v<version>/<predictor name>-<predictor version>.json
-    leaderboard/tasks/<task name>-v<version>.json    # definitions of tasks that graspbench does not ship
+Data, beside the code::
 
-The code that files, verifies and renders them lives in ``leaderboard.submit``, ``leaderboard.signing``
-and ``leaderboard.site``; this folder holds data only.
+    leaderboard/keys.json                                   the public keys this leaderboard trusts
+    leaderboard/records/<task>-v<N>/<predictor>-<version>.json.gz   the filed, signed records
+    leaderboard/tasks/<task>-v<N>.json                      definitions of tasks graspbench does not ship
+
+Imports graspbench only; graspbench finds its commands through entry points.
 """

@@ -18,7 +18,7 @@ from pathlib import Path
 from graspbench.data.fingerprint import fingerprint
 from graspbench.harness.results import load, main_score
 from graspbench.harness.tasks import Task
-from leaderboard.signing import verify_record
+from leaderboard.signing import trusted_keys, verify_record
 from leaderboard.submit import submit, task_definitions
 
 
@@ -28,12 +28,38 @@ def _reproduces(a: dict, b: dict) -> bool:
     return abs(sa["mean"] - sb["mean"]) <= 2 * se + 1e-9
 
 
-def verify_leaderboard(folder: Path, *, data: str | None = None, rerun: bool = False) -> list[str]:
-    """One line per problem, ``<record file>: <problem>``; empty when everything verifies."""
+def record_files(folder: Path) -> list[Path]:
+    """Every filed record of a leaderboard folder (plain or gzipped JSON)."""
+    records = Path(folder) / "records"
+    return sorted([*records.rglob("*.json"), *records.rglob("*.json.gz")])
+
+
+def _rerun(record: dict, data) -> dict:
+    """The record's predictor on the record's task and splits again: in the sandbox for a submission,
+    in process for a shipped predictor the maintainers scored there (its record says which)."""
+    task = Task.from_dict({k: v for k, v in record["task"].items() if k != "id"})
+    repeats = record["splits"]["repeats"]
+    if record.get("submission", {}).get("scored") == "in process":
+        from graspbench.harness.evaluate import evaluate
+        from graspbench.predictors.registry import make_predictor
+
+        return evaluate(make_predictor(record["submission"]["spec"]), task, data, repeats=repeats)
+    with tempfile.TemporaryDirectory() as tmp:
+        (again,) = submit(record["submission"]["spec"], [task], data=data, leaderboard=tmp, repeats=repeats)
+        return load(again)
+
+
+def verify_leaderboard(folder: Path, *, data: str | None = None, rerun: bool = False, report: bool = False):
+    """One line per problem, ``<record file>: <problem>``; empty when everything verifies.
+
+    With ``report``, also what was checked: ``(problems, {"records", "keys", "fingerprints"})``.
+    """
+    folder = Path(folder)
     tasks = task_definitions(folder)
+    keys = trusted_keys(folder)
     given = fingerprint(data) if data else None
-    out = []
-    for path in sorted((folder / "records").rglob("*.json")):
+    out, fingerprints, files = [], 0, record_files(folder)
+    for path in files:
         record = load(path)
         claimed = Path(record["dataset"]["path"])
         fp = (
@@ -41,22 +67,33 @@ def verify_leaderboard(folder: Path, *, data: str | None = None, rerun: bool = F
             if given is not None
             else (fingerprint(claimed) if (claimed / "meta" / "info.json").is_file() else None)
         )
-        problems = verify_record(record, tasks=tasks, fingerprint=fp)
+        fingerprints += fp is not None
+        problems = verify_record(record, tasks=tasks, fingerprint=fp, keys=keys)
         if rerun and not problems:
-            task = Task.from_dict({k: v for k, v in record["task"].items() if k != "id"})
-            with tempfile.TemporaryDirectory() as tmp:
-                (again,) = submit(
-                    record["submission"]["spec"],
-                    [task],
-                    data=data or claimed,
-                    leaderboard=tmp,
-                    repeats=record["splits"]["repeats"],
-                )
-                fresh = load(again)
+            fresh = _rerun(record, data or claimed)
             if not _reproduces(record, fresh):
                 problems.append(
                     f"re-run main score {main_score(fresh)['mean']:.4f} is not within the protocol's noise "
                     f"of the recorded {main_score(record)['mean']:.4f}"
                 )
         out += [f"{path}: {p}" for p in problems]
+    if report:
+        return out, {"records": len(files), "keys": len(keys), "fingerprints": fingerprints}
     return out
+
+
+def rescore_leaderboard(folder: Path) -> list[str]:
+    """Score every filed record again with today's metric set and version, and re-sign it (the
+    explicit step after a metric is added; verifying never re-scores)."""
+    from graspbench.harness.results import rescore, save
+    from leaderboard.signing import sign, signing_key
+
+    key, where = signing_key()
+    lines = []
+    for path in record_files(folder):
+        record = load(path)
+        before = record.get("metrics", {"version": 1})["version"]
+        again = sign(rescore({k: v for k, v in record.items() if k != "verification"}, upgrade=True), key)
+        save(again, path)
+        lines.append(f"{path}: metric version {before} -> {again['metrics']['version']}, signed with {where}")
+    return lines

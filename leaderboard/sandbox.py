@@ -1,58 +1,82 @@
-"""Running someone else's predictor: a separate process with limits, no network and read-only data.
+"""Running someone else's code: bubblewrap (``bwrap``, Debian's ``bubblewrap``, as Flatpak uses it).
 
-On Linux, where ``unshare`` may create namespaces (root, or unprivileged user namespaces), the
-command runs in new network, mount and PID namespaces: the network namespace has only a loopback
-interface that is down, so every connection fails; the given paths (the dataset, the split store,
-the leaderboard) are bind-mounted read-only inside the mount namespace; and the PID namespace ends
-every process the submission started when it ends. Elsewhere the command runs unisolated, and
-:func:`isolation` says so in plain words (it is stored in each record).
+Every sandboxed command runs in new user, PID, network, IPC, UTS and cgroup namespaces as the
+unprivileged user ``nobody`` (uid 65534), with a root filesystem that holds only:
 
-In both cases the parent enforces a wall-clock limit, a memory limit on the resident memory of the
-whole process tree, and a limit on its number of processes (a fork bomb), polling ``/proc`` and
-killing the process group when one is passed.
+- ``/usr`` (and the ``/bin``, ``/lib`` links into it) read-only: the system's libraries;
+- the Python interpreter, the virtual environment and graspbench's own code folders, read-only
+  (not the repository: no tests, docs, git history or filed records; ``leaderboard/records`` is an
+  empty tmpfs even where the leaderboard's code lives beside it);
+- the paths a caller names read-only (the label-blind data, the predictor's own folder);
+- one private writable scratch folder (also ``$HOME``), which the caller discards;
+- an empty ``/tmp``, a ``/proc`` of its own PID namespace, a minimal ``/dev``.
+
+There is no network at all (an empty network namespace: no interface but a loopback that is
+down), no home directory of the machine's user, no other repository. The parent also enforces a
+wall-clock limit, a limit on the resident memory of the whole process tree, and a limit on its
+number of processes (a fork bomb), polling ``/proc`` and killing the tree when one is passed;
+``--die-with-parent`` ends the tree if the parent dies.
+
+Where ``bwrap`` is missing or cannot create namespaces, :func:`isolation_problem` says why, and
+submitting refuses (``./dev`` installs bubblewrap the way it installs Chromium); only a local trial
+run may go on unisolated, and its records say so.
 """
 
 from __future__ import annotations
 
 import functools
 import os
-import shlex
 import shutil
 import signal
 import subprocess
+import sys
 import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
-_UNSHARE = ["unshare", "--net", "--mount", "--propagation", "private", "--pid", "--fork", "--kill-child"]
+NOBODY = 65534
+ROOT = Path(__file__).resolve().parents[1]
+CODE = ("graspbench", "baselines", "leaderboard")  # the code a submission may import from this checkout
 
 
 @functools.lru_cache(maxsize=1)
-def _namespaces_work() -> str | None:
-    """None when ``unshare`` can isolate here, else why not."""
-    if shutil.which("unshare") is None:
-        return "no unshare command"
+def isolation_problem() -> str | None:
+    """None when bubblewrap can isolate here, else one line saying why not."""
+    exe = shutil.which("bwrap")
+    if exe is None:
+        return "bubblewrap (bwrap) is not installed: `./dev test` installs it (Debian: apt-get install bubblewrap)"
     try:
-        done = subprocess.run([*_UNSHARE, "true"], capture_output=True, text=True, timeout=30)
+        done = subprocess.run(
+            [exe, "--ro-bind", "/", "/", "--unshare-all", "--uid", str(NOBODY), "true"],
+            capture_output=True,
+            text=True,
+            timeout=30,
+        )
     except (OSError, subprocess.TimeoutExpired) as exc:
-        return f"unshare failed ({exc})"
-    return None if done.returncode == 0 else f"unshare refused ({done.stderr.strip() or done.returncode})"
+        return f"bwrap failed to start ({exc})"
+    if done.returncode:
+        return f"bwrap cannot create namespaces here ({done.stderr.strip() or done.returncode})"
+    return None
 
 
 def isolation() -> dict:
     """What the sandbox isolates on this machine (stored with every submission's record)."""
-    why = _namespaces_work()
+    why = isolation_problem()
     if why is None:
         return {
+            "tool": "bubblewrap",
+            "user": "nobody (uid 65534) in its own user namespace",
             "network": "none (empty network namespace)",
-            "data": "read-only bind mounts",
+            "filesystem": "read-only /usr, interpreter, environment and graspbench code; label-blind data; "
+            "a private scratch; nothing else",
             "processes": "own PID namespace",
             "limits": "wall clock, tree memory, process count",
         }
     return {
-        "network": f"NOT isolated: {why}",
-        "data": "NOT read-only",
+        "tool": f"NOT isolated: {why}",
+        "network": "NOT isolated",
+        "filesystem": "NOT isolated",
         "processes": "own process group",
         "limits": "wall clock, tree memory, process count",
     }
@@ -70,6 +94,70 @@ class Outcome:
     @property
     def ok(self) -> bool:
         return self.reason is None and self.returncode == 0
+
+
+def _python_roots() -> list[Path]:
+    roots = {Path(sys.base_prefix).resolve(), Path(sys.prefix).resolve()}
+    return sorted(roots)
+
+
+def bwrap_argv(argv: list[str], *, scratch: Path, read_only: list[Path] = (), env: dict | None = None) -> list[str]:
+    """The bubblewrap command line that runs ``argv`` as described in the module docstring."""
+    args = [
+        "bwrap",
+        "--die-with-parent",
+        "--new-session",
+        "--unshare-all",
+        "--uid",
+        str(NOBODY),
+        "--gid",
+        str(NOBODY),
+        "--ro-bind",
+        "/usr",
+        "/usr",
+        "--symlink",
+        "usr/bin",
+        "/bin",
+        "--symlink",
+        "usr/lib",
+        "/lib",
+        "--symlink",
+        "usr/lib64",
+        "/lib64",
+        "--symlink",
+        "usr/sbin",
+        "/sbin",
+        "--proc",
+        "/proc",
+        "--dev",
+        "/dev",
+        "--tmpfs",
+        "/tmp",
+    ]
+    for path in Path("/etc/ld.so.cache"), Path("/etc/localtime"):
+        if path.exists():
+            args += ["--ro-bind", str(path), str(path)]
+    binds = [*_python_roots(), *(ROOT / c for c in CODE if (ROOT / c).is_dir()), *map(Path, read_only)]
+    for path in dict.fromkeys(p.resolve() for p in binds):
+        if path.exists() and not str(path).startswith("/usr"):
+            args += ["--ro-bind", str(path), str(path)]
+    records = ROOT / "leaderboard" / "records"
+    if records.is_dir():
+        args += ["--tmpfs", str(records)]  # filed records hold test labels: never visible to a submission
+    args += ["--bind", str(scratch), str(scratch), "--chdir", str(scratch), "--clearenv"]
+    base = {
+        "PATH": f"{Path(sys.prefix) / 'bin'}:/usr/bin:/bin",
+        "HOME": str(scratch),
+        "LANG": "C.UTF-8",
+        "PYTHONDONTWRITEBYTECODE": "1",
+        "MPLCONFIGDIR": str(scratch / ".matplotlib"),
+        "HF_HUB_OFFLINE": "1",
+        "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS", "1"),
+        "TMPDIR": "/tmp",
+    }
+    for key, value in {**base, **(env or {})}.items():
+        args += ["--setenv", key, str(value)]
+    return [*args, "--", *argv]
 
 
 def _tree(root: int) -> list[int]:
@@ -116,29 +204,33 @@ def _drain(stream, into: list[str], echo) -> None:
 def run(
     argv: list[str],
     *,
+    scratch: Path,
     read_only: list[Path] = (),
     time_limit: float,
     memory_limit_mb: float,
     max_processes: int = 64,
     env: dict | None = None,
-    poll: float = 0.2,
+    poll: float = 0.1,
     echo_stderr=None,
+    isolate: bool = True,
 ) -> Outcome:
     """Run ``argv`` in the sandbox and wait for it, or end it at the first limit it passes.
 
-    ``echo_stderr`` (a text stream) also receives the process's stderr as it comes (progress bars).
+    ``isolate=False`` (a local trial run only, said in its records) runs it as a plain process with
+    the same limits. ``echo_stderr`` (a text stream) also receives its stderr as it comes.
     """
-    if _namespaces_work() is None:
-        mounts = [
-            f"mount --bind {shlex.quote(str(p))} {shlex.quote(str(p))} && "
-            f"mount -o remount,bind,ro {shlex.quote(str(p))}"
-            for p in read_only
-            if Path(p).exists()
-        ]
-        script = " && ".join([*mounts, "exec " + shlex.join(argv)])
-        argv = [*_UNSHARE, "sh", "-c", script]
+    if isolate:
+        why = isolation_problem()
+        if why is not None:
+            raise RuntimeError(why)
+        argv = bwrap_argv(argv, scratch=scratch, read_only=list(read_only), env=env)
+        popen_env = None
+    else:
+        popen_env = {**os.environ, **(env or {}), "HOME": str(scratch)}
     start = time.perf_counter()
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, start_new_session=True)
+    proc = subprocess.Popen(
+        argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=popen_env, cwd=scratch, start_new_session=True
+    )
     reason, peak = None, 0.0
     output: dict[str, list[str]] = {"stdout": [], "stderr": []}
     readers = [
@@ -171,7 +263,12 @@ def run(
 
 
 def _kill(proc: subprocess.Popen) -> None:
+    for pid in reversed(_tree(proc.pid)):  # bwrap's own session and everything under it
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
     try:
-        os.killpg(proc.pid, signal.SIGKILL)  # the whole session; the PID namespace takes the rest
+        os.killpg(proc.pid, signal.SIGKILL)
     except ProcessLookupError:
         pass

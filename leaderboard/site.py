@@ -2,8 +2,11 @@
 
 ``index.html`` holds one table per track, as each task's file declares it (its ``[track]`` title,
 in the tracks' order; tasks of no known track under "Other tasks"): a row per predictor, a column per task with the
-main score's mean and 95% interval, the best entry of each task in bold and ``*`` where an entry
-differs from it significantly (the harness's corrected resampled t-test on the same splits), the
+main score's mean, its 95 % interval (a t-interval with Nadeau and Bengio's corrected variance for
+records of metric version 2, named on the page) and the repeats it used of those the task stores,
+the best entry of each task in bold, the floors (no touch) as reference rows with the lift of the
+best entry over the best floor, ``*`` where an entry differs from the best significantly (the
+harness's corrected resampled t-test on the same splits), the
 modalities the predictor reads and a link to its card. Every header sorts its table (a few lines
 of inline script). Each (predictor, task) has a page with its card, every metric, the chosen
 hyperparameters, failed folds, provenance, what the sandbox isolated, and its ROC curve, P(stable)
@@ -33,7 +36,8 @@ OTHER = "Other tasks"
 STYLE = """body{font-family:system-ui,sans-serif;margin:2em;max-width:110em;color:#222}
 table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #ccc;padding:.3em .6em;text-align:right}
 th{background:#f2f2f2;cursor:pointer;user-select:none}td.name,th.name{text-align:left}
-td.best{font-weight:bold}.sig{color:#b00}small{color:#666}img{max-width:32em;margin:.5em;border:1px solid #ddd}"""
+td.best{font-weight:bold}.sig{color:#b00}tr.floor td{background:#f7f7f2;color:#555}small.lift{font-weight:normal}
+small{color:#666}img{max-width:32em;margin:.5em;border:1px solid #ddd}"""
 
 SORT = """<script>
 document.querySelectorAll("table.board").forEach(function (table) {
@@ -85,18 +89,37 @@ def _entry_file(record: dict) -> str:
     return f"entries/{_slug(record['task']['id'].removeprefix('graspbench/'))}--{_slug(_entry_name(record))}.html"
 
 
+def _is_floor(record: dict) -> bool:
+    return record["predictor"]["card"].get("kind") == "floor"
+
+
 def _marks(records: list[dict]) -> dict[int, str]:
-    """Per record (by id): "best", "*" (differs from the best at p < 0.05) or ""."""
-    ranked = sorted(records, key=lambda r: -np.nan_to_num(main_score(r)["mean"], nan=-np.inf))
+    """Per record (by id): "best", "*" (differs from the best at p < 0.05), "" or "floor". The
+    floors are reference rows: never ranked best, each marked against the best like any entry."""
+    ranked = sorted(records, key=lambda r: (_is_floor(r), -np.nan_to_num(main_score(r)["mean"], nan=-np.inf)))
     best = ranked[0]
-    out = {id(best): "best"}
+    out = {id(best): "best" if not _is_floor(best) else "floor"}
     for r in ranked[1:]:
         if r["splits"]["digest"] != best["splits"]["digest"]:  # another dataset version: no paired test
             out[id(r)] = "other splits"
             continue
         p = paired(best, r)["p"]
-        out[id(r)] = "*" if np.isfinite(p) and p < 0.05 else ""
+        out[id(r)] = ("floor " if _is_floor(r) else "") + ("*" if np.isfinite(p) and p < 0.05 else "")
     return out
+
+
+def _lift(records: list[dict]) -> str:
+    floors = [r for r in records if _is_floor(r)]
+    others = [r for r in records if not _is_floor(r)]
+    if not floors or not others:
+        return "no floor filed" if not floors else ""
+    f = max(floors, key=lambda r: main_score(r)["mean"])
+    o = max(others, key=lambda r: main_score(r)["mean"])
+    fm, om = main_score(f)["mean"], main_score(o)["mean"]
+    return (
+        f"floor {fm:.3f} ({html.escape(f['predictor']['name'])}), best {om:.3f} "
+        f"({html.escape(o['predictor']['name'])}), lift {om - fm:+.3f}"
+    )
 
 
 def _board(track: str, records: list[dict]) -> str:
@@ -104,16 +127,20 @@ def _board(track: str, records: list[dict]) -> str:
     by_entry: dict[str, dict[str, dict]] = defaultdict(dict)
     for r in records:
         by_entry[_entry_name(r)][r["task"]["id"]] = r
-    marks = {}
+    marks, lifts = {}, {}
     for task in tasks:
-        marks.update(_marks([r for r in records if r["task"]["id"] == task]))
-    metric = records[0]["task"]["main_score"]
+        mine = [r for r in records if r["task"]["id"] == task]
+        marks.update(_marks(mine))
+        lifts[task] = _lift(mine)
     head = "".join(
-        f"<th title='{html.escape(t)}'>{html.escape(t.removeprefix('graspbench/'))}<br><small>{metric}</small></th>"
+        f"<th title='{html.escape(t)}'>{html.escape(t.removeprefix('graspbench/'))}<br>"
+        f"<small>{html.escape(next(r for r in records if r['task']['id'] == t)['task']['main_score'])}</small><br>"
+        f"<small class=lift>{lifts[t]}</small></th>"
         for t in tasks
     )
     rows = []
-    for entry, per_task in sorted(by_entry.items()):
+    floors_last = sorted(by_entry.items(), key=lambda kv: (any(_is_floor(r) for r in kv[1].values()), kv[0]))
+    for entry, per_task in floors_last:
         first = next(iter(per_task.values()))
         cells = []
         for t in tasks:
@@ -123,21 +150,30 @@ def _board(track: str, records: list[dict]) -> str:
                 continue
             s = main_score(r)
             mark = marks[id(r)]
-            sig = {"*": "<span class=sig>*</span>", "other splits": " <small>(other splits: not compared)</small>"}.get(
-                mark, ""
+            sig = (
+                "<span class=sig>*</span>"
+                if mark.endswith("*")
+                else (" <small>(other splits: not compared)</small>" if mark == "other splits" else "")
             )
+            used = f"{r['splits']['repeats']}/{r['splits'].get('repeats_stored', r['splits']['repeats'])}"
             cells.append(
                 f"<td class='{'best' if mark == 'best' else ''}' data-sort='{s['mean']:.6f}'>"
                 f"<a href='{_entry_file(r)}'>{s['mean']:.3f}</a>{sig}<br>"
-                f"<small>[{s['low']:.3f}, {s['high']:.3f}]</small></td>"
+                f"<small>[{s['low']:.3f}, {s['high']:.3f}]</small><br><small>{used} repeats</small></td>"
             )
-        mods = ", ".join(first["predictor"]["card"]["modalities"])
+        mods = ", ".join(first["predictor"]["card"]["modalities"]) or "nothing"
+        floor = _is_floor(first)
+        label = f"{html.escape(entry)}" + (" <small>(floor)</small>" if floor else "")
         rows.append(
-            f"<tr><td class=name data-sort='{html.escape(entry)}'><a href='{_entry_file(first)}'>"
-            f"{html.escape(entry)}</a></td>{''.join(cells)}<td class=name data-sort='{mods}'>{mods}</td></tr>"
+            f"<tr class='{'floor' if floor else ''}'><td class=name data-sort='{html.escape(entry)}'>"
+            f"<a href='{_entry_file(first)}'>{label}</a></td>{''.join(cells)}"
+            f"<td class=name data-sort='{mods}'>{mods}</td></tr>"
         )
+    intervals = sorted({main_score(r).get("interval", "percentile 95% over repeats") for r in records})
     return (
-        f"<h2>{html.escape(track)}</h2><table class=board><thead><tr><th class=name>predictor</th>{head}"
+        f"<h2>{html.escape(track)}</h2><p><small>interval: {html.escape('; '.join(intervals))}; the repeats an "
+        f"entry was scored on, of those the task stores; floors (no touch) are reference rows</small></p>"
+        f"<table class=board><thead><tr><th class=name>predictor</th>{head}"
         f"<th class=name>modalities</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
     )
 
@@ -193,7 +229,10 @@ def _entry_page(record: dict, out: Path) -> str:
 
 
 def records_in(folder: str | Path) -> list[dict]:
-    return [load_record(p) for p in sorted(Path(folder).rglob("*.json")) if "tasks" not in p.relative_to(folder).parts]
+    """Every record under ``folder`` (plain or gzipped JSON), outside its ``tasks/``."""
+    folder = Path(folder)
+    paths = sorted([*folder.rglob("*.json"), *folder.rglob("*.json.gz")])
+    return [load_record(p) for p in paths if "tasks" not in p.relative_to(folder).parts]
 
 
 def build_site(records: list[dict], out: str | Path, *, title: str = "graspbench leaderboard") -> Path:
@@ -213,7 +252,9 @@ def build_site(records: list[dict], out: str | Path, *, title: str = "graspbench
     boards = "".join(_board(name, grouped[name]) for name in order if name in grouped)
     intro = (
         f"<h1>{html.escape(title)}</h1><p>{len(records)} records. Each cell: mean main score over repeats and its "
-        f"95% interval; <b>bold</b>: the best entry of the task; <span class=sig>*</span>: differs from the best "
+        f"95% interval (named above each table), the repeats it used of the task's; <b>bold</b>: the best entry of the "
+        f"task; floors are reference rows, and each task's header gives the best floor and the lift over it; "
+        f"<span class=sig>*</span>: differs from the best "
         f"at p &lt; 0.05 (corrected resampled t-test on the same splits). Click a header to sort.</p>"
     )
     (staging / "index.html").write_text(_page(title, intro + (boards or "<p>No records yet.</p>") + SORT))

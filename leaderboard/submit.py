@@ -1,37 +1,48 @@
 """``graspbench submit``: a predictor from a file or an entry point to signed records on a leaderboard.
 
-The parent process never imports the submitted code. It draws (or loads) every task's stored
-splits, then runs :mod:`leaderboard.ingest` in the sandbox (:mod:`leaderboard.sandbox`: no
-network, the dataset, split store and leaderboard read-only, wall-clock / memory / process limits),
-which checks the card, runs ``check_predictor`` and the harness, and writes records to a scratch
-folder. Back in the parent, a submission whose process passed a limit, exited with an error or
-left any fold failed is refused with its message and nothing is written. Otherwise each record
-gets the submission block (spec, sha256 of each code file, what the sandbox isolated) and its
-digests (:mod:`leaderboard.signing`), and is moved into the leaderboard folder::
+The scoring side (this module, trusted) and the ingestion side (:mod:`leaderboard.ingest`, the
+submitted code, in :mod:`leaderboard.sandbox`) never share a process, as Codabench separates its
+ingestion and scoring programs. This side:
+
+1. checks every task's options before any work (dataset, repeats, what the predictor reads);
+2. draws (or loads) every task's stored splits;
+3. asks a sandbox to *describe* the predictor (card, parameters, grid, modalities; its
+   ``check_predictor`` run on the synthetic check data) — the parent never imports submitted code;
+4. writes, per task, a label-blind copy of the task's episodes (:mod:`graspbench.data.blind`)
+   holding only the modalities the predictor reads and no outcome;
+5. runs every unit in a sandbox of its own, giving it that unit's training targets only and its
+   test positions, and gets back predictions; checks them, joins them with the test labels it
+   alone holds, and scores them into the same result record ``graspbench evaluate`` writes;
+6. refuses the submission if any sandbox passed a limit or failed (nothing is written), else signs
+   each record (:mod:`leaderboard.signing`) and files it::
 
     <leaderboard>/records/<task name>-v<version>/<predictor name>-<predictor version>.json
     <leaderboard>/tasks/<task name>-v<version>.json     # the definition of a task that is not shipped
 
-The built-in baselines are submitted the same way (``graspbench submit svm --task ...``).
+The built-in baselines go the same way (``graspbench submit svm --task ...``), as does ``verify
+--rerun``. ``isolate=False`` is for a local trial run only: the record says it was not isolated.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import sys
 import tempfile
+import time
 from pathlib import Path
 
-from graspbench.errors import SubmissionError
-from graspbench.harness.results import load as load_record
+import numpy as np
+
+from graspbench.data.blind import write_blind_copy
+from graspbench.errors import GraspbenchError, ModalityError, SubmissionError
+from graspbench.harness.evaluate import PredictorInfo, assemble, collect, plan_run, unit_entry
 from graspbench.harness.results import save
-from graspbench.harness.tasks import TASKS, Task, get_task, resolve_data, split_path
+from graspbench.harness.tasks import TASKS, Task, get_task, resolve_data
 from graspbench.hub.fetch import sha256_of
 from graspbench.predictors.checks import small_dataset
 from leaderboard import sandbox
-from leaderboard.signing import sign
+from leaderboard.signing import sign, signing_key, trust, trusted_keys
 
 DEFAULT_TIME_LIMIT = 4 * 3600.0
 DEFAULT_MEMORY_MB = 8000.0
@@ -45,9 +56,115 @@ def task_definitions(leaderboard: str | Path) -> dict[str, dict]:
     """Every task a leaderboard may hold: the shipped ones and those in ``<leaderboard>/tasks``."""
     out = {tid: t.to_dict() for tid, t in TASKS.items()}
     for path in sorted((Path(leaderboard) / "tasks").glob("*.json")):
-        task = Task.from_dict(json.loads(path.read_text()))
+        task = Task.from_dict(json.loads(path.read_text()), source=str(path))
         out.setdefault(task.id, task.to_dict())
     return out
+
+
+class _Sandboxed:
+    """Runs ingestion requests, each in a fresh sandbox with its own scratch, within one budget."""
+
+    def __init__(
+        self,
+        spec: str,
+        read_only: list[Path],
+        *,
+        deadline: float,
+        time_limit: float,
+        memory_limit_mb: float,
+        isolate: bool,
+        echo=None,
+    ):
+        self.spec, self.read_only, self.deadline, self.time_limit = spec, read_only, deadline, time_limit
+        self.memory_limit_mb, self.isolate, self.echo = memory_limit_mb, isolate, echo
+        self.peak_mb = 0.0
+        self.runs = 0
+
+    def ask(self, request: dict, extra_read_only: list[Path] = ()) -> dict:
+        scratch = Path(tempfile.mkdtemp(prefix="graspbench-sandbox-"))
+        try:
+            (scratch / "request.json").write_text(json.dumps({**request, "predictor": self.spec}))
+            left = self.deadline - time.monotonic()
+            over = f"exceeded the submission's wall-clock limit of {self.time_limit:g} s"
+            if left <= 0:
+                raise SubmissionError(over)
+            outcome = sandbox.run(
+                [sys.executable, "-m", "leaderboard.ingest", str(scratch / "request.json")],
+                scratch=scratch,
+                read_only=[*self.read_only, *extra_read_only],
+                time_limit=left,
+                memory_limit_mb=self.memory_limit_mb,
+                isolate=self.isolate,
+                echo_stderr=self.echo,
+            )
+            self.peak_mb = max(self.peak_mb, outcome.peak_mb)
+            self.runs += 1
+            if not outcome.ok:
+                lines = [x for x in outcome.stderr.strip().splitlines() if x.strip()]
+                why = outcome.reason or (lines[-1] if lines else f"exit code {outcome.returncode}")
+                if outcome.reason and outcome.reason.startswith("exceeded the wall-clock"):
+                    why = over
+                raise SubmissionError(why)
+            try:
+                return json.loads((scratch / "answer.json").read_text())
+            except (OSError, ValueError):
+                raise SubmissionError("the sandbox gave no answer") from None
+        finally:
+            shutil.rmtree(scratch, ignore_errors=True)
+
+
+ANSWER_KEYS = ("pred", "p", "variants", "params", "inner_means", "select_s", "fit_s", "predict_s")
+
+
+def _predictions_problem(block, n_test: int, what: str) -> str | None:
+    try:
+        p, pred = np.asarray(block["p"], float), np.asarray(block["pred"])
+    except (KeyError, TypeError, ValueError):
+        return f"the unit's answer has no {what}"
+    if p.shape != (n_test,) or pred.shape != (n_test,):
+        return f"the unit answered {p.size} {what} for {n_test} test episodes"
+    if not np.all(np.isfinite(p)) or p.min() < 0 or p.max() > 1 or not np.isin(pred, (0, 1)).all():
+        return f"the unit's {what} are not probabilities and 0/1 labels"
+    return None
+
+
+def _checked(answer: dict, n_test: int) -> tuple[bool, object]:
+    """The trusted side's own check of what an untrusted unit returned; only the answer's known
+    keys are kept (an answer cannot overwrite the labels or episodes the parent joins to it)."""
+    if not isinstance(answer, dict):
+        return False, "the unit's answer is not a table"
+    problem = _predictions_problem(answer, n_test, "predictions")
+    variants = answer.get("variants", {})
+    if problem is None and not isinstance(variants, dict):
+        problem = "the unit's variants are not a table"
+    for name, block in variants.items() if problem is None else ():
+        problem = problem or _predictions_problem(block, n_test, f"{name} predictions")
+    if problem:
+        return False, problem
+    kept = {k: answer[k] for k in ANSWER_KEYS if k in answer}
+    kept["variants"] = {
+        str(k): {"pred": list(map(int, v["pred"])), "p": list(map(float, v["p"]))} for k, v in variants.items()
+    }
+    kept["pred"], kept["p"] = [int(x) for x in answer["pred"]], [float(x) for x in answer["p"]]
+    return True, kept
+
+
+def _unit_request(plan, u: int, blind: Path, info: PredictorInfo) -> dict:
+    s = plan.splits
+    train, test = s.train(u), s.test(u)
+    return {
+        "kind": "unit",
+        "data": str(blind),
+        "modalities": list(info.modalities),
+        "train": train.tolist(),
+        "test": test.tolist(),
+        "y_train": plan.y[train].astype(int).tolist(),
+        "folds": [[a.tolist(), b.tolist()] for a, b in s.inner_folds(u)],
+        "metric": plan.task.main_score,
+        "variants": [list(v) for v in plan.variants],
+        "partial": plan.partial,
+        "sensors": [list(x) for x in plan.sensors],
+    }
 
 
 def submit(
@@ -64,6 +181,7 @@ def submit(
     fold_memory_limit_mb: float | None = None,
     split_store: str | Path | None = None,
     progress: bool = False,
+    isolate: bool = True,
 ) -> list[Path]:
     """Run the submission ``spec`` on ``tasks`` in the sandbox and file its signed records.
 
@@ -80,28 +198,36 @@ def submit(
     repeats : int, optional
         Score on the first R repeats (default: the predictor's budget, else every repeat).
     jobs : int
-        Parallel folds inside the sandbox.
+        Units run in parallel, each in a sandbox of its own.
     time_limit, memory_limit_mb : float
-        Wall-clock seconds and MB of resident memory for the whole submission.
+        Wall-clock seconds for the whole submission, and MB of resident memory for each sandbox.
     fold_time_limit, fold_memory_limit_mb : float, optional
-        The same per fold (a fold past them is recorded as failed).
+        The same per unit (a unit past them fails, and so the submission).
     split_store : str or Path, optional
         Where splits are stored (default ``$GRASPBENCH_SPLITS``).
     progress : bool
-        Echo the sandbox's progress bars.
+        Show progress.
+    isolate : bool
+        False only for a local trial run without bubblewrap (its records say so).
 
     Returns
     -------
     list of Path
         The filed records, one per task.
     """
+    deadline = time.monotonic() + time_limit
     leaderboard = Path(leaderboard)
+    if isolate and sandbox.isolation_problem():
+        raise SubmissionError(
+            f"{spec}: cannot isolate the submission: {sandbox.isolation_problem()}; "
+            "nothing was run (a local trial run may pass isolate=False / --unisolated)"
+        )
     if ".py:" in spec:  # a file: recorded by absolute path, so the record can be re-run from anywhere
         path, _, cls = spec.rpartition(":")
         spec = f"{Path(path).resolve()}:{cls}"
     tasks = [t if isinstance(t, Task) else get_task(t) for t in tasks]
     opened = {}
-    for task in tasks:
+    for task in tasks:  # every task's options, before any work
         dataset = resolve_data(task, data)
         opened.setdefault(dataset.root.resolve(), dataset)
     if len(opened) != 1:
@@ -109,68 +235,100 @@ def submit(
             f"{spec}: the tasks name different datasets ({', '.join(map(str, opened))}); submit them separately"
         )
     ((root, dataset),) = opened.items()
-    for task in tasks:  # drawn here, by graspbench, before the submission can see the store
-        task.splits(task.select(dataset), store=split_store)
-    store = split_path(tasks[0], root, split_store).parent.parent
-    check_data = small_dataset().root  # check_predictor's data, written once per process by graspbench
-    scratch = Path(tempfile.mkdtemp(prefix="graspbench-submission-"))
+    code_dir = [Path(spec.rpartition(":")[0]).parent] if ".py:" in spec else []
+    check_data = small_dataset().root
+    box = _Sandboxed(
+        spec,
+        code_dir,
+        deadline=deadline,
+        time_limit=time_limit,
+        memory_limit_mb=memory_limit_mb,
+        isolate=isolate,
+        echo=sys.stderr if progress else None,
+    )
     try:
-        request = {
-            "predictor": spec,
-            "tasks": [t.to_dict() for t in tasks],
-            "data": str(root),
-            "scratch": str(scratch),
-            "split_store": str(store),
-            "repeats": repeats,
-            "jobs": jobs,
-            "fold_time_limit": fold_time_limit,
-            "fold_memory_limit_mb": fold_memory_limit_mb,
-            "progress": progress,
-            "check_data": str(check_data),
-        }
-        (scratch / "request.json").write_text(json.dumps(request))
-        leaderboard.mkdir(parents=True, exist_ok=True)
-        env = {**os.environ, "HF_HUB_OFFLINE": "1", "PYTHONPATH": os.pathsep.join(sys.path)}
-        outcome = sandbox.run(
-            [sys.executable, "-m", "leaderboard.ingest", str(scratch / "request.json")],
-            read_only=[root, store, leaderboard.resolve(), check_data],
-            time_limit=time_limit,
-            memory_limit_mb=memory_limit_mb,
-            env=env,
-            echo_stderr=sys.stderr if progress else None,
-        )
-        if not outcome.ok:
-            why = outcome.reason or (outcome.stderr.strip().splitlines() or [f"exit code {outcome.returncode}"])[-1]
-            raise SubmissionError(f"{spec}: submission ended: {why}; nothing was written to {leaderboard}")
-        code = json.loads((scratch / "code.json").read_text())
-        files = {f: sha256_of(Path(f)) for f in code["files"] if Path(f).is_file()}
-        records = [load_record(scratch / f"{i}.json") for i in range(len(tasks))]
-        for task, record in zip(tasks, records):
+        described = box.ask({"kind": "describe", "check_data": str(check_data)}, [check_data])
+    except SubmissionError as exc:
+        raise SubmissionError(f"{spec}: {exc}; nothing was written to {leaderboard}") from None
+    info = PredictorInfo(**{**described["info"], "modalities": tuple(described["info"]["modalities"])})
+    plans = []
+    for task in tasks:
+        try:
+            plans.append(
+                plan_run(
+                    info,
+                    task,
+                    dataset,
+                    repeats=repeats,
+                    partial="predict_proba_partial" in described["capabilities"],
+                    split_store=split_store,
+                )
+            )
+        except (ModalityError, GraspbenchError) as exc:
+            raise SubmissionError(f"{spec}: {exc}; nothing was run") from None
+    work_dir = Path(tempfile.mkdtemp(prefix="graspbench-submission-"))
+    records = []
+    try:
+        for plan in plans:
+            blind = write_blind_copy(
+                plan.X,
+                work_dir / f"{plan.task.name}-v{plan.task.version}",
+                modalities=info.modalities,
+                contacts=plan.task.sensor_shift is not None,
+            )
+
+            def work(u, plan=plan, blind=blind):
+                start = time.perf_counter()
+                try:
+                    outcome = _checked(box.ask(_unit_request(plan, u, blind, info), [blind]), len(plan.splits.test(u)))
+                except SubmissionError as exc:
+                    outcome = (False, str(exc))
+                return unit_entry(plan, u, outcome, time.perf_counter() - start)
+
+            done, resumed, wall = collect(plan, work, jobs=jobs, backend="threading", progress=progress)
+            record = assemble(
+                plan,
+                info,
+                done,
+                {
+                    "jobs": jobs,
+                    "backend": "sandbox",
+                    "time_limit": fold_time_limit,
+                    "memory_limit_mb": fold_memory_limit_mb,
+                    "wall_s": wall,
+                    "resumed_units": resumed,
+                },
+            )
             if record["failed"]:
                 first = record["failed"][0]
                 raise SubmissionError(
                     f"{spec}: {len(record['failed'])} of {len(record['units'])} folds failed on "
-                    f"{task.id} (first, repeat {first['repeat']} fold {first['fold']}: "
+                    f"{plan.task.id} (first, repeat {first['repeat']} fold {first['fold']}: "
                     f"{first['message']}); nothing was written to {leaderboard}"
                 )
-        written = []
-        for task, record in zip(tasks, records):
-            record["submission"] = {
-                "spec": spec,
-                "class": code["class"],
-                "code": files,
-                "isolation": sandbox.isolation(),
-                "sandbox": {
-                    "wall_s": outcome.wall_s,
-                    "peak_mb": outcome.peak_mb,
-                    "time_limit": time_limit,
-                    "memory_limit_mb": memory_limit_mb,
-                },
-            }
-            card = record["predictor"]["card"]
-            if task.id not in TASKS:
-                save(task.to_dict(), leaderboard / "tasks" / f"{task.name}-v{task.version}.json")
-            written.append(save(sign(record), record_path(leaderboard, task.id, card["name"], card["version"])))
-        return written
+            records.append(record)
     finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+        shutil.rmtree(work_dir, ignore_errors=True)
+    key, _ = signing_key()
+    if not trusted_keys(leaderboard):  # a leaderboard of the user's own: it trusts the user's key
+        trust(leaderboard, key)
+    files = {f: sha256_of(Path(f)) for f in described["files"] if Path(f).is_file()}
+    written = []
+    for plan, record in zip(plans, records):
+        record["submission"] = {
+            "spec": spec,
+            "class": described["class"],
+            "code": files,
+            "isolation": sandbox.isolation() if isolate else {"tool": "NOT isolated: a local trial run"},
+            "sandbox": {
+                "runs": box.runs,
+                "peak_mb": box.peak_mb,
+                "time_limit": time_limit,
+                "memory_limit_mb": memory_limit_mb,
+            },
+        }
+        card = record["predictor"]["card"]
+        if plan.task.id not in TASKS:
+            save(plan.task.to_dict(), leaderboard / "tasks" / f"{plan.task.name}-v{plan.task.version}.json")
+        written.append(save(sign(record, key), record_path(leaderboard, plan.task.id, card["name"], card["version"])))
+    return written

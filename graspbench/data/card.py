@@ -67,7 +67,15 @@ def balance(ds) -> pd.DataFrame:
 
 
 def _describe(section: dict) -> str:
-    return "\n".join(f"- {k}: `{v}`" for k, v in section.items())
+    lines = [f"- {k}: `{v}`" for k, v in section.items() if k != "environment"]
+    env = section.get("environment")
+    if env:  # what the simulation's bytes may depend on (regeneration compares it)
+        packages = ", ".join(f"{k} {v}" for k, v in env.get("packages", {}).items())
+        cpu = env.get("cpu", {})
+        lines += ["- recorded with: " + packages, f"- Python {env.get('python')}; CPU {cpu.get('model')} "
+                  f"({cpu.get('arch')}, {len(cpu.get('features', []))} SIMD features); BLAS {env.get('blas')}; "
+                  f"threads {env.get('threads') or 'unset'}"]
+    return "\n".join(lines)
 
 
 def card_text(ds, *, name: str | None = None, description: str = "", license: str = "cc-by-4.0") -> str:

@@ -6,7 +6,7 @@ For every unit of the task's splits (:mod:`graspbench.harness.splits`) the harne
    the training episodes only (:mod:`graspbench.harness.search`);
 2. fits a clone with them on all training episodes;
 3. predicts the test episodes (labels and P(stable)), also under every test-time variant
-   (pose noise, :mod:`graspbench.sensing.pose_noise`; partial observation, see :func:`_partial_modalities`),
+   (pose noise, :mod:`graspbench.sensing.pose_noise`; partial observation, a task's ``partial_modalities``),
    and checks the output is a probability per class.
 
 The predictor sees only the modalities it declares, within those the task allows. Units run in
@@ -29,6 +29,7 @@ import contextlib
 import hashlib
 import json
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -59,16 +60,6 @@ def _params(predictor) -> dict:
     }
 
 
-def run_key(task: Task, splits: Splits, predictor, units: list[int], variants: list) -> str:
-    """What a partial run must match to be resumed (task, splits, predictor and its parameters)."""
-    blob = json.dumps(
-        [task.id, splits.digest(), type(predictor).__qualname__, _params(predictor), units, variants],
-        sort_keys=True,
-        default=str,
-    )
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
-
-
 def _check_proba(p: np.ndarray, n: int) -> str | None:
     if p.shape != (n, 2):
         return f"predict_proba returned shape {p.shape}, expected ({n}, 2)"
@@ -90,7 +81,7 @@ def _predictions(model, X, *, partial: bool = False) -> dict:
     return {"pred": pred.astype(int).tolist(), "p": proba[:, list(model.classes_).index(1)].tolist()}
 
 
-def _unit_work(predictor, X, y, train, test, folds, metric_name, variants, partial=None, sensors=()):
+def unit_work(predictor, X, y, train, test, folds, metric_name, variants, partial=None, sensors=()):
     metric = get_metric(metric_name)
     t0 = time.perf_counter()
     chosen, inner_means = select(predictor, X[train], y[train], folds, metric)
@@ -135,7 +126,7 @@ def run_unit(
     }
     start = time.perf_counter()
     ok, result = run_limited(
-        _unit_work,
+        unit_work,
         (predictor, X, y, train, test, splits.inner_folds(u), metric, variants, partial, sensors),
         time_limit=time_limit,
         memory_limit_mb=memory_limit_mb,
@@ -146,22 +137,6 @@ def run_unit(
     else:
         entry.update(status="failed", message=str(result))
     return entry
-
-
-def _partial_modalities(task: Task, predictor, wanted: set[str]) -> list[str] | None:
-    """What a partial-observation predictor is shown at test time, when the task asks for it.
-
-    A task's ``partial_modalities`` list what is known before a grasp is executed (thesis 5.4.2:
-    object and planned action, no touch). A predictor whose card declares the capability
-    ``predict_proba_partial`` is then scored twice per fold from one fitted model: on full
-    observation (the main score) and, as the variant ``"partial_observation"``, on a view of the
-    test episodes restricted to those modalities. Others are scored on full observation only (a
-    discriminative model needs a separate fit for partial observation: submit it as its own
-    predictor on a task whose modalities are the partial ones).
-    """
-    if not task.partial_modalities or not has_capability(predictor, "predict_proba_partial"):
-        return None
-    return sorted(set(task.partial_modalities) & wanted)
 
 
 def sensor_variants(task: Task) -> tuple[tuple[str, bool] | None, list[tuple[str, str]]]:
@@ -233,6 +208,148 @@ def _backend(backend: str, jobs: int, scheduler: str | None):
             yield client
 
 
+@dataclass(frozen=True)
+class PredictorInfo:
+    """What the harness records and decides by about a predictor, without holding it: its card,
+    class, parameters, grid and the modalities it reads. A sandboxed submission's is reported by
+    its sandbox (the trusted side never imports the submitted code)."""
+
+    card: dict
+    cls: str
+    params: dict
+    grid: list
+    modalities: tuple[str, ...]
+
+    @classmethod
+    def of(cls, predictor) -> PredictorInfo:
+        return cls(predictor_card(predictor).to_dict(), f"{type(predictor).__module__}:{type(predictor).__qualname__}",
+                   _params(predictor), declared_grid(predictor), tuple(sorted(predictor_modalities(predictor))))
+
+    @property
+    def name(self) -> str:
+        return self.card["name"]
+
+    def budget(self, kind: str) -> int | None:
+        budget = self.card.get("budget") or {}
+        value = budget.get(kind, budget.get("*"))
+        return None if value is None else int(value)
+
+    def to_dict(self) -> dict:
+        return {"card": self.card, "cls": self.cls, "params": self.params, "grid": self.grid,
+                "modalities": list(self.modalities)}
+
+
+@dataclass
+class RunPlan:
+    """One run laid out before any fold is fitted: the task's episodes, stored splits, the units to
+    score, what the predictor is shown (``X``), the targets, and the test-time variants."""
+
+    task: Task
+    dataset: GraspDataset
+    episodes: GraspDataset
+    splits: Splits
+    units: list[int]
+    X: GraspDataset
+    y: np.ndarray
+    variants: list
+    partial: list[str] | None
+    sensors: list
+    key: str
+
+
+def plan_run(info: PredictorInfo, task: Task, data=None, *, repeats: int | None = None, pose_noise=None,
+             partial: bool = False, split_store=None) -> RunPlan:
+    """Everything :func:`evaluate` decides before it fits anything (``partial``: the predictor
+    answers partial observation, its card's capability ``predict_proba_partial``)."""
+    hidden = set(info.modalities) - set(task.modalities)
+    if hidden:
+        raise ModalityError(f"{info.name} reads {sorted(hidden)}, which task {task.id} hides "
+                            f"(it allows {', '.join(task.modalities)})")
+    if pose_noise and "pose" not in info.modalities:
+        raise ModalityError(f"pose noise changes only the pose, which {info.name} does not read")
+    dataset = data if isinstance(data, GraspDataset) else resolve_data(task, data)
+    episodes = task.select(dataset)
+    splits = task.splits(episodes, store=split_store)
+    trained_on, sensors = sensor_variants(task)
+    if trained_on is not None:
+        episodes = with_sensor(episodes, trained_on[0], randomise=trained_on[1], seed=task.seed)
+    if task.protocol.repeats_total is None:  # one pass over fixed groups (logo, transfer): nothing to choose
+        repeats = None
+    if repeats is None:  # a slow predictor's card may budget fewer repeats than the task stores
+        budget = info.budget(task.protocol.kind)
+        if budget is not None and task.protocol.repeats_total is not None:
+            repeats = min(budget, splits.repeat.max() + 1)
+    if repeats is not None and not 1 <= repeats <= splits.repeat.max() + 1:
+        raise DatasetError(f"--repeats {repeats}: task {task.id} stores {splits.repeat.max() + 1} repeats")
+    units = [u for u in range(len(splits)) if repeats is None or splits.repeat[u] < repeats]
+    variants = noise_variants(pose_noise)
+    wanted = set(info.modalities)
+    shown = sorted(set(task.partial_modalities) & wanted) if task.partial_modalities and partial else None
+    X, y = episodes.restrict(wanted), task.targets(episodes)
+    blob = json.dumps([task.id, splits.digest(), info.cls.rpartition(":")[2], info.params, units,
+                       variants + [shown] + sensors], sort_keys=True, default=str)
+    key = hashlib.sha256(blob.encode()).hexdigest()[:16]
+    return RunPlan(task, dataset, episodes, splits, units, X, y, variants, shown, sensors, key)
+
+
+def collect(plan: RunPlan, work, *, out: str | Path | None = None, jobs: int = 1, backend: str = "loky",
+            scheduler: str | None = None, progress: bool = False) -> tuple[dict[int, dict], int, float]:
+    """Run ``work(u)`` (a unit's record entry) for every unit not done yet, in parallel; resume from
+    ``<out>.partial.jsonl``. Returns the entries by unit, how many were resumed, and the wall time."""
+    partial = Path(str(out) + ".partial.jsonl") if out else None
+    done = _resume(partial, plan.key)
+    todo = [u for u in plan.units if u not in done]
+    resumed = len(plan.units) - len(todo)
+    start = time.perf_counter()
+    if todo:
+        with _backend(backend, jobs, scheduler):
+            results = Parallel(return_as="generator_unordered")(delayed(work)(u) for u in todo)
+            bar = _bar(len(plan.units), len(done), plan.task.id, progress)
+            for entry in results:
+                done[entry["unit"]] = entry
+                if partial:
+                    with open(partial, "a") as f:
+                        f.write(json.dumps(entry) + "\n")
+                bar.update(1)
+            bar.close()
+    return done, resumed, time.perf_counter() - start
+
+
+def assemble(plan: RunPlan, info: PredictorInfo, done: dict[int, dict], run: dict) -> dict:
+    """The result record of a finished run (scored by :func:`graspbench.harness.results.rescore`)."""
+    splits, units = plan.splits, plan.units
+    record = {
+        "format": FORMAT,
+        "task": {**plan.task.to_dict(), "id": plan.task.id},
+        "dataset": {"path": str(plan.dataset.root), "fingerprint": fingerprint(plan.dataset.root),
+                    "episodes": len(plan.episodes)},
+        "splits": {"digest": splits.digest(), "units": len(units), "test_fraction": splits.test_fraction(),
+                   "repeats": int(splits.repeat[units].max() + 1), "repeats_stored": int(splits.repeat.max() + 1)},
+        "predictor": {"name": info.name, "card": info.card, "class": info.cls, "params": info.params,
+                      "grid": info.grid},
+        "run": {**run, "variants": plan.variants, "partial_modalities": plan.partial, "sensors": plan.sensors},
+        "provenance": provenance(),
+        "units": [done[u] for u in units],
+    }
+    return rescore(record)
+
+
+def unit_entry(plan: RunPlan, u: int, status_and_result: tuple[bool, object], wall_s: float) -> dict:
+    """A unit's record entry from its work's outcome (``(True, result)`` or ``(False, message)``),
+    the labels joined here, on the trusted side (a sandboxed unit returns predictions only)."""
+    splits = plan.splits
+    test = splits.test(u)
+    entry = {"unit": int(u), "repeat": int(splits.repeat[u]), "fold": int(splits.fold[u]), "tag": str(splits.tag[u]),
+             "episode_index": splits.episode_index[test].tolist(), "y": plan.y[test].astype(int).tolist(),
+             "wall_s": wall_s}
+    ok, result = status_and_result
+    if ok:
+        entry.update({k: v for k, v in result.items() if k not in entry}, status="ok", message="")
+    else:
+        entry.update(status="failed", message=str(result))
+    return entry
+
+
 def evaluate(
     predictor,
     task: Task,
@@ -281,94 +398,24 @@ def evaluate(
     Returns
     -------
     dict
-        The result record (``graspbench/result-v1``): every fold's predictions, scores and provenance.
+        The result record (``graspbench/result-v2``): every fold's predictions, scores and provenance.
     """
     refuse_hidden(predictor, task)  # before any data is read: what the task hides, and what would fit
-    if pose_noise and "pose" not in predictor_modalities(predictor):
-        raise ModalityError(f"pose noise changes only the pose, which {predictor_card(predictor).name} does not read")
-    dataset = data if isinstance(data, GraspDataset) else resolve_data(task, data)
-    episodes = task.select(dataset)
-    splits = task.splits(episodes, store=split_store)
-    trained_on, sensors = sensor_variants(task)
-    if trained_on is not None:
-        episodes = with_sensor(episodes, trained_on[0], randomise=trained_on[1], seed=task.seed)
-    wanted = set(predictor_modalities(predictor))
-    if repeats is None:  # a slow predictor's card may budget fewer repeats than the task stores
-        budget = predictor_card(predictor).repeats_for(task.protocol.kind)
-        if budget is not None and task.protocol.repeats_total is not None:
-            repeats = min(budget, splits.repeat.max() + 1)
-    if repeats is not None and not 1 <= repeats <= splits.repeat.max() + 1:
-        raise DatasetError(f"--repeats {repeats}: task {task.id} stores {splits.repeat.max() + 1} repeats")
-    units = [u for u in range(len(splits)) if repeats is None or splits.repeat[u] < repeats]
-    variants = noise_variants(pose_noise)
-    shown_partially = _partial_modalities(task, predictor, wanted)
-    X, y = episodes.restrict(wanted), task.targets(episodes)
-    key = run_key(task, splits, predictor, units, variants + [shown_partially] + sensors)
-    partial = Path(str(out) + ".partial.jsonl") if out else None
-    done = _resume(partial, key)
-    todo = [u for u in units if u not in done]
-    start = time.perf_counter()
-    if todo:
-        with _backend(backend, jobs, scheduler):
-            results = Parallel(return_as="generator_unordered")(
-                delayed(run_unit)(
-                    predictor,
-                    X,
-                    y,
-                    splits,
-                    u,
-                    task.main_score,
-                    variants,
-                    time_limit,
-                    memory_limit_mb,
-                    shown_partially,
-                    sensors,
-                )
-                for u in todo
-            )
-            bar = _bar(len(units), len(done), task.id, progress)
-            for entry in results:
-                done[entry["unit"]] = entry
-                if partial:
-                    with open(partial, "a") as f:
-                        f.write(json.dumps(entry) + "\n")
-                bar.update(1)
-            bar.close()
-    record = {
-        "format": FORMAT,
-        "task": {**task.to_dict(), "id": task.id},
-        "dataset": {"path": str(dataset.root), "fingerprint": fingerprint(dataset.root), "episodes": len(episodes)},
-        "splits": {
-            "digest": splits.digest(),
-            "units": len(units),
-            "test_fraction": splits.test_fraction(),
-            "repeats": int(splits.repeat[units].max() + 1),
-        },
-        "predictor": {
-            "name": predictor_card(predictor).name,
-            "card": predictor_card(predictor).to_dict(),
-            "class": f"{type(predictor).__module__}:{type(predictor).__qualname__}",
-            "params": _params(predictor),
-            "grid": declared_grid(predictor),
-        },
-        "run": {
-            "jobs": jobs,
-            "backend": backend,
-            "time_limit": time_limit,
-            "memory_limit_mb": memory_limit_mb,
-            "variants": variants,
-            "partial_modalities": shown_partially,
-            "sensors": sensors,
-            "wall_s": time.perf_counter() - start,
-            "resumed_units": len(units) - len(todo),
-        },
-        "provenance": provenance(),
-        "units": [done[u] for u in units],
-    }
-    record = rescore(record)
+    info = PredictorInfo.of(predictor)
+    plan = plan_run(info, task, data, repeats=repeats, pose_noise=pose_noise,
+                    partial=has_capability(predictor, "predict_proba_partial"), split_store=split_store)
+
+    def work(u):
+        return run_unit(predictor, plan.X, plan.y, plan.splits, u, task.main_score, plan.variants, time_limit,
+                        memory_limit_mb, plan.partial, plan.sensors)
+
+    done, resumed, wall = collect(plan, work, out=out, jobs=jobs, backend=backend, scheduler=scheduler,
+                                  progress=progress)
+    record = assemble(plan, info, done, {"jobs": jobs, "backend": backend, "time_limit": time_limit,
+                                         "memory_limit_mb": memory_limit_mb, "wall_s": wall, "resumed_units": resumed})
     if out:
         save(record, out)
-        partial.unlink(missing_ok=True)
+        Path(str(out) + ".partial.jsonl").unlink(missing_ok=True)
     return record
 
 

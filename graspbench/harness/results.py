@@ -13,17 +13,28 @@ training size (``tag``).
 
 from __future__ import annotations
 
+import gzip
 import json
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
+from scipy import stats
 
 from graspbench.errors import DatasetError
 from graspbench.harness.metrics import METRICS, corrected_ttest, fold_scores, summarise
 from graspbench.utils.files import write_text_atomic
 
-FORMAT = "graspbench/result-v1"
+FORMAT = "graspbench/result-v2"
+FORMATS = ("graspbench/result-v1", FORMAT)  # v1 records read as metric version 1
+# How a record's summary is computed from its predictions. A record stores the version and the
+# metric names it was scored with, and is always re-checked with them, so adding a metric or
+# changing an interval breaks no filed record; moving a record to the current version is the
+# explicit `graspbench leaderboard rescore`.
+#   1: every metric, 95 % percentile interval of the per-repeat scores
+#   2: the record's metric names, 95 % t-interval with Nadeau and Bengio's corrected variance over
+#      the units (J - 1 degrees of freedom), the standard deviation over repeats beside it
+METRIC_VERSION = 2
 
 
 def unit_scores(unit: dict, variant: str | None = None) -> dict[str, float] | None:
@@ -59,27 +70,59 @@ def _by_repeat(units: list[dict], scores: list[dict | None], metric: str) -> lis
     return [x for v in per_repeat.values() for x in v]  # one repeat: the spread is over folds
 
 
+def metric_set(record: dict) -> dict:
+    """The metric version and names a record was scored with (v1 records: version 1, every metric of then)."""
+    return record.get("metrics") or {"version": 1, "names": list(METRICS)}
+
+
+def _corrected(values: list[float], test_fraction: float) -> dict:
+    v = np.asarray([x for x in values if x is not None and np.isfinite(x)], float)
+    if len(v) < 2:
+        return {"low": float("nan"), "high": float("nan")}
+    se = np.sqrt((1 / len(v) + test_fraction / (1 - test_fraction)) * v.var(ddof=1))
+    half = float(stats.t.ppf(0.975, df=len(v) - 1)) * se
+    return {"low": float(v.mean() - half), "high": float(v.mean() + half)}
+
+
 def summary(record: dict, variant: str | None = None) -> dict:
-    """``{tag: {metric: {mean, std, low, high, n}}}`` from the stored predictions.
+    """``{tag: {metric: {mean, std, low, high, n, interval}}}`` from the stored predictions.
 
     Learning curves are summarised per training size (their tags); every other protocol over all
-    its units under ``""``, and, where units carry a tag (the object a LOGO fold leaves out), per tag too.
+    its units under ``""``, and, where units carry a tag (the object a LOGO fold leaves out), per tag
+    too. ``std`` is over repeats (over folds with one repeat); ``low``/``high`` as the record's
+    metric version says (:data:`METRIC_VERSION`), named in ``interval``.
     """
     units = record["units"]
+    chosen_set = metric_set(record)
+    names = [m for m in chosen_set["names"] if m in METRICS]
     scores = [unit_scores(u, variant) for u in units]
     tags = sorted({u["tag"] for u in units if u["tag"]}, key=lambda t: (len(t), t))
     groups = {} if record["task"]["protocol"].get("kind") == "learning_curve" else {"": list(range(len(units)))}
     groups.update({tag: [i for i, u in enumerate(units) if u["tag"] == tag] for tag in tags})
+    test_fraction = record["splits"]["test_fraction"]
     out = {}
     for tag, members in groups.items():
         chosen = [units[i] for i in members]
-        out[tag] = {m: summarise(_by_repeat(chosen, [scores[i] for i in members], m)) for m in METRICS}
+        out[tag] = {}
+        for m in names:
+            s = summarise(_by_repeat(chosen, [scores[i] for i in members], m))
+            if chosen_set["version"] >= 2:
+                per_unit = [scores[i][m] for i in members if scores[i] is not None]
+                s.update(_corrected(per_unit, test_fraction), interval="corrected t 95% over units")
+            else:
+                s["interval"] = "percentile 95% over repeats"
+            out[tag][m] = s
     return out
 
 
-def rescore(record: dict) -> dict:
-    """The record with ``summary`` (and each variant's) recomputed from its predictions."""
+def rescore(record: dict, *, upgrade: bool = False) -> dict:
+    """The record with ``summary`` (and each variant's) recomputed from its predictions, with the
+    metric set it was scored with; ``upgrade`` scores it with today's (:data:`METRIC_VERSION`,
+    every metric of :data:`~graspbench.harness.metrics.METRICS`)."""
     record = dict(record)
+    if upgrade or "metrics" not in record and record.get("format", FORMAT) == FORMAT:
+        record["metrics"] = {"version": METRIC_VERSION, "names": list(METRICS)}
+        record["format"] = FORMAT
     record["summary"] = summary(record)
     variants = sorted({v for u in record["units"] if u["status"] == "ok" for v in u.get("variants", {})})
     record["variant_summary"] = {v: summary(record, v) for v in variants}
@@ -97,20 +140,29 @@ def main_score(record: dict, tag: str | None = None) -> dict:
 
 
 def save(record: dict, path: str | Path) -> Path:
+    """Write a record as JSON; a ``.json.gz`` path is compact (no indentation, gzip: what the
+    shipped leaderboard stores), read back identically by :func:`load`."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    if path.name.endswith(".gz"):
+        blob = gzip.compress(json.dumps(record, separators=(",", ":"), allow_nan=True).encode(), mtime=0)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_bytes(blob)
+        tmp.replace(path)
+        return path
     return write_text_atomic(path, json.dumps(record, indent=1, allow_nan=True))
 
 
 def load(path: str | Path) -> dict:
     path = Path(path)
     try:
-        record = json.loads(path.read_text())
+        text = gzip.decompress(path.read_bytes()).decode() if path.name.endswith(".gz") else path.read_text()
+        record = json.loads(text)
     except FileNotFoundError:
         raise DatasetError(f"{path}: no such result record") from None
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, EOFError) as exc:
         raise DatasetError(f"{path}: unreadable result record ({exc})") from None
-    if not isinstance(record, dict) or record.get("format") != FORMAT:
+    if not isinstance(record, dict) or record.get("format") not in FORMATS:
         raise DatasetError(f"{path}: not a graspbench result record (format {FORMAT!r} expected)")
     return record
 
@@ -143,17 +195,33 @@ def compare_table(records: list[dict], metric: str | None = None, alpha: float =
         ),
     )
     best = rows[0]
+    task_id = tasks.pop()
+    interval = best["summary"][tag][metric].get("interval", "percentile 95% over repeats")
     lines = [
-        f"task {tasks.pop()}  metric {metric}  (* differs from the best at p<{alpha}, corrected resampled t-test)",
-        f"{'predictor':<28}{'mean':>8}{'std':>8}{'95% interval':>18}{'p vs best':>11}{'failed':>8}",
+        f"task {task_id}  metric {metric}  (* differs from the best at p<{alpha}, corrected resampled t-test; "
+        f"interval: {interval})",
+        f"{'predictor':<28}{'mean':>8}{'std':>8}{'95% interval':>18}{'p vs best':>11}{'failed':>8}  repeats",
     ]
     for r in rows:
         s = r["summary"][tag][metric]
         p = "" if r is best else paired(best, r, metric)["p"]
         mark = "*" if p != "" and p < alpha else " "
+        kind = r["predictor"]["card"].get("kind", "predictor")
+        name = r["predictor"]["name"] + (" (floor)" if kind == "floor" else "")
+        used = f"{r['splits']['repeats']}/{r['splits'].get('repeats_stored', r['splits']['repeats'])}"
         lines.append(
-            f"{r['predictor']['name']:<28}{s['mean']:>8.3f}{s['std']:>8.3f}"
+            f"{name:<28}{s['mean']:>8.3f}{s['std']:>8.3f}"
             f"{'[' + format(s['low'], '.3f') + ', ' + format(s['high'], '.3f') + ']':>18}"
-            f"{'' if p == '' else format(p, '.3g'):>10}{mark}{len(r['failed']):>8}"
+            f"{'' if p == '' else format(p, '.3g'):>10}{mark}{len(r['failed']):>8}  {used}"
         )
+    floors = [r for r in rows if r["predictor"]["card"].get("kind") == "floor"]
+    others = [r for r in rows if r["predictor"]["card"].get("kind") != "floor"]
+    if floors and others:
+        f, o = floors[0], others[0]
+        fm, om = f["summary"][tag][metric]["mean"], o["summary"][tag][metric]["mean"]
+        lines.append(f"floor {fm:.3f} ({f['predictor']['name']}), best {om:.3f} ({o['predictor']['name']}), "
+                     f"lift {om - fm:+.3f}")
+    elif not floors:
+        lines.append(f"no floor among these records: score one, e.g. `graspbench evaluate floor-majority --task "
+                     f"{task_id}` and `floor-joints`, to read the others against it")
     return "\n".join(lines)

@@ -10,8 +10,9 @@ task id declared twice, an unknown key or protocol kind is a one-line error nami
 
 The task owns its splits: the first time it meets a dataset it draws them from its seed
 (:mod:`graspbench.harness.splits`) and stores them in the split store (``$GRASPBENCH_SPLITS``,
-default ``~/.cache/graspbench/splits``) under the task id and the dataset's fingerprint; every
-later run, with any predictor, is served that file. A stored file whose protocol or seed no
+default ``~/.cache/graspbench/splits``) under the task id and the identity of its episodes (which
+trials, with which outcomes: :func:`episode_identity`), so a regenerated copy of the same trials
+is served the same splits; every later run, with any predictor, is served that file. A stored file whose protocol or seed no
 longer matches the task is an error, not silently redrawn.
 
 Examples
@@ -26,6 +27,7 @@ LeaveOneGroupOut(inner=5, group_by='object_class')
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tomllib
@@ -82,6 +84,7 @@ class Task:
     track: str = ""  # the leaderboard table it belongs to (a [track] id)
     partial_modalities: tuple[str, ...] = ()  # also score predict_proba_partial shown only these (chapter 5)
     sensor_shift: SensorShift | None = None
+    scores: tuple[str, ...] = ()  # metrics reported beside the main score (the leaderboard, compare)
 
     def __post_init__(self):
         # Task(..., protocol={"kind": ...}) as written in Python reads the same as a task file.
@@ -92,6 +95,7 @@ class Task:
             )
         object.__setattr__(self, "modalities", tuple(self.modalities))
         object.__setattr__(self, "partial_modalities", tuple(self.partial_modalities))
+        object.__setattr__(self, "scores", tuple(self.scores))
 
     @property
     def id(self) -> str:
@@ -102,6 +106,7 @@ class Task:
         d = asdict(self)
         d["modalities"] = list(self.modalities)
         d["partial_modalities"] = list(self.partial_modalities)
+        d["scores"] = list(self.scores)
         d["protocol"] = self.protocol.to_dict()
         if self.sensor_shift is not None:
             d["sensor_shift"] = {"train": self.sensor_shift.train, "test": list(self.sensor_shift.test)}
@@ -182,7 +187,7 @@ class Task:
 
     def splits(self, episodes: GraspDataset, *, store: str | Path | None = None) -> Splits:
         """The stored splits of this task on ``episodes``' dataset, drawn and stored on first use."""
-        path = split_path(self, episodes.root, store)
+        path = split_path(self, episodes, store)
         if path.exists():
             s = Splits.load(path)
             try:
@@ -226,10 +231,23 @@ def _union(dataset: GraspDataset, a: dict, b: dict) -> GraspDataset:
     return dataset[np.flatnonzero(_matches(dataset, a) | _matches(dataset, b))]
 
 
-def split_path(task: Task, dataset_root: str | Path, store: str | Path | None = None) -> Path:
-    """Where the task's splits on the dataset at ``dataset_root`` are stored."""
+def episode_identity(episodes: GraspDataset, targets: np.ndarray) -> str:
+    """What a task's splits are drawn from, as a short digest: which trials the episodes are (each
+    trial's seed, object and strategy) and their targets, in order. A regenerated dataset with the
+    same trials and outcomes has the same identity even where its bytes differ (another machine's
+    floating point), so it is served the same splits; the fingerprint still tells the copies apart."""
+    h = hashlib.sha256()
+    for name in ("seed", "object_id", "strategy"):
+        h.update(np.ascontiguousarray(episodes.episode_field(name)).astype(str).astype(bytes).tobytes())
+    h.update(np.ascontiguousarray(targets, dtype=np.int8).tobytes())
+    return h.hexdigest()[:16]
+
+
+def split_path(task: Task, episodes: GraspDataset, store: str | Path | None = None) -> Path:
+    """Where the task's splits of ``episodes`` (its selection) are stored: by the episodes' identity
+    (:func:`episode_identity`), not the dataset's bytes."""
     store = Path(store or os.environ.get(SPLIT_STORE_ENV) or Path.home() / ".cache" / "graspbench" / "splits")
-    return store / f"{task.name}-v{task.version}" / f"{fingerprint(dataset_root)}.npz"
+    return store / f"{task.name}-v{task.version}" / f"{episode_identity(episodes, task.targets(episodes))}.npz"
 
 
 def resolve_data(task: Task, data: str | Path | None) -> GraspDataset:
@@ -348,6 +366,33 @@ class _Tasks(Mapping):
 
 
 TASKS: Mapping[str, Task] = _Tasks()
+
+
+REFERENCES = TRACKS_DIR / "references.json"
+
+
+def references() -> dict[str, dict]:
+    """Per task id, its measured best floor, best baseline and the lift between them (written by
+    ``python -m experiments.task_measures``; empty where nothing was measured)."""
+    try:
+        return json.loads(REFERENCES.read_text())
+    except FileNotFoundError:
+        return {}
+    except ValueError as exc:
+        raise TaskError(f"{REFERENCES}: unreadable ({exc})") from None
+
+
+def reference_line(task_id: str) -> str:
+    """``floor X (name), best baseline Y (name), lift Y - X``, or why there is none."""
+    ref = references().get(task_id)
+    if not ref:
+        return "no floor measured yet (python -m experiments.task_measures)"
+    line = f"floor {ref['floor']:.3f} ({ref['best_floor']})"
+    if ref.get("best_baseline"):
+        line += f", best baseline {ref['baseline']:.3f} ({ref['best_baseline']}), lift {ref['lift']:+.3f}"
+    if ref.get("touch_beyond_floor"):
+        line += f"; touch beyond the floor: {ref['touch_beyond_floor']}"
+    return line + f" ({ref['main_score']})"
 
 
 def get_task(name_or_path: str) -> Task:

@@ -117,6 +117,15 @@ SHIPPED = (
                 "test; balanced per object and strategy.",
             ),
             (
+                "sim-hierarchy",
+                3,
+                1560,
+                "Thesis 3.3.2 on a rig whose grasps hold and fail in every cell: the five simulated objects at "
+                "three scales with every strategy of 3.2.2, SDH finger torques, thin-walled masses, slip "
+                "measured at the fingers; balanced per object, scale and strategy (20 stable and 20 unstable in "
+                "each of the 39 cells). The dataset of the v2 hierarchy tasks.",
+            ),
+            (
                 "sim-real-set",
                 1,
                 180,

@@ -133,13 +133,13 @@ class CheckContext:
     dataset: GraspDataset
     train_idx: np.ndarray
     test_idx: np.ndarray
-    modalities: frozenset = frozenset()
+    modalities: frozenset | None = None  # set by declares_modalities
     fitted: object = None
     proba: np.ndarray | None = None
 
     @property
     def view(self) -> GraspDataset:
-        return self.dataset.restrict(self.modalities) if self.modalities else self.dataset
+        return self.dataset if self.modalities is None else self.dataset.restrict(self.modalities)
 
     @property
     def X_train(self) -> GraspDataset:
@@ -186,14 +186,13 @@ def check_has_card(ctx: CheckContext) -> str | None:
 
 @register_check("declares_modalities", needs=("has_card",))
 def check_declares_modalities(ctx: CheckContext) -> str | None:
-    """Fails when the modalities it reads are empty or outside the predictor vocabulary, or (with the
-    ``modalities`` capability) when ``modalities()`` names one its card does not."""
+    """Fails when a modality it reads is outside the predictor vocabulary, or (with the ``modalities``
+    capability) when ``modalities()`` names one its card does not. Reading nothing is allowed (the
+    majority-class floor); the view it is fitted on then shows nothing."""
     modalities = predictor_modalities(ctx.predictor)
     unknown = sorted(modalities - set(PREDICTOR_MODALITIES))
     if unknown:
         return f"unknown or forbidden modalities {unknown}; allowed: {', '.join(PREDICTOR_MODALITIES)}"
-    if not modalities:
-        return "no modalities declared"
     beyond = sorted(modalities - set(predictor_card(ctx.predictor).modalities))
     if beyond:
         return f"modalities() reads {beyond}, which its card does not list"
@@ -338,7 +337,7 @@ def check_search_predict_equals_fitting_each_point(ctx: CheckContext) -> str | N
 def check_predict_proba_partial_sees_only_the_plan(ctx: CheckContext) -> str | None:
     """Fails when ``predict_proba_partial`` reads touch, joints or frames (anything not known before the
     grasp is executed), or does not return one probability row per episode summing to 1."""
-    partial = sorted(ctx.modalities & set(BEFORE_EXECUTION))
+    partial = sorted((ctx.modalities or frozenset()) & set(BEFORE_EXECUTION))
     try:
         proba = np.asarray(ctx.fitted.predict_proba_partial(ctx.X_test.restrict(partial)), dtype=float)
     except ModalityError as exc:

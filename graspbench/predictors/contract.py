@@ -53,6 +53,9 @@ CAPABILITIES = {
 }
 
 
+KINDS = ("predictor", "baseline", "floor", "probe")
+
+
 @dataclass(frozen=True)
 class PredictorCard:
     """What a predictor is, who made it, what it reads and offers (after MTEB's ``ModelMeta``).
@@ -72,6 +75,9 @@ class PredictorCard:
     options : dict
         Parameter -> the values that change what it reads, e.g. ``{"variant": ("tactile", "pose")}``:
         a task that hides a modality names the value that would fit it.
+    kind : {"predictor", "baseline", "floor", "probe"}
+        A submission, a shipped baseline, a reference floor (what a model without the sense being
+        studied scores; the leaderboard shows it as a reference row) or a single-modality probe.
     """
 
     name: str
@@ -87,6 +93,7 @@ class PredictorCard:
     capabilities: tuple[str, ...] = ()
     budget: dict = field(default_factory=dict)
     options: dict = field(default_factory=dict)
+    kind: str = "predictor"
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -107,8 +114,8 @@ class PredictorCard:
         for key in ("name", "version"):
             if not str(getattr(self, key)).strip():
                 out.append(f"card.{key} is empty")
-        if not self.modalities:
-            out.append("card.modalities is empty")
+        if self.kind not in KINDS:
+            out.append(f"card.kind is {self.kind!r}; one of {', '.join(KINDS)}")
         unknown = sorted(set(self.modalities) - set(PREDICTOR_MODALITIES))
         if unknown:
             out.append(f"card.modalities has unknown {unknown}; known: {', '.join(PREDICTOR_MODALITIES)}")

@@ -109,6 +109,8 @@ def run(args) -> int:
         1,
         out.name,
         protocol={"kind": "rdcv", "repeats": args.repeats, "outer": 5, "inner": 3},
+        main_score="balanced_accuracy",
+        scores=("roc_auc", "tpr_at_fpr05"),
         seed=args.seed,
         description="the demo: repeated double cross-validation on the demo recording",
     )
@@ -118,9 +120,11 @@ def run(args) -> int:
         f"[4/4] {task.id}: {args.repeats} x 5 outer x 3 inner folds on {len(ds)} episodes "
         f"(majority class {max(y.mean(), 1 - y.mean()):.3f}); each predictor submitted to {board} (sandboxed)"
     )
-    rows = [(cls.card.name, args.predictor)] + (
-        [(name, name) for name in available_predictors()] if args.baselines else []
-    )
+    # The baselines and the floors every score is read against (the single-modality probes are for
+    # `python -m experiments.task_measures`).
+    shipped = [name for name, ep in available_predictors().items()
+               if resolve_predictor(name).card.kind in ("baseline", "floor")] if args.baselines else []
+    rows = [(cls.card.name, args.predictor)] + [(name, name) for name in shipped]
     records = []
     for name, spec in rows:
         (path,) = submit(
@@ -130,7 +134,7 @@ def run(args) -> int:
         s = main_score(record)
         grid = f", grid of {len(record['predictor']['grid'])}" if len(record["predictor"]["grid"]) > 1 else ""
         print(
-            f"      {name:24s} accuracy {s['mean']:.3f} +- {s['std']:.3f} over {s['n']} repeats "
+            f"      {name:24s} balanced accuracy {s['mean']:.3f} +- {s['std']:.3f} over {s['n']} repeats "
             f"({record['run']['wall_s']:.0f} s{grid}, {len(record['failed'])} failed folds)"
         )
         records.append(record)

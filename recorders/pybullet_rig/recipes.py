@@ -27,7 +27,7 @@ Examples
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -53,7 +53,11 @@ _KEYS = {
     "outcome",
     "trial",
     "options",
+    "objects_physics",
+    "selection",
 }
+# What a recipe may set of each object ([objects_physics.<name>]); unset keys keep objects.py's values.
+PHYSICS_KEYS = {"mass_kg", "mass_exponent", "friction", "spinning_friction"}
 
 
 @dataclass(frozen=True)
@@ -69,6 +73,11 @@ class Recipe:
     balance_by: tuple[str, ...] = ()  # () balances the whole recording; else per group of these fields
     options: dict = field(default_factory=dict, compare=False)  # strategy -> its keyword options
     source: str = ""  # the file it was read from
+    physics: dict = field(default_factory=dict, compare=False)  # object name -> PHYSICS_KEYS overrides
+    # "prefix": the kept trials are picked from the recording's longest run of finished indices (v1,
+    # v2); "per_group": from each balance group's own run, so a rare class in one group does not hold
+    # back the others (recorder.select_per_group).
+    selection: str = "prefix"
 
     @property
     def id(self) -> str:
@@ -76,7 +85,7 @@ class Recipe:
 
     def trial(self, index: int, seed: int) -> tuple[ObjectSpec, str, np.random.Generator]:
         name, scale, strategy = self.combos[index % len(self.combos)]
-        return object_named(name, scale), strategy, np.random.default_rng([seed, index])
+        return object_named(name, scale, self.physics.get(name)), strategy, np.random.default_rng([seed, index])
 
     def round(self, index: int) -> int:
         """How many times trial ``index``'s combination came round before it (the planner's hypothesis number)."""
@@ -88,11 +97,22 @@ class Recipe:
         return tuple(combo[k] for k in self.balance_by)
 
 
-def object_named(name: str, scale: float) -> ObjectSpec:
-    """A thesis object by name, or a user's URDF or mesh file by path."""
+def object_named(name: str, scale: float, physics: dict | None = None) -> ObjectSpec:
+    """A thesis object by name, or a user's URDF or mesh file by path, with a recipe's physics.
+
+    ``physics`` may set ``mass_kg`` (at scale 1), ``mass_exponent`` (mass grows as scale to this
+    power: 3 for a solid, 2 for a thin-walled shell), ``friction`` and ``spinning_friction``.
+    """
     if name.lower().endswith(FILE_SUFFIXES):
         return file_object(name, scale=scale)
-    return thesis_object(name, scale=scale)
+    if not physics:
+        return thesis_object(name, scale=scale)  # exactly objects.py's (the v1 and v2 recipes' bytes)
+    base = thesis_object(name, scale=1.0)
+    mass = physics.get("mass_kg", base.mass) * scale ** physics.get("mass_exponent", 3)
+    spec = thesis_object(name, scale=scale, mass=float(mass), friction=float(physics.get("friction", base.friction)))
+    if "spinning_friction" in physics:
+        spec = replace(spec, params={**spec.params, "spinning_friction": float(physics["spinning_friction"])})
+    return spec
 
 
 def _settings(spec: dict, where: str) -> TrialSettings:
@@ -151,6 +171,16 @@ def parse_recipe(spec: dict, where: str = "recipe") -> Recipe:
     )
     if not combos:
         raise ValueError(f"{where}: no (object, scale, strategy) combination")
+    selection = spec.get("selection", "prefix")
+    if selection not in ("prefix", "per_group"):
+        raise ValueError(f"{where}: selection {selection!r}: expected 'prefix' or 'per_group'")
+    physics = spec.get("objects_physics", {})
+    for name, values in physics.items():
+        if name not in spec["objects"]:
+            raise ValueError(f"{where}: [objects_physics] names {name!r}, which is not in objects")
+        bad = sorted(set(values) - PHYSICS_KEYS)
+        if bad:
+            raise ValueError(f"{where}: [objects_physics.{name}] has no key {bad[0]!r}; known: {', '.join(sorted(PHYSICS_KEYS))}")
     return Recipe(
         name=spec["name"],
         version=int(spec["version"]),
@@ -163,6 +193,8 @@ def parse_recipe(spec: dict, where: str = "recipe") -> Recipe:
         balance_by=balance_by,
         options=spec.get("options", {}),
         source=where,
+        physics=physics,
+        selection=selection,
     )
 
 

@@ -16,6 +16,7 @@ Trials run in this process (``--workers 1``), in a local process pool, or on a D
 
 from __future__ import annotations
 
+import itertools
 import json
 import logging
 import os
@@ -34,6 +35,7 @@ from graspbench.data.validate import validate
 from graspbench.data.writer import EpisodeMeta, GraspDatasetWriter
 from graspbench.errors import DatasetError, GraspbenchError
 from graspbench.rigs import RecordRequest, work_folder
+from graspbench.utils.provenance import recording_environment
 from recorders.pybullet_rig.recipes import FILE_SUFFIXES, Recipe, get_recipe
 from recorders.pybullet_rig.sim_hand import hand_description
 from recorders.pybullet_rig.strategies import plan_grasp
@@ -186,6 +188,68 @@ def _next_batch(
     return batch
 
 
+def group_indices(recipe: Recipe, g: tuple, start: int = 0):
+    """The trial indices of balance group ``g``, in order (a group's combinations recur every round)."""
+    n = len(recipe.combos)
+    members = [c for c in range(n) if recipe.group(c) == g]
+    k = start
+    while True:
+        for c in members:
+            yield k * n + c
+        k += 1
+
+
+def select_per_group(done: dict[int, str], n: int, recipe: Recipe, groups: list[tuple]):
+    """The per-group selection (a recipe's ``selection = "per_group"``): within every balance group,
+    its first quota of stable and of unstable trials in the group's own index order, looking only at
+    the group's finished prefix. Kept indices once every group is complete (else None), and per
+    group (its finished prefix length, whether it is complete).
+
+    Like the whole-recording prefix it does not depend on workers or interruptions, but a group
+    that rarely fails (or holds) no longer holds every other group's trials back.
+    """
+    need = quotas(list(groups), n)
+    kept, state = [], {}
+    for g in need:
+        picked = {"stable": [], "unstable": []}
+        walked = 0
+        for i in group_indices(recipe, g):
+            if i not in done:
+                break
+            walked += 1
+            label = done[i]
+            if label in picked and len(picked[label]) < need[g][label]:
+                picked[label].append(i)
+            if all(len(picked[k]) == need[g][k] for k in picked):
+                break
+        full = all(len(picked[k]) == need[g][k] for k in picked)
+        state[g] = (walked, full)
+        kept += picked["stable"] + picked["unstable"]
+    complete = all(full for _, full in state.values())
+    return (sorted(kept) if complete else None), state
+
+
+def _next_batch_per_group(done, n, recipe, groups, state, width) -> list[int]:
+    """The next trials of every incomplete group: about as many as its deficit needs at its rates."""
+    need = quotas(list(groups), n)
+    batch = []
+    for g, (walked, full) in state.items():
+        if full:
+            continue
+        mine = [done[i] for i in itertools.islice(group_indices(recipe, g), walked)]
+        deficit = max(need[g][k] - mine.count(k) for k in need[g])
+        rate = min(max(mine.count(k) / max(len(mine), 1), 0.05) for k in need[g]) if len(mine) >= 8 else 0.5
+        size = int(np.clip(np.ceil(deficit / rate), 2, 4 * width))
+        added = 0
+        for i in itertools.islice(group_indices(recipe, g), walked, None):
+            if added >= size:
+                break
+            if i not in done:
+                batch.append(i)
+                added += 1
+    return sorted(batch)
+
+
 class _Progress:
     """trials/s and the running label balance; the total is open (balanced runs stop when both classes are full)."""
 
@@ -320,17 +384,30 @@ def _short_group(done, n, prefix, recipe, groups) -> str:
 
 def _run(recipe, request, config, n, balanced, trials, done, progress, workers) -> list[int]:
     groups = balance_groups(recipe)
+    per_group = balanced and recipe.selection == "per_group"
     executor = None
     client = None
     try:
         while True:
-            kept, prefix = select(done, n, balanced, recipe.group, groups)
-            if kept is not None:
-                return kept
-            if prefix > 50 * n + 100:
-                short = _short_group(done, n, prefix, recipe, groups)
-                raise DatasetError(f"gave up after {prefix} trials: too few {short} for a balanced set of {n}")
-            batch = _next_batch(done, n, balanced, prefix, 2 * workers, recipe.group, groups)
+            if per_group:
+                kept, state = select_per_group(done, n, recipe, groups)
+                if kept is not None:
+                    return kept
+                need = quotas(list(groups), n)
+                for g, (walked, full) in state.items():
+                    if not full and walked > 50 * max(need[g].values()) + 100:
+                        where = ", ".join(map(str, g))
+                        raise DatasetError(f"gave up after {walked} trials of {where}: too few of one class for "
+                                           f"{need[g]['stable']} stable and {need[g]['unstable']} unstable")
+                batch = _next_batch_per_group(done, n, recipe, groups, state, 2 * workers)
+            else:
+                kept, prefix = select(done, n, balanced, recipe.group, groups)
+                if kept is not None:
+                    return kept
+                if prefix > 50 * n + 100:
+                    short = _short_group(done, n, prefix, recipe, groups)
+                    raise DatasetError(f"gave up after {prefix} trials: too few {short} for a balanced set of {n}")
+                batch = _next_batch(done, n, balanced, prefix, 2 * workers, recipe.group, groups)
             if config.scheduler:
                 if client is None:
                     from distributed import Client
@@ -393,6 +470,7 @@ def _write(
         "trials_run": len(_scan(trials)),
         "graspbench": __version__,
         "outcome_test": recipe.settings.outcome.kind,
+        "environment": recording_environment(),
         "about": recipe.description,
     }
     with GraspDatasetWriter.create(

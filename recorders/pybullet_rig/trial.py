@@ -57,6 +57,11 @@ class OutcomeTest:
     push_n: float = 3.0
     max_drift_m: float = 0.02
     max_rotation_deg: float = 20.0
+    # Where "moved in the hand" is measured: the object's centre of mass ("com", the v1/v2 recipes),
+    # or the object point at the centroid of the hand's contacts when the test starts ("grasp"): slip
+    # at the fingers, so that a large object pivoting by a few degrees (bounded by max_rotation_deg)
+    # does not count as slip because its centre of mass is far from the fingers.
+    drift_at: str = "com"
     settle_s: float = 0.0  # time the released object settles in the hand before the test (0: the v1 recipes)
     dishwashing_classes: tuple[str, ...] = ()  # "tasks": object classes that afford dishwashing; () any
     handover_free_m: float = 0.0  # "tasks": object height the hand must leave free for hand-over; 0 not checked
@@ -64,6 +69,8 @@ class OutcomeTest:
     def __post_init__(self):
         if self.kind not in ("staged", "lift", "tasks"):
             raise ValueError(f"outcome test kind {self.kind!r}: expected 'staged', 'lift' or 'tasks'")
+        if self.drift_at not in ("com", "grasp"):
+            raise ValueError(f"outcome test drift_at {self.drift_at!r}: expected 'com' or 'grasp'")
         object.__setattr__(self, "dishwashing_classes", tuple(self.dishwashing_classes))
 
 
@@ -377,12 +384,24 @@ def _outcome(
         # they balance), so that settling is not counted as slip.
         sim.step(int(test.settle_s / dt))
     hand_pose = sim.hand.wrist_pose()
-    ref_pos, ref_rot = _relative(hand_pose, *sim.object_pose())
+    anchor = np.zeros(3)  # the object point whose motion in the hand is the drift, in the object's frame
+    if test.drift_at == "grasp":
+        cps = p.getContactPoints(sim.hand.id, sim.obj, physicsClientId=c)
+        if cps:
+            obj_pos, obj_orn = sim.object_pose()
+            centroid = np.mean([cp[6] for cp in cps], axis=0)
+            anchor = quat.rotate(quat.conj(np.asarray(obj_orn)), centroid - np.asarray(obj_pos))
+
+    def anchored(hand, obj_pos, obj_orn):
+        point = np.asarray(obj_pos) + quat.rotate(np.asarray(obj_orn), anchor)
+        return _relative(hand, point, obj_orn)
+
+    ref_pos, ref_rot = anchored(hand_pose, *sim.object_pose())
     worst = [0.0, 0.0]
     q0 = np.asarray(plan.wrist_quaternion, float)
 
     def held() -> bool:
-        pos, rot = _relative(sim.hand.wrist_pose(), *sim.object_pose())
+        pos, rot = anchored(sim.hand.wrist_pose(), *sim.object_pose())
         worst[0] = max(worst[0], float(np.linalg.norm(pos - ref_pos)))
         worst[1] = max(worst[1], quat.angle(quat.mul(quat.conj(ref_rot), rot)))
         return worst[0] <= test.max_drift_m and worst[1] <= np.deg2rad(test.max_rotation_deg)

@@ -43,20 +43,21 @@ def _faulty(tmp_path: Path, kind: str, body: str) -> str:
     """A submission that behaves like the example except, on the benchmark's data (not on
     check_predictor's small dataset), in its fit."""
     path = tmp_path / f"faulty_{kind}.py"
+    shutil.copy(ROOT / "examples" / "total_pressure.py", tmp_path / "total_pressure.py")  # in its own folder
     path.write_text(
-        textwrap.dedent(f"""
-        import sys
-        sys.path.insert(0, {str(ROOT / "examples")!r})
+        textwrap.dedent("""
+        import sys, pathlib
+        sys.path.insert(0, str(pathlib.Path(__file__).parent))
         from total_pressure import TotalPressure
         from graspbench import PredictorCard
 
         class Faulty(TotalPressure):
-            card = PredictorCard(name="faulty-{kind}", version="1.0", modalities=("tactile", "joints"),
+            card = PredictorCard(name="faulty-KIND", version="1.0", modalities=("tactile", "joints"),
                                  authors=("a tester",), license="MIT")
 
             def fit(self, X, y):
                 if "graspbench-check" not in str(X.root):
-        """)
+        """).replace("KIND", kind)
         + textwrap.indent(textwrap.dedent(body), " " * 12)
         + "        return super().fit(X, y)\n"
     )
@@ -65,7 +66,11 @@ def _faulty(tmp_path: Path, kind: str, body: str) -> str:
 
 FAULTS = {
     "raise": ('raise RuntimeError("the submission broke")\n', "folds failed .*RuntimeError: the submission broke", {}),
-    "hang": ("import time; time.sleep(3600)\n", "exceeded the wall-clock limit of 25 s", {"time_limit": 25}),
+    "hang": (
+        "import time; time.sleep(3600)\n",
+        "exceeded the submission's wall-clock limit of 25 s",
+        {"time_limit": 25},
+    ),
     "memory": (
         "import numpy as np; hog = [np.ones(50_000_000) for _ in range(20)]\n",
         "exceeded the memory limit of 3000 MB",
@@ -108,14 +113,14 @@ def test_a_submission_cannot_reach_the_network(synthetic_root, store, tmp_path):
     assert server.log == []
 
 
-@pytest.mark.skipif(not ISOLATED, reason=f"no read-only mounts here: {isolation()['data']}")
+@pytest.mark.skipif(not ISOLATED, reason=f"no read-only mounts here: {isolation()['filesystem']}")
 def test_a_submission_cannot_write_to_the_data_or_the_leaderboard(synthetic_root, store, tmp_path):
     board = tmp_path / "board"
     board.mkdir()
     before, data_before, splits_before = tree_digest(board), tree_digest(synthetic_root), tree_digest(store)
     for target in (synthetic_root / "meta" / "info.json", board / "records.json", store / "x.npz"):
         body = f'open({str(target)!r}, "w").write("overwritten")\n'
-        with pytest.raises(SubmissionError, match="folds failed .*Read-only file system"):
+        with pytest.raises(SubmissionError, match="folds failed .*(Read-only file system|No such file or directory)"):
             submit(_faulty(tmp_path, "write", body), [TINY], data=synthetic_root, leaderboard=board, split_store=store)
     assert tree_digest(board) == before and tree_digest(synthetic_root) == data_before
     assert tree_digest(store) == splits_before
@@ -214,7 +219,7 @@ def test_a_newcomer_writes_a_predictor_from_the_readme_and_it_is_ranked(syntheti
     submit("adaboost", [TINY], data=synthetic_root, leaderboard=board, split_store=store)
     index = build_site(records_in(board / "records"), tmp_path / "site").read_text()
     assert "my-mean-pressure 0.1" in index and "adaboost" in index
-    rows = re.findall(r"<tr><td class=name data-sort='([^']+)'>", index)
+    rows = re.findall(r"<tr class='[a-z]*'><td class=name data-sort='([^']+)'>", index)
     assert sorted(rows) == ["adaboost 1.0", "my-mean-pressure 0.1"]
     assert json.loads((board / "tasks" / "tiny-submission-v1.json").read_text())["name"] == "tiny-submission"
 
@@ -242,3 +247,49 @@ def test_the_site_does_not_compare_records_drawn_on_other_splits(board, tmp_path
     other["summary"][""]["accuracy"]["mean"] = -1.0  # ranked below the original
     index = build_site([record, other], tmp_path / "site").read_text()
     assert "other splits: not compared" in index and "example-total-pressure 1.0" in index
+
+
+def test_a_changed_signature_is_caught(board, tmp_path):
+    def edit(r):
+        value = r["verification"]["signature"]["value"]
+        r["verification"]["signature"]["value"] = ("A" if value[0] != "A" else "B") + value[1:]
+
+    assert any("signature: does not match the record's digest" in p for p in _tampered(board, tmp_path, edit))
+
+
+def test_a_record_re_signed_by_an_untrusted_key_is_caught(board, tmp_path):
+    from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PrivateKey
+
+    def edit(r):
+        r["units"][0]["p"] = [1.0 - p for p in r["units"][0]["p"]]
+        body = {k: v for k, v in r.items() if k != "verification"}
+        from graspbench.harness.results import rescore
+
+        r.clear()
+        r.update(sign(rescore(body), Ed25519PrivateKey.generate()))  # a forger's own key, every digest right
+
+    problems = _tampered(board, tmp_path, edit)
+    assert len(problems) == 1 and "which this leaderboard does not trust" in problems[0]
+
+
+def test_a_changed_metric_version_is_caught_and_a_later_metric_breaks_no_record(board, tmp_path):
+    def edit(r):
+        r["metrics"]["version"] = 1
+
+    assert any("metrics changed since the record was signed" in p for p in _tampered(board, tmp_path, edit))
+    folder, path = board
+    record = load(path)
+    assert record["metrics"]["version"] == 2 and "brier" in record["metrics"]["names"]
+    # A record scored before a metric existed: its summary lacks it, and it verifies all the same.
+    from graspbench.harness.metrics import METRICS
+    from graspbench.harness.results import rescore
+
+    older = {k: v for k, v in record.items() if k != "verification"}
+    older["metrics"] = {"version": 2, "names": [m for m in METRICS if m != "brier"]}
+    older = rescore(older)
+    assert "brier" not in older["summary"][""]
+    from leaderboard.signing import signing_key, verify_record
+
+    key, _ = signing_key()
+    assert verify_record(sign(older, key)) == []
+    assert "brier" in rescore(older, upgrade=True)["summary"][""]

@@ -96,15 +96,23 @@ def test_stored_splits_of_another_protocol_are_refused(synthetic_root, tmp_path)
 
 def test_shipped_tasks_are_versioned_and_select_episodes(synthetic_root):
     assert all(t.id.startswith("graspbench/") and t.id.endswith(f"-v{t.version}") for t in TASKS.values())
-    assert get_task("sim-hierarchy-L1").id == "graspbench/sim-hierarchy-L1-v1"
+    assert get_task("sim-hierarchy-L1").id == "graspbench/sim-hierarchy-L1-v2"  # a name alone: the newest
     ds = graspbench.load(synthetic_root)
-    l3 = get_task("sim-hierarchy-L3-cylinder-side-v1").select(ds)
+    l3 = get_task("sim-hierarchy-L3-cylinder-side").select(ds)
     assert set(l3.episode_field("object_class")) == {"cylinder"} and set(l3.episode_field("strategy")) == {"side"}
     assert (
         len(l3) == ((ds.episode_field("object_class") == "cylinder") & (ds.episode_field("strategy") == "side")).sum()
     )
     with pytest.raises(graspbench.GraspbenchError, match="unknown task"):
         get_task("no-such-task")
+
+
+def test_a_superseded_task_stays_loadable_and_says_why(synthetic_root):
+    old = get_task("sim-hierarchy-L3-cylinder-side-v1")
+    assert old.deprecated and "superseded by v2" in old.deprecated
+    with pytest.warns(DeprecationWarning, match="sim-hierarchy-L3-cylinder-side-v1 is deprecated: superseded"):
+        picked = old.select(graspbench.load(synthetic_root))
+    assert set(picked.episode_field("strategy")) == {"side"}
 
 
 def test_corrected_ttest_matches_a_hand_computed_example():

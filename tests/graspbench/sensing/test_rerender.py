@@ -122,7 +122,7 @@ def test_a_rendered_view_travels_to_workers_as_its_recipe(recorded):
 
 
 def test_every_sensor_shift_task_draws_the_same_splits(recorded):
-    shift = [t for t in TASKS.values() if t.name.startswith("sim-sensor-shift-")]
+    shift = [t for t in TASKS.values() if t.name.startswith("sim-sensor-shift-") and not t.deprecated]
     assert len(shift) == len(PRESETS) + 1
     digests = {t.draw(t.select(recorded)).digest() for t in shift}
     assert len(digests) == 1
@@ -131,7 +131,7 @@ def test_every_sensor_shift_task_draws_the_same_splits(recorded):
 def test_the_harness_fits_on_one_sensor_and_scores_every_other(recorded, tmp_path):
     from baselines.svm import SVMStability
 
-    base = TASKS["graspbench/sim-sensor-shift-coarse-v1"]
+    base = TASKS["graspbench/sim-sensor-shift-coarse-v2"]
     task = replace(base, name="shift-test", protocol={**base.protocol.to_dict(), "repeats": 1, "outer": 3, "inner": 2})
     record = evaluate(SVMStability(), task, recorded, repeats=1, split_store=tmp_path / "splits")
     assert all(u["status"] == "ok" for u in record["units"]), [u["message"] for u in record["units"]]

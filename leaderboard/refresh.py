@@ -1,0 +1,96 @@
+"""The maintainers' refresh of the shipped leaderboard: every baseline and floor on every current task.
+
+    GRASPBENCH_SIGNING_KEY=maintainer-key.pem python -m leaderboard.refresh [--track hierarchy ...]
+        [--task T ...] [--jobs 2] [--leaderboard leaderboard]
+
+Each shipped predictor whose card kind is ``baseline`` or ``floor`` and that reads only what a
+task allows is scored on the task's stored splits at the repeats its card budgets (every stored
+repeat without a budget), in process by :func:`graspbench.harness.evaluate.evaluate`: these are
+the package's own predictors, and the sandbox gives them the very same fold predictions
+(``tests/leaderboard/test_cheats.py`` holds it to that). Each record is signed with the
+maintainers' key and filed compactly (gzipped JSON) as
+``<leaderboard>/records/<task>/<name>-<version>.json.gz``; a record already filed for the same
+task, predictor version, dataset fingerprint and repeats is kept. The datasets are the tasks'
+catalogue copies (``graspbench download NAME --regenerate`` first).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from graspbench.harness.evaluate import evaluate, refuse_hidden
+from graspbench.harness.results import load, main_score, save
+from graspbench.harness.tasks import all_tasks, resolve_data
+from graspbench.predictors.registry import available_predictors, make_predictor
+from leaderboard.signing import sign, signing_key
+
+SHIPPED_KINDS = ("baseline", "floor")
+
+
+def shipped_predictors() -> list[str]:
+    return [name for name in available_predictors() if make_predictor(name).card.kind in SHIPPED_KINDS]
+
+
+def record_file(folder: Path, task, predictor) -> Path:
+    card = predictor.card
+    return folder / "records" / f"{task.name}-v{task.version}" / f"{card.name}-{card.version}.json.gz"
+
+
+def refresh(folder: Path, tasks, names, *, jobs: int = 2, progress: bool = True) -> list[Path]:
+    key, where = signing_key()
+    written = []
+    for task in tasks:
+        dataset = resolve_data(task, None)
+        for name in names:
+            predictor = make_predictor(name)
+            try:
+                refuse_hidden(predictor, task)
+            except Exception:  # noqa: BLE001 - it reads what the task hides: no record
+                continue
+            path = record_file(folder, task, predictor)
+            if path.exists():
+                old = load(path)
+                if old["dataset"]["fingerprint"] == _fingerprint(dataset) and old["task"]["id"] == task.id:
+                    written.append(path)
+                    continue
+            start = time.perf_counter()
+            record = evaluate(predictor, task, dataset, jobs=jobs, progress=progress)
+            record["submission"] = {"spec": name, "scored": "in process", "class": record["predictor"]["class"],
+                                    "isolation": {"tool": "none needed: a predictor shipped with graspbench, scored "
+                                                          "in process by graspbench evaluate"}}
+            save(sign(record, key), path)
+            written.append(path)
+            if progress:
+                print(f"{task.id} {name}: {task.main_score} {main_score(record)['mean']:.3f} over "
+                      f"{record['splits']['repeats']} repeats ({time.perf_counter() - start:.0f} s) -> {path}")
+    if progress:
+        print(f"signed with {where}")
+    return written
+
+
+def _fingerprint(dataset) -> str:
+    from graspbench.data.fingerprint import fingerprint
+
+    return fingerprint(dataset.root)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m leaderboard.refresh", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--track", action="append", help="only these tracks (repeatable)")
+    parser.add_argument("--task", action="append", help="only these task ids or names (repeatable)")
+    parser.add_argument("--predictor", action="append", help="only these predictors (repeatable)")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--leaderboard", type=Path, default=Path(__file__).parent)
+    args = parser.parse_args(argv)
+    tasks = [t for t in all_tasks().values() if not t.deprecated and (not args.track or t.track in args.track)
+             and (not args.task or t.id in args.task or t.name in args.task)]
+    names = args.predictor or shipped_predictors()
+    paths = refresh(args.leaderboard, tasks, names, jobs=args.jobs)
+    print(f"{len(paths)} records under {args.leaderboard / 'records'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,48 @@
+"""The hold-rate table of a recipe is reproducible from its seed, and the balanced v3 recipe
+keeps both labels in equal numbers in every object x scale x strategy cell."""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("pybullet")
+
+import graspbench  # noqa: E402
+from graspbench.rigs import record  # noqa: E402
+from recorders.pybullet_rig.hold_rates import hold_rates  # noqa: E402
+from recorders.pybullet_rig.recipes import get_recipe  # noqa: E402
+
+ROOT = Path(__file__).parents[2]
+TABLE = ROOT / "docs" / "recipes" / "hold-rates-sim-hierarchy-v3.json"
+
+
+def test_the_hold_rate_command_reproduces_its_committed_cells_from_the_seed():
+    committed = json.loads(TABLE.read_text())
+    recipe = get_recipe(committed["recipe"])
+    cells = [0, 18]  # a cell's trials do not depend on which others are measured
+    rows = hold_rates(recipe, committed["trials"], committed["seed"], workers=2, cells=cells)
+    for c, row in zip(cells, rows):
+        want = committed["cells"][c]
+        assert (row.object, row.scale, row.strategy) == (want["object"], want["scale"], want["strategy"])
+        assert (row.trials, row.contact, row.stable) == (want["trials"], want["contact"], want["stable"])
+
+
+def test_the_committed_table_covers_every_cell_with_both_outcomes():
+    committed = json.loads(TABLE.read_text())
+    recipe = get_recipe(committed["recipe"])
+    assert len(committed["cells"]) == len(recipe.combos) == 39
+    assert all(0 < c["stable"] < c["contact"] for c in committed["cells"])
+
+
+def test_every_cell_of_the_balanced_recipe_holds_both_labels_in_equal_numbers(tmp_path):
+    out = tmp_path / "spheres"
+    # The sphere's six cells (spherical and sphere strategies at three scales), one stable and one
+    # unstable grasp each.
+    record("pybullet", out, episodes=12, objects=("sphere",), progress=False, recipe="sim-hierarchy-v3", workers=2)
+    ds = graspbench.load(out)
+    cells = Counter(zip(ds.episode_field("object_id"), ds.episode_field("strategy"), ds.episode_field("label")))
+    assert len(cells) == 12 and set(cells.values()) == {1}

@@ -57,14 +57,21 @@ def refresh(folder: Path, tasks, names, *, jobs: int = 2, progress: bool = True)
                     continue
             start = time.perf_counter()
             record = evaluate(predictor, task, dataset, jobs=jobs, progress=progress)
-            record["submission"] = {"spec": name, "scored": "in process", "class": record["predictor"]["class"],
-                                    "isolation": {"tool": "none needed: a predictor shipped with graspbench, scored "
-                                                          "in process by graspbench evaluate"}}
+            record["submission"] = {
+                "spec": name,
+                "scored": "in process",
+                "class": record["predictor"]["class"],
+                "isolation": {
+                    "tool": "none needed: a predictor shipped with graspbench, scored in process by graspbench evaluate"
+                },
+            }
             save(sign(record, key), path)
             written.append(path)
             if progress:
-                print(f"{task.id} {name}: {task.main_score} {main_score(record)['mean']:.3f} over "
-                      f"{record['splits']['repeats']} repeats ({time.perf_counter() - start:.0f} s) -> {path}")
+                print(
+                    f"{task.id} {name}: {task.main_score} {main_score(record)['mean']:.3f} over "
+                    f"{record['splits']['repeats']} repeats ({time.perf_counter() - start:.0f} s) -> {path}"
+                )
     if progress:
         print(f"signed with {where}")
     return written
@@ -84,8 +91,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--leaderboard", type=Path, default=Path(__file__).parent)
     args = parser.parse_args(argv)
-    tasks = [t for t in all_tasks().values() if not t.deprecated and (not args.track or t.track in args.track)
-             and (not args.task or t.id in args.task or t.name in args.task)]
+    tasks = [
+        t
+        for t in all_tasks().values()
+        if not t.deprecated
+        and (not args.track or t.track in args.track)
+        and (not args.task or t.id in args.task or t.name in args.task)
+    ]
     names = args.predictor or shipped_predictors()
     paths = refresh(args.leaderboard, tasks, names, jobs=args.jobs)
     print(f"{len(paths)} records under {args.leaderboard / 'records'}")

@@ -96,6 +96,18 @@ class Outcome:
         return self.reason is None and self.returncode == 0
 
 
+@functools.lru_cache(maxsize=4)
+def _identity_file(name: str, text: str) -> Path:
+    import tempfile
+
+    path = Path(tempfile.gettempdir()) / f"graspbench-sandbox-{os.getuid()}-{name}"
+    if not path.is_file() or path.read_text() != text:
+        tmp = path.with_name(path.name + f".{os.getpid()}")
+        tmp.write_text(text)
+        tmp.replace(path)
+    return path
+
+
 def _python_roots() -> list[Path]:
     roots = {Path(sys.base_prefix).resolve(), Path(sys.prefix).resolve()}
     return sorted(roots)
@@ -137,6 +149,15 @@ def bwrap_argv(argv: list[str], *, scratch: Path, read_only: list[Path] = (), en
     for path in Path("/etc/ld.so.cache"), Path("/etc/localtime"):
         if path.exists():
             args += ["--ro-bind", str(path), str(path)]
+    # Only the sandbox's own user exists (libraries ask getpwuid(), torch among them).
+    args += [
+        "--ro-bind",
+        str(_identity_file("passwd", f"nobody:x:{NOBODY}:{NOBODY}:nobody:/nonexistent:/bin/false\n")),
+        "/etc/passwd",
+        "--ro-bind",
+        str(_identity_file("group", f"nogroup:x:{NOBODY}:\n")),
+        "/etc/group",
+    ]
     binds = [*_python_roots(), *(ROOT / c for c in CODE if (ROOT / c).is_dir()), *map(Path, read_only)]
     for path in dict.fromkeys(p.resolve() for p in binds):
         if path.exists() and not str(path).startswith("/usr"):

@@ -81,9 +81,9 @@ def _tid(name: str) -> str:
 def hierarchy_tasks() -> dict[str, list[str]]:
     """The task ids of each level of table 3.4's information hierarchy."""
     levels = {"L1": [_tid("sim-hierarchy-L1")], "L2": [], "L3": []}
-    for tid in TASKS:
+    for tid in TASKS:  # the plan runs the version-1 tasks its committed report was made on (docs/thesis)
         for level in ("L2", "L3"):
-            if tid.startswith(f"graspbench/sim-hierarchy-{level}-"):
+            if tid.startswith(f"graspbench/sim-hierarchy-{level}-") and tid.endswith("-v1"):
                 levels[level].append(tid)
     return levels
 

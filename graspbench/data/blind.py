@@ -106,6 +106,7 @@ def write_blind_copy(view: GraspDataset, dest: str | Path, *, modalities, contac
         (dest / contacts_store.CONTACTS_DIR).mkdir()
         shutil.copy2(store.root / contacts_store.CONTACTS_DIR / "sensor.json", dest / contacts_store.CONTACTS_DIR)
         for episode in view.episode_index:
-            shutil.copy2(contacts_store.episode_path(store.root, int(episode)),
-                         contacts_store.episode_path(dest, int(episode)))
+            shutil.copy2(
+                contacts_store.episode_path(store.root, int(episode)), contacts_store.episode_path(dest, int(episode))
+            )
     return dest

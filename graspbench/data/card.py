@@ -72,9 +72,12 @@ def _describe(section: dict) -> str:
     if env:  # what the simulation's bytes may depend on (regeneration compares it)
         packages = ", ".join(f"{k} {v}" for k, v in env.get("packages", {}).items())
         cpu = env.get("cpu", {})
-        lines += ["- recorded with: " + packages, f"- Python {env.get('python')}; CPU {cpu.get('model')} "
-                  f"({cpu.get('arch')}, {len(cpu.get('features', []))} SIMD features); BLAS {env.get('blas')}; "
-                  f"threads {env.get('threads') or 'unset'}"]
+        lines += [
+            "- recorded with: " + packages,
+            f"- Python {env.get('python')}; CPU {cpu.get('model')} "
+            f"({cpu.get('arch')}, {len(cpu.get('features', []))} SIMD features); BLAS {env.get('blas')}; "
+            f"threads {env.get('threads') or 'unset'}",
+        ]
     return "\n".join(lines)
 
 

@@ -222,8 +222,13 @@ class PredictorInfo:
 
     @classmethod
     def of(cls, predictor) -> PredictorInfo:
-        return cls(predictor_card(predictor).to_dict(), f"{type(predictor).__module__}:{type(predictor).__qualname__}",
-                   _params(predictor), declared_grid(predictor), tuple(sorted(predictor_modalities(predictor))))
+        return cls(
+            predictor_card(predictor).to_dict(),
+            f"{type(predictor).__module__}:{type(predictor).__qualname__}",
+            _params(predictor),
+            declared_grid(predictor),
+            tuple(sorted(predictor_modalities(predictor))),
+        )
 
     @property
     def name(self) -> str:
@@ -235,8 +240,13 @@ class PredictorInfo:
         return None if value is None else int(value)
 
     def to_dict(self) -> dict:
-        return {"card": self.card, "cls": self.cls, "params": self.params, "grid": self.grid,
-                "modalities": list(self.modalities)}
+        return {
+            "card": self.card,
+            "cls": self.cls,
+            "params": self.params,
+            "grid": self.grid,
+            "modalities": list(self.modalities),
+        }
 
 
 @dataclass
@@ -257,14 +267,23 @@ class RunPlan:
     key: str
 
 
-def plan_run(info: PredictorInfo, task: Task, data=None, *, repeats: int | None = None, pose_noise=None,
-             partial: bool = False, split_store=None) -> RunPlan:
+def plan_run(
+    info: PredictorInfo,
+    task: Task,
+    data=None,
+    *,
+    repeats: int | None = None,
+    pose_noise=None,
+    partial: bool = False,
+    split_store=None,
+) -> RunPlan:
     """Everything :func:`evaluate` decides before it fits anything (``partial``: the predictor
     answers partial observation, its card's capability ``predict_proba_partial``)."""
     hidden = set(info.modalities) - set(task.modalities)
     if hidden:
-        raise ModalityError(f"{info.name} reads {sorted(hidden)}, which task {task.id} hides "
-                            f"(it allows {', '.join(task.modalities)})")
+        raise ModalityError(
+            f"{info.name} reads {sorted(hidden)}, which task {task.id} hides (it allows {', '.join(task.modalities)})"
+        )
     if pose_noise and "pose" not in info.modalities:
         raise ModalityError(f"pose noise changes only the pose, which {info.name} does not read")
     dataset = data if isinstance(data, GraspDataset) else resolve_data(task, data)
@@ -286,14 +305,25 @@ def plan_run(info: PredictorInfo, task: Task, data=None, *, repeats: int | None 
     wanted = set(info.modalities)
     shown = sorted(set(task.partial_modalities) & wanted) if task.partial_modalities and partial else None
     X, y = episodes.restrict(wanted), task.targets(episodes)
-    blob = json.dumps([task.id, splits.digest(), info.cls.rpartition(":")[2], info.params, units,
-                       variants + [shown] + sensors], sort_keys=True, default=str)
+    blob = json.dumps(
+        [task.id, splits.digest(), info.cls.rpartition(":")[2], info.params, units, variants + [shown] + sensors],
+        sort_keys=True,
+        default=str,
+    )
     key = hashlib.sha256(blob.encode()).hexdigest()[:16]
     return RunPlan(task, dataset, episodes, splits, units, X, y, variants, shown, sensors, key)
 
 
-def collect(plan: RunPlan, work, *, out: str | Path | None = None, jobs: int = 1, backend: str = "loky",
-            scheduler: str | None = None, progress: bool = False) -> tuple[dict[int, dict], int, float]:
+def collect(
+    plan: RunPlan,
+    work,
+    *,
+    out: str | Path | None = None,
+    jobs: int = 1,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    progress: bool = False,
+) -> tuple[dict[int, dict], int, float]:
     """Run ``work(u)`` (a unit's record entry) for every unit not done yet, in parallel; resume from
     ``<out>.partial.jsonl``. Returns the entries by unit, how many were resumed, and the wall time."""
     partial = Path(str(out) + ".partial.jsonl") if out else None
@@ -321,12 +351,25 @@ def assemble(plan: RunPlan, info: PredictorInfo, done: dict[int, dict], run: dic
     record = {
         "format": FORMAT,
         "task": {**plan.task.to_dict(), "id": plan.task.id},
-        "dataset": {"path": str(plan.dataset.root), "fingerprint": fingerprint(plan.dataset.root),
-                    "episodes": len(plan.episodes)},
-        "splits": {"digest": splits.digest(), "units": len(units), "test_fraction": splits.test_fraction(),
-                   "repeats": int(splits.repeat[units].max() + 1), "repeats_stored": int(splits.repeat.max() + 1)},
-        "predictor": {"name": info.name, "card": info.card, "class": info.cls, "params": info.params,
-                      "grid": info.grid},
+        "dataset": {
+            "path": str(plan.dataset.root),
+            "fingerprint": fingerprint(plan.dataset.root),
+            "episodes": len(plan.episodes),
+        },
+        "splits": {
+            "digest": splits.digest(),
+            "units": len(units),
+            "test_fraction": splits.test_fraction(),
+            "repeats": int(splits.repeat[units].max() + 1),
+            "repeats_stored": int(splits.repeat.max() + 1),
+        },
+        "predictor": {
+            "name": info.name,
+            "card": info.card,
+            "class": info.cls,
+            "params": info.params,
+            "grid": info.grid,
+        },
         "run": {**run, "variants": plan.variants, "partial_modalities": plan.partial, "sensors": plan.sensors},
         "provenance": provenance(),
         "units": [done[u] for u in units],
@@ -339,9 +382,15 @@ def unit_entry(plan: RunPlan, u: int, status_and_result: tuple[bool, object], wa
     the labels joined here, on the trusted side (a sandboxed unit returns predictions only)."""
     splits = plan.splits
     test = splits.test(u)
-    entry = {"unit": int(u), "repeat": int(splits.repeat[u]), "fold": int(splits.fold[u]), "tag": str(splits.tag[u]),
-             "episode_index": splits.episode_index[test].tolist(), "y": plan.y[test].astype(int).tolist(),
-             "wall_s": wall_s}
+    entry = {
+        "unit": int(u),
+        "repeat": int(splits.repeat[u]),
+        "fold": int(splits.fold[u]),
+        "tag": str(splits.tag[u]),
+        "episode_index": splits.episode_index[test].tolist(),
+        "y": plan.y[test].astype(int).tolist(),
+        "wall_s": wall_s,
+    }
     ok, result = status_and_result
     if ok:
         entry.update({k: v for k, v in result.items() if k not in entry}, status="ok", message="")
@@ -402,17 +451,47 @@ def evaluate(
     """
     refuse_hidden(predictor, task)  # before any data is read: what the task hides, and what would fit
     info = PredictorInfo.of(predictor)
-    plan = plan_run(info, task, data, repeats=repeats, pose_noise=pose_noise,
-                    partial=has_capability(predictor, "predict_proba_partial"), split_store=split_store)
+    plan = plan_run(
+        info,
+        task,
+        data,
+        repeats=repeats,
+        pose_noise=pose_noise,
+        partial=has_capability(predictor, "predict_proba_partial"),
+        split_store=split_store,
+    )
 
     def work(u):
-        return run_unit(predictor, plan.X, plan.y, plan.splits, u, task.main_score, plan.variants, time_limit,
-                        memory_limit_mb, plan.partial, plan.sensors)
+        return run_unit(
+            predictor,
+            plan.X,
+            plan.y,
+            plan.splits,
+            u,
+            task.main_score,
+            plan.variants,
+            time_limit,
+            memory_limit_mb,
+            plan.partial,
+            plan.sensors,
+        )
 
-    done, resumed, wall = collect(plan, work, out=out, jobs=jobs, backend=backend, scheduler=scheduler,
-                                  progress=progress)
-    record = assemble(plan, info, done, {"jobs": jobs, "backend": backend, "time_limit": time_limit,
-                                         "memory_limit_mb": memory_limit_mb, "wall_s": wall, "resumed_units": resumed})
+    done, resumed, wall = collect(
+        plan, work, out=out, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress
+    )
+    record = assemble(
+        plan,
+        info,
+        done,
+        {
+            "jobs": jobs,
+            "backend": backend,
+            "time_limit": time_limit,
+            "memory_limit_mb": memory_limit_mb,
+            "wall_s": wall,
+            "resumed_units": resumed,
+        },
+    )
     if out:
         save(record, out)
         Path(str(out) + ".partial.jsonl").unlink(missing_ok=True)

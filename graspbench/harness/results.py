@@ -219,9 +219,12 @@ def compare_table(records: list[dict], metric: str | None = None, alpha: float =
     if floors and others:
         f, o = floors[0], others[0]
         fm, om = f["summary"][tag][metric]["mean"], o["summary"][tag][metric]["mean"]
-        lines.append(f"floor {fm:.3f} ({f['predictor']['name']}), best {om:.3f} ({o['predictor']['name']}), "
-                     f"lift {om - fm:+.3f}")
+        lines.append(
+            f"floor {fm:.3f} ({f['predictor']['name']}), best {om:.3f} ({o['predictor']['name']}), lift {om - fm:+.3f}"
+        )
     elif not floors:
-        lines.append(f"no floor among these records: score one, e.g. `graspbench evaluate floor-majority --task "
-                     f"{task_id}` and `floor-joints`, to read the others against it")
+        lines.append(
+            f"no floor among these records: score one, e.g. `graspbench evaluate floor-majority --task "
+            f"{task_id}` and `floor-joints`, to read the others against it"
+        )
     return "\n".join(lines)

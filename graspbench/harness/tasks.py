@@ -12,8 +12,8 @@ The task owns its splits: the first time it meets a dataset it draws them from i
 (:mod:`graspbench.harness.splits`) and stores them in the split store (``$GRASPBENCH_SPLITS``,
 default ``~/.cache/graspbench/splits``) under the task id and the identity of its episodes (which
 trials, with which outcomes: :func:`episode_identity`), so a regenerated copy of the same trials
-is served the same splits; every later run, with any predictor, is served that file. A stored file whose protocol or seed no
-longer matches the task is an error, not silently redrawn.
+is served the same splits; every later run, with any predictor, is served that file. A stored
+file whose protocol or seed no longer matches the task is an error, not silently redrawn.
 
 Examples
 --------

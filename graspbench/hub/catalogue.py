@@ -16,7 +16,7 @@ a lab catalogues its own archives. A name defined twice is an error, not a silen
 Examples
 --------
 >>> get_entry("sim-hierarchy").id  # a name alone: its newest version
-'sim-hierarchy-v2'
+'sim-hierarchy-v3'
 >>> get_entry("sim-hierarchy-v1").recipe["recipe"]
 'sim-hierarchy-v1'
 """

@@ -25,6 +25,8 @@ Examples
 from __future__ import annotations
 
 import hashlib
+import json
+import logging
 import os
 import re
 import shutil
@@ -38,6 +40,7 @@ from graspbench.hub.archives import dataset_root, extract
 from graspbench.hub.catalogue import DatasetEntry, find_entry
 from graspbench.hub.fetch import fetch
 
+log = logging.getLogger(__name__)
 CACHE_ENV = "GRASPBENCH_CACHE"
 _REPO_ID = re.compile(r"^[A-Za-z0-9][\w.-]*/[\w.-]+$")
 
@@ -261,6 +264,7 @@ def _regenerate(entry: DatasetEntry, to, workers: int, progress: bool) -> Path:
         recipe=recipe["recipe"],
         workers=workers,
     )
+    got = fingerprint(target)
     note_source(
         target,
         origin={
@@ -268,8 +272,46 @@ def _regenerate(entry: DatasetEntry, to, workers: int, progress: bool) -> Path:
             "catalogue": entry.id,
             "recipe": recipe,
             "published_fingerprint": entry.fingerprint or "none (not published)",
-            "fingerprint": fingerprint(target),
+            "reference_fingerprint": (reference_of(entry.id) or {}).get("fingerprint", "none"),
+            "fingerprint": got,
         },
     )
     write_card(target, name=entry.id, description=entry.description)
+    line = regeneration_difference(entry.id, target)
+    if line:
+        log.warning(line)
     return target
+
+
+REFERENCES = Path(__file__).with_name("references.json")
+
+
+def reference_of(dataset_id: str) -> dict | None:
+    """The maintainers' reference recording of a catalogue dataset: its fingerprint and the
+    environment it was recorded in (``graspbench/hub/references.json``), or None."""
+    try:
+        return json.loads(REFERENCES.read_text()).get(dataset_id)
+    except FileNotFoundError:
+        return None
+
+
+def regeneration_difference(dataset_id: str, root: Path) -> str | None:
+    """One line when a regenerated copy's bytes differ from the reference recording's, naming what
+    differs in the environment and what follows; None when they agree or there is no reference."""
+    ref = reference_of(dataset_id)
+    if not ref:
+        return None
+    got = fingerprint(root)
+    if got == ref["fingerprint"]:
+        return None
+    from graspbench.data.card import read_source
+    from graspbench.utils.provenance import environment_differences
+
+    here = read_source(root).get("recorded", {}).get("environment", {})
+    diffs = environment_differences(ref.get("environment", {}), here) if here else ["this copy recorded no environment"]
+    return (
+        f"{dataset_id}: regenerated fingerprint {got} differs from the reference recording's {ref['fingerprint']} "
+        f"(environment: {'; '.join(diffs) or 'no difference graspbench can see'}); records pinned to "
+        f"{ref['fingerprint']} cannot be verified on this copy, and where trials held otherwise, tasks draw "
+        f"other splits"
+    )

@@ -63,3 +63,66 @@ def publish(
             f"cannot reach the Hub at {endpoint} to publish {repo_id}: {type(exc).__name__}"
         ) from None
     return str(commit)
+
+
+def publish_archive(path: str | Path, out: str | Path, *, dataset_id: str | None = None) -> dict:
+    """Write the canonical archive of a validated dataset (``.tar.gz``) for an HTTP mirror, and the
+    catalogue entry's ``source`` for it: the archive's sha256 and the dataset's content fingerprint.
+
+    The members are in path order with fixed owners, modes and times, so the same dataset always
+    gives the same archive bytes (and the same sha256). Recording side folders (``*.recording``)
+    are left out.
+
+    Parameters
+    ----------
+    path : str or Path
+        The dataset root.
+    out : str or Path
+        The archive to write (``.tar.gz``); refused if it exists.
+    dataset_id : str, optional
+        The catalogue id the archive is for (the folder name inside it; default the root's name).
+
+    Returns
+    -------
+    dict
+        ``{"archive", "sha256", "fingerprint", "size_bytes", "source"}``; ``source`` is what a
+        catalogue entry names (add the URL the archive is served from).
+    """
+    import gzip
+    import hashlib
+    import tarfile
+
+    from graspbench.data.fingerprint import fingerprint
+
+    path, out = Path(path), Path(out)
+    problems = validate(path)
+    if problems:
+        raise DatasetError(f"{path}: not archived, it fails validation: {problems[0]}")
+    if out.exists():
+        raise DatasetError(f"{out}: already exists; graspbench never overwrites an archive")
+    name = dataset_id or path.name
+    tmp = out.with_name(out.name + ".tmp")
+    with (
+        open(tmp, "wb") as raw,
+        gzip.GzipFile(filename="", fileobj=raw, mode="wb", mtime=0) as gz,  # no name, no time: the same bytes
+        tarfile.open(fileobj=gz, mode="w", format=tarfile.PAX_FORMAT) as tar,
+    ):
+        for file in sorted(
+            p for p in path.rglob("*") if p.is_file() and not any(x.endswith(".recording") for x in p.parts)
+        ):
+            info = tar.gettarinfo(str(file), arcname=f"{name}/{file.relative_to(path)}")
+            info.uid = info.gid = 0
+            info.uname = info.gname = ""
+            info.mtime = 0
+            info.mode = 0o644
+            with open(file, "rb") as f:
+                tar.addfile(info, f)
+    tmp.replace(out)
+    digest = hashlib.sha256(out.read_bytes()).hexdigest()
+    return {
+        "archive": str(out),
+        "sha256": digest,
+        "fingerprint": fingerprint(path),
+        "size_bytes": out.stat().st_size,
+        "source": {"url": "https://YOUR-MIRROR/" + out.name, "sha256": digest},
+    }

@@ -75,8 +75,17 @@ def provenance() -> dict:
 
 # What a simulation's output may depend on: the packages that compute it, the interpreter, the CPU
 # (its SIMD features pick numpy's and OpenBLAS's kernels) and the thread settings.
-RECORDING_PACKAGES = ("graspbench", "pybullet", "numpy", "scipy", "trimesh", "yourdfpy", "lerobot", "pyarrow",
-                      "datasets")
+RECORDING_PACKAGES = (
+    "graspbench",
+    "pybullet",
+    "numpy",
+    "scipy",
+    "trimesh",
+    "yourdfpy",
+    "lerobot",
+    "pyarrow",
+    "datasets",
+)
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NPY_DISABLE_CPU_FEATURES")
 
 
@@ -93,8 +102,12 @@ def _cpu() -> dict:
         features = sorted(k for k, v in getattr(umath, "__cpu_features__", {}).items() if v)
     except ImportError:
         features = []
-    return {"model": model or platform.processor(), "arch": platform.machine(), "features": features,
-            "cpus": os.cpu_count()}
+    return {
+        "model": model or platform.processor(),
+        "arch": platform.machine(),
+        "features": features,
+        "cpus": os.cpu_count(),
+    }
 
 
 def _blas() -> str:
@@ -116,8 +129,13 @@ def recording_environment() -> dict:
             versions_[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             pass
-    return {"packages": versions_, "python": platform.python_version(), "cpu": _cpu(), "blas": _blas(),
-            "threads": {k: os.environ[k] for k in THREAD_VARIABLES if k in os.environ}}
+    return {
+        "packages": versions_,
+        "python": platform.python_version(),
+        "cpu": _cpu(),
+        "blas": _blas(),
+        "threads": {k: os.environ[k] for k in THREAD_VARIABLES if k in os.environ},
+    }
 
 
 def environment_differences(a: dict, b: dict) -> list[str]:

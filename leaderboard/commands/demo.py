@@ -122,8 +122,15 @@ def run(args) -> int:
     )
     # The baselines and the floors every score is read against (the single-modality probes are for
     # `python -m experiments.task_measures`).
-    shipped = [name for name, ep in available_predictors().items()
-               if resolve_predictor(name).card.kind in ("baseline", "floor")] if args.baselines else []
+    shipped = (
+        [
+            name
+            for name, ep in available_predictors().items()
+            if resolve_predictor(name).card.kind in ("baseline", "floor")
+        ]
+        if args.baselines
+        else []
+    )
     rows = [(cls.card.name, args.predictor)] + [(name, name) for name in shipped]
     records = []
     for name, spec in rows:

@@ -51,8 +51,9 @@ def _one(recipe: Recipe, seed: int, index: int) -> tuple[int, bool, bool]:
     return index, bool(result.contact), result.meta.label == "stable"
 
 
-def hold_rates(recipe: Recipe, trials: int, seed: int = 0, *, workers: int = 2,
-               cells: list[int] | None = None) -> list[CellRate]:
+def hold_rates(
+    recipe: Recipe, trials: int, seed: int = 0, *, workers: int = 2, cells: list[int] | None = None
+) -> list[CellRate]:
     """The hold rate of every cell (or of ``cells``, indices into ``recipe.combos``)."""
     n = len(recipe.combos)
     chosen = list(range(n)) if cells is None else list(cells)
@@ -78,22 +79,30 @@ def hold_rates(recipe: Recipe, trials: int, seed: int = 0, *, workers: int = 2,
 
 def table(recipe: Recipe, rows: list[CellRate], trials: int, seed: int) -> str:
     """The Markdown table the command prints (and ``--out`` writes)."""
-    lines = [f"# Hold rates of {recipe.id}", "",
-             f"`python -m recorders.pybullet_rig.hold_rates --recipe {recipe.id} --trials {trials} --seed {seed}`: "
-             f"{trials} unselected trials per object x scale x strategy cell; hold rate among trials with contact, "
-             "Wilson 95 % interval.", "",
-             "| object | scale | strategy | trials | contact | stable | hold rate | 95 % interval |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        f"# Hold rates of {recipe.id}",
+        "",
+        f"`python -m recorders.pybullet_rig.hold_rates --recipe {recipe.id} --trials {trials} --seed {seed}`: "
+        f"{trials} unselected trials per object x scale x strategy cell; hold rate among trials with contact, "
+        "Wilson 95 % interval.",
+        "",
+        "| object | scale | strategy | trials | contact | stable | hold rate | 95 % interval |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
-        lines.append(f"| {r.object} | {r.scale:.2f} | {r.strategy} | {r.trials} | {r.contact} | {r.stable} | "
-                     f"{r.rate:.2f} | [{r.low:.2f}, {r.high:.2f}] |")
+        lines.append(
+            f"| {r.object} | {r.scale:.2f} | {r.strategy} | {r.trials} | {r.contact} | {r.stable} | "
+            f"{r.rate:.2f} | [{r.low:.2f}, {r.high:.2f}] |"
+        )
     inside = [r for r in rows if 0.2 <= r.rate <= 0.8]
     lines += ["", f"{len(inside)} of {len(rows)} cells hold in 20-80 % of their trials."]
     return "\n".join(lines) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m recorders.pybullet_rig.hold_rates", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m recorders.pybullet_rig.hold_rates", description=__doc__.split("\n\n")[0]
+    )
     parser.add_argument("--recipe", required=True, help="shipped recipe name or id, or a recipe .toml file")
     parser.add_argument("--trials", type=int, default=40, help="trials per cell (default 40)")
     parser.add_argument("--seed", type=int, default=0)
@@ -109,9 +118,18 @@ def main(argv: list[str] | None = None) -> int:
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text)
-        args.out.with_suffix(".json").write_text(json.dumps(
-            {"recipe": recipe.id, "trials": args.trials, "seed": args.seed,
-             "cells": [{**asdict(r), "rate": r.rate} for r in rows]}, indent=1) + "\n")
+        args.out.with_suffix(".json").write_text(
+            json.dumps(
+                {
+                    "recipe": recipe.id,
+                    "trials": args.trials,
+                    "seed": args.seed,
+                    "cells": [{**asdict(r), "rate": r.rate} for r in rows],
+                },
+                indent=1,
+            )
+            + "\n"
+        )
     return 0
 
 

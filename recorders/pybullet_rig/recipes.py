@@ -180,7 +180,9 @@ def parse_recipe(spec: dict, where: str = "recipe") -> Recipe:
             raise ValueError(f"{where}: [objects_physics] names {name!r}, which is not in objects")
         bad = sorted(set(values) - PHYSICS_KEYS)
         if bad:
-            raise ValueError(f"{where}: [objects_physics.{name}] has no key {bad[0]!r}; known: {', '.join(sorted(PHYSICS_KEYS))}")
+            raise ValueError(
+                f"{where}: [objects_physics.{name}] has no key {bad[0]!r}; known: {', '.join(sorted(PHYSICS_KEYS))}"
+            )
     return Recipe(
         name=spec["name"],
         version=int(spec["version"]),

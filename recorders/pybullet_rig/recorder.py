@@ -363,7 +363,26 @@ def record(request: RecordRequest, config: PyBulletRigConfig) -> Path | None:
         progress.close()
     path = _write(out, kept, trials, recipe, request, config)
     shutil.rmtree(work)
+    _say_if_it_differs(recipe, request, n, path)
     return path
+
+
+def _say_if_it_differs(recipe: Recipe, request: RecordRequest, n: int, path: Path) -> None:
+    """One line when this is a catalogue dataset's recording and its bytes differ from the reference's."""
+    from graspbench.hub.catalogue import entries
+    from graspbench.hub.download import regeneration_difference
+
+    for entry in entries().values():
+        r = entry.recipe
+        if (r.get("rig"), r.get("recipe"), r.get("episodes"), r.get("seed", 0)) == (
+            "pybullet",
+            recipe.id,
+            n,
+            request.seed,
+        ) and not request.objects:
+            line = regeneration_difference(entry.id, path)
+            if line:
+                log.warning(line)
 
 
 def balance_groups(recipe: Recipe) -> list[tuple]:
@@ -397,8 +416,10 @@ def _run(recipe, request, config, n, balanced, trials, done, progress, workers) 
                 for g, (walked, full) in state.items():
                     if not full and walked > 50 * max(need[g].values()) + 100:
                         where = ", ".join(map(str, g))
-                        raise DatasetError(f"gave up after {walked} trials of {where}: too few of one class for "
-                                           f"{need[g]['stable']} stable and {need[g]['unstable']} unstable")
+                        raise DatasetError(
+                            f"gave up after {walked} trials of {where}: too few of one class for "
+                            f"{need[g]['stable']} stable and {need[g]['unstable']} unstable"
+                        )
                 batch = _next_batch_per_group(done, n, recipe, groups, state, 2 * workers)
             else:
                 kept, prefix = select(done, n, balanced, recipe.group, groups)

@@ -41,8 +41,13 @@ def test_balanced_accuracy_ranks_the_majority_class_at_chance_on_an_unbalanced_s
     unbalanced = ds[np.sort(keep)]
     share = 1 - unbalanced.labels.mean()
     assert share > 0.7
-    task = Task("unbalanced", 1, "synthetic", protocol={"kind": "rdcv", "repeats": 3, "outer": 3, "inner": 0},
-                main_score="balanced_accuracy")
+    task = Task(
+        "unbalanced",
+        1,
+        "synthetic",
+        protocol={"kind": "rdcv", "repeats": 3, "outer": 3, "inner": 0},
+        main_score="balanced_accuracy",
+    )
     record = evaluate(resolve_predictor("floor-majority")(), task, unbalanced, split_store=tmp_path)
     summary = record["summary"][""]
     assert summary["balanced_accuracy"]["mean"] == pytest.approx(0.5, abs=1e-9)  # every fold: TPR 0, TNR 1

@@ -1,7 +1,7 @@
 """The maintainers' refresh of the shipped leaderboard: every baseline and floor on every current task.
 
     GRASPBENCH_SIGNING_KEY=maintainer-key.pem python -m leaderboard.refresh [--track hierarchy ...]
-        [--task T ...] [--jobs 2] [--leaderboard leaderboard]
+        [--task T ...] [--jobs 2] [--max-repeats R] [--leaderboard leaderboard]
 
 Each shipped predictor whose card kind is ``baseline`` or ``floor`` and that reads only what a
 task allows is scored on the task's stored splits at the repeats its card budgets (every stored
@@ -27,6 +27,9 @@ from graspbench.predictors.registry import available_predictors, make_predictor
 from leaderboard.signing import sign, signing_key
 
 SHIPPED_KINDS = ("baseline", "floor")
+# The tracks whose records are committed (tests/leaderboard/test_shipped_board.py holds every current
+# task of these to a record of every shipped baseline and floor). The others are refreshed by hand.
+SHIPPED_TRACKS = ("hierarchy",)
 
 
 def shipped_predictors() -> list[str]:
@@ -38,7 +41,9 @@ def record_file(folder: Path, task, predictor) -> Path:
     return folder / "records" / f"{task.name}-v{task.version}" / f"{card.name}-{card.version}.json.gz"
 
 
-def refresh(folder: Path, tasks, names, *, jobs: int = 2, progress: bool = True) -> list[Path]:
+def refresh(
+    folder: Path, tasks, names, *, jobs: int = 2, max_repeats: int | None = None, progress: bool = True
+) -> list[Path]:
     key, where = signing_key()
     written = []
     for task in tasks:
@@ -50,13 +55,18 @@ def refresh(folder: Path, tasks, names, *, jobs: int = 2, progress: bool = True)
             except Exception:  # noqa: BLE001 - it reads what the task hides: no record
                 continue
             path = record_file(folder, task, predictor)
+            repeats = _repeats(predictor, task, max_repeats)
             if path.exists():
                 old = load(path)
-                if old["dataset"]["fingerprint"] == _fingerprint(dataset) and old["task"]["id"] == task.id:
+                if (
+                    old["dataset"]["fingerprint"] == _fingerprint(dataset)
+                    and old["task"]["id"] == task.id
+                    and (repeats is None or old["splits"]["repeats"] == repeats)
+                ):
                     written.append(path)
                     continue
             start = time.perf_counter()
-            record = evaluate(predictor, task, dataset, jobs=jobs, progress=progress)
+            record = evaluate(predictor, task, dataset, repeats=repeats, jobs=jobs, progress=progress)
             record["submission"] = {
                 "spec": name,
                 "scored": "in process",
@@ -77,6 +87,15 @@ def refresh(folder: Path, tasks, names, *, jobs: int = 2, progress: bool = True)
     return written
 
 
+def _repeats(predictor, task, cap: int | None) -> int | None:
+    """The card's budget for the task's protocol, at most ``cap`` (None: evaluate's default)."""
+    total = task.protocol.repeats_total
+    if cap is None or total is None:
+        return None
+    budget = (predictor.card.budget or {}).get(task.protocol.kind, (predictor.card.budget or {}).get("*"))
+    return min(cap, budget or total, total)
+
+
 def _fingerprint(dataset) -> str:
     from graspbench.data.fingerprint import fingerprint
 
@@ -89,6 +108,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--task", action="append", help="only these task ids or names (repeatable)")
     parser.add_argument("--predictor", action="append", help="only these predictors (repeatable)")
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument(
+        "--max-repeats", type=int, help="at most this many repeats per record (the page shows how many of the task's)"
+    )
     parser.add_argument("--leaderboard", type=Path, default=Path(__file__).parent)
     args = parser.parse_args(argv)
     tasks = [
@@ -99,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         and (not args.task or t.id in args.task or t.name in args.task)
     ]
     names = args.predictor or shipped_predictors()
-    paths = refresh(args.leaderboard, tasks, names, jobs=args.jobs)
+    paths = refresh(args.leaderboard, tasks, names, jobs=args.jobs, max_repeats=args.max_repeats)
     print(f"{len(paths)} records under {args.leaderboard / 'records'}")
     return 0
 

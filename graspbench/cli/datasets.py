@@ -14,8 +14,18 @@ def add_arguments(parser) -> None:
 
 def source_text(entry) -> str:
     if not entry.published:
+        from graspbench.hub.download import reference_of
+
         recipe, rig = entry.recipe.get("recipe", "?"), entry.recipe.get("rig", "?")
-        return f"not published (--regenerate: recipe {recipe} on the {rig} rig)"
+        ref = reference_of(entry.id)
+        pinned = f"; reference fingerprint {ref['fingerprint']}" if ref else ""
+        return f"not published (--regenerate: recipe {recipe} on the {rig} rig{pinned})"
+    if entry.fingerprint:
+        return f"{_where(entry)} (fingerprint {entry.fingerprint})"
+    return _where(entry)
+
+
+def _where(entry) -> str:
     if "hub" in entry.source:
         return f"hf://{entry.source['hub']}@{entry.source.get('revision', 'main')}"
     return entry.source["url"]
@@ -23,13 +33,16 @@ def source_text(entry) -> str:
 
 def run(args) -> int:
     from graspbench.hub.catalogue import entries
-    from graspbench.hub.download import cached_copy
+    from graspbench.hub.download import cached_copy, reference_of
 
     catalogue = entries()
     if args.json:
         print(
             json.dumps(
-                [{**e.to_dict(), "id": e.id, "cached": str(cached_copy(e.id) or "")} for e in catalogue.values()],
+                [
+                    {**e.to_dict(), "id": e.id, "cached": str(cached_copy(e.id) or ""), "reference": reference_of(e.id)}
+                    for e in catalogue.values()
+                ],
                 indent=1,
             )
         )

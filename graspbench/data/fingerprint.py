@@ -46,3 +46,48 @@ def _fingerprint(state: tuple) -> str:
             for block in iter(lambda: f.read(1 << 20), b""):
                 h.update(block)
     return h.hexdigest()[:16]
+
+
+def content_digest(root: str | Path) -> str:
+    """sha256 (first 16 hex digits) of what the data files hold, not how they are encoded.
+
+    ``meta/info.json``, then for every data file in path order each column's name, Arrow type and
+    values (lists flattened, strings joined by NUL). Two copies written from the same trials by
+    different parquet writers (another pyarrow puts its version, page layout and statistics into
+    the file) have different :func:`fingerprint` but the same content digest, which is how a
+    regeneration tells "other trials" from "other encoding". Written here because no maintained
+    library hashes a table's logical content (pyarrow compares tables but does not digest them).
+
+    Examples
+    --------
+    >>> from graspbench.data.synthetic import write_synthetic_dataset
+    >>> import tempfile, pathlib
+    >>> root = write_synthetic_dataset(pathlib.Path(tempfile.mkdtemp()) / "a", n_episodes=4)
+    >>> len(content_digest(root))
+    16
+    """
+    return _content(disk_state(Path(root)))
+
+
+@lru_cache(maxsize=8)
+def _content(state: tuple) -> str:
+    import numpy as np
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    root = Path(state[0])
+    h = hashlib.sha256((root / "meta" / "info.json").read_bytes())
+    for path in sorted((root / "data").rglob("*.parquet")):
+        h.update(str(path.relative_to(root)).encode())
+        table = pq.read_table(path)
+        for name in table.column_names:
+            values = table[name].combine_chunks()
+            h.update(name.encode() + b"\0" + str(values.type).encode() + b"\0")
+            h.update(np.packbits(values.is_valid().to_numpy(zero_copy_only=False)).tobytes())
+            while pa.types.is_list(values.type) or pa.types.is_fixed_size_list(values.type):
+                values = values.flatten()
+            if pa.types.is_string(values.type) or pa.types.is_large_string(values.type):
+                h.update("\0".join(v or "" for v in values.to_pylist()).encode())
+            else:
+                h.update(np.ascontiguousarray(values.fill_null(0).to_numpy(zero_copy_only=False)).tobytes())
+    return h.hexdigest()[:16]

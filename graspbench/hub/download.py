@@ -34,7 +34,7 @@ import urllib.parse
 from pathlib import Path
 
 from graspbench.data.card import note_source, read_source, write_card
-from graspbench.data.fingerprint import fingerprint
+from graspbench.data.fingerprint import content_digest, fingerprint
 from graspbench.errors import DatasetError
 from graspbench.hub.archives import dataset_root, extract
 from graspbench.hub.catalogue import DatasetEntry, find_entry
@@ -308,10 +308,23 @@ def regeneration_difference(dataset_id: str, root: Path) -> str | None:
     from graspbench.utils.provenance import environment_differences
 
     here = read_source(root).get("recorded", {}).get("environment", {})
-    diffs = environment_differences(ref.get("environment", {}), here) if here else ["this copy recorded no environment"]
+    if not ref.get("environment"):
+        diffs = ["the reference recording kept none to compare with"]
+    elif not here:
+        diffs = ["this copy recorded none"]
+    else:
+        diffs = environment_differences(ref["environment"], here)
+    env = "; ".join(diffs) or "no difference graspbench can see"
+    if ref.get("content") and content_digest(root) == ref["content"]:
+        return (
+            f"{dataset_id}: regenerated fingerprint {got} differs from the reference recording's {ref['fingerprint']} "
+            f"but its content is the same (content digest {ref['content']}): the same trials and values, encoded "
+            f"by another parquet writer (environment: {env}); splits are the same, records pinned to "
+            f"{ref['fingerprint']} cannot be verified byte for byte on this copy"
+        )
     return (
         f"{dataset_id}: regenerated fingerprint {got} differs from the reference recording's {ref['fingerprint']} "
-        f"(environment: {'; '.join(diffs) or 'no difference graspbench can see'}); records pinned to "
+        f"(environment: {env}); records pinned to "
         f"{ref['fingerprint']} cannot be verified on this copy, and where trials held otherwise, tasks draw "
         f"other splits"
     )

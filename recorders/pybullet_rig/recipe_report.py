@@ -67,6 +67,7 @@ def summarise(root: Path, seconds: int | None) -> dict:
         "labels": {k: int(v) for k, v in eps["label"].value_counts().items()},
         "by_object": _balance(eps, "object_id"),
         "by_strategy": _balance(eps, "strategy"),
+        "by_cell": _balance(eps.assign(cell=eps["object_id"].astype(str) + " " + eps["strategy"].astype(str)), "cell"),
         "task_positives": _task_positives(eps),
     }
 
@@ -163,6 +164,14 @@ def _markdown(recipes: list[dict], planner: dict | None, machine: str) -> str:
             "",
             "per strategy: " + ", ".join(f"{k} {v}" for k, v in r["by_strategy"].items()),
         ]
+        cells = r.get("by_cell", {})
+        if cells and len(set(cells.values())) == 1:
+            lines += [
+                "",
+                f"per object x strategy cell: every one of the {len(cells)} cells {next(iter(cells.values()))}",
+            ]
+        elif cells:
+            lines += ["", "per object x strategy cell: " + ", ".join(f"{k} {v}" for k, v in cells.items())]
         if r["task_positives"]:
             lines += [
                 "",
@@ -214,12 +223,23 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, default=Path("docs/recipes"))
     parser.add_argument("--unselected", type=int, default=200, help="sim-planner trials to re-run unselected")
     parser.add_argument("--machine", default="2 cores, no GPU")
+    parser.add_argument(
+        "--merge", action="store_true", help="keep the committed entries of recipes not recorded under --datasets"
+    )
     args = parser.parse_args(argv)
     times = recording_times(args.times)
     roots = sorted(p for p in args.datasets.iterdir() if (p / "meta" / "info.json").exists())
     recipes = [summarise(root, times.get(root.name)) for root in roots]
     planner_root = next((root for root, r in zip(roots, recipes) if r["recipe"].startswith("sim-planner")), None)
     planner = planner_table(planner_root, args.unselected) if planner_root else None
+    committed = args.out / "recipes.json"
+    if args.merge and committed.exists():
+        old = json.loads(committed.read_text())
+        fresh = {r["recipe"] for r in recipes}
+        recipes = sorted(
+            [*recipes, *(r for r in old["recipes"] if r["recipe"] not in fresh)], key=lambda r: r["recipe"]
+        )
+        planner = planner or old.get("planner")
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "recipes.json").write_text(json.dumps({"recipes": recipes, "planner": planner}, indent=2) + "\n")
     (args.out / "README.md").write_text(_markdown(recipes, planner, args.machine))

@@ -11,7 +11,7 @@ import pyarrow.parquet as pq
 import pytest
 
 import graspbench
-from graspbench.data.fingerprint import fingerprint
+from graspbench.data.fingerprint import content_digest, fingerprint
 from graspbench.harness.tasks import Task, split_path
 from graspbench.hub import download as download_module
 from graspbench.hub.download import download, regeneration_difference
@@ -83,6 +83,29 @@ def test_a_regeneration_whose_bytes_differ_is_one_line_naming_the_difference(
     assert "numpy 1.0.0 vs " in line and "cannot be verified" in line
     refs.write_text(json.dumps({"lab-grasps-v1": {"fingerprint": fingerprint(copy), "environment": older}}))
     assert regeneration_difference("lab-grasps-v1", copy) is None  # the same bytes: nothing to say
+
+
+def test_other_encoding_of_the_same_values_is_told_apart_from_other_trials(synthetic_root, tmp_path, monkeypatch):
+    copy = tmp_path / "copy"
+    shutil.copytree(synthetic_root, copy)
+    for path in (copy / "data").rglob("*.parquet"):  # another writer's bytes (pyarrow 24, 25 and 26 differ so)
+        pq.write_table(pq.read_table(path), path, compression="zstd")
+    assert fingerprint(copy) != fingerprint(synthetic_root)
+    assert content_digest(copy) == content_digest(synthetic_root)
+    refs = tmp_path / "references.json"
+    ref = {"fingerprint": fingerprint(synthetic_root), "content": content_digest(synthetic_root), "environment": {}}
+    refs.write_text(json.dumps({"lab-grasps-v1": ref}))
+    monkeypatch.setattr(download_module, "REFERENCES", refs)
+    line = regeneration_difference("lab-grasps-v1", copy)
+    assert "its content is the same" in line and "\n" not in line
+    table = pq.read_table(next((copy / "data").rglob("*.parquet")))
+    labels = table["episode.label"].to_pylist()
+    flipped = ["unstable" if v == "stable" else "stable" for v in labels[:1]] + labels[1:]
+    column = table.schema.get_field_index("episode.label")
+    pq.write_table(table.set_column(column, "episode.label", [flipped]), next((copy / "data").rglob("*.parquet")))
+    assert content_digest(copy) != content_digest(synthetic_root)
+    line = regeneration_difference("lab-grasps-v1", copy)
+    assert "its content is the same" not in line and "other splits" in line
 
 
 def test_splits_survive_a_copy_whose_bytes_differ_but_whose_trials_are_the_same(synthetic_root, tmp_path):

@@ -122,7 +122,7 @@ def finding_hierarchy(records: dict) -> Finding:
         "More information raises accuracy",
         "tables 3.4, 3.9",
         "level 1 < level 2 < level 3 (accuracy; each level the mean of its nodes)",
-        combine(c.verdict for c in claims),
+        combine(claims),
         "; ".join(c.text() for c in claims),
         ["level", "node", "grasps", "thesis AdaBoost % (sim.)", "AdaBoost", "SVM"],
         rows,
@@ -172,7 +172,7 @@ def finding_known_unknown(records: dict) -> Finding:
         "Known objects score higher; a primitive's model transfers worse",
         "tables 3.2, 3.3, 3.5, 3.7, 3.8, 3.10",
         "known > unknown objects; the natural object's own model > a model trained on the primitives",
-        combine(c.verdict for c in claims),
+        combine(claims),
         "; ".join(c.text() for c in claims),
         ["", "thesis % (real unless marked)", "AdaBoost", "SVM"],
         rows,
@@ -215,7 +215,7 @@ def finding_hmm_topology(records: dict) -> Finding:
         "Left-to-right HMMs do at least as well as ergodic ones",
         "tables 3.7, 3.9",
         f"accuracy(left-to-right) >= accuracy(ergodic) - {NON_INFERIORITY} (paired per fold)",
-        combine(c.verdict for c in claims),
+        combine(claims),
         "; ".join(c.text() for c in claims),
         ["task", "thesis LR %", "thesis ERG %", "left-to-right", "ergodic", "Δ (lower bound)", "verdict"],
         rows,
@@ -262,7 +262,7 @@ def finding_pose_touch(records: dict) -> Finding:
             claim=f"{o}: FPR({'touch' if lower == 't' else 'pose'}) - FPR(touch+pose) >= 0",
         )
         claims += [acc, few]
-        verdicts.append(combine([acc.verdict, few.verdict]))
+        verdicts.append(combine([acc, few]))
         rows.append(
             [o]
             + [estimate(r).text() for r in (t, p, tp)]
@@ -275,7 +275,7 @@ def finding_pose_touch(records: dict) -> Finding:
         "figures 4.11-4.13",
         "per object: accuracy(touch+pose) >= the better single modality - "
         f"{NON_INFERIORITY}; FPR(touch+pose) <= the lower single-modality FPR + {NON_INFERIORITY}",
-        combine(verdicts),
+        combine(claims),  # every object's sub-claims, Holm-corrected together
         "; ".join(c.text() for c in claims),
         ["object", "touch", "pose", "touch + pose", "FPR touch", "FPR pose", "FPR touch + pose", "accuracy ≥", "FPR ≤"],
         rows,
@@ -313,7 +313,7 @@ def finding_pose_noise(records: dict) -> Finding:
         )
         parts = [fell, chance, helps, above]
         claims += parts
-        verdicts.append(combine(c.verdict for c in parts))
+        verdicts.append(combine(parts))
         curve = lambda r: " / ".join(
             f"{estimate(r, variant=v).mean:.2f}"
             for v in [None] + [noise_variant(x) for x in POSE_NOISE]  # noqa: E731
@@ -327,7 +327,7 @@ def finding_pose_noise(records: dict) -> Finding:
         f"per object, at {POSE_NOISE[-1]:g} mm / {POSE_NOISE[-1]:g}°: pose-only accuracy has fallen (paired "
         f"per fold) to near chance (below {NEAR_CHANCE:.0%}), touch + pose beats pose-only (paired) and "
         "stays above 50 %",
-        combine(verdicts),
+        combine(claims),  # every object's sub-claims, Holm-corrected together
         "; ".join(c.text() for c in claims),
         [
             "object",
@@ -387,7 +387,7 @@ def finding_partial(records: dict) -> Finding:
         "table 5.2",
         "per task: AUC(KLR full) - AUC(KLR partial) > AUC(BN full) - AUC(BN partial) "
         "(paired per hold-out); the thesis' one-sided t-test 'full - 0.07 > partial' is shown per family",
-        combine(c.verdict for c in claims),
+        combine(claims),
         "; ".join(c.text() for c in claims),
         [
             "task",

@@ -32,7 +32,9 @@ def markdown(findings: list[Finding], runs: list[Run], records: dict, meta: dict
         "the command above reuses the records and only rewrites this page); intervals are 95 % over the "
         "folds / hold-outs with Nadeau & Bengio's corrected variance. A claim *A > B* is **held** when the "
         "one-sided 95 % lower bound of A − B is above 0, **not held** when the upper bound is below 0, else "
-        "**inconclusive**; *A ≥ B* is a non-inferiority test with a 0.02 margin. The thesis measured real "
+        "**inconclusive**; *A ≥ B* is a non-inferiority test with a 0.02 margin (not held only when the upper "
+        "bound is below −0.02). A finding of several sub-claims holds when every one holds and fails when "
+        "Holm's correction across them still rejects one (family-wise 5 %). The thesis measured real "
         "robots and its own simulation; graspbench's data is the PyBullet rig's recipes "
         f"({', '.join(meta['datasets'])}): the comparison is of findings, not of numbers.",
         "",

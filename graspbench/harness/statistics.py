@@ -9,7 +9,14 @@ different episodes (level 1 against level 2, say), the two corrected variances a
 A claim "A > B" is *held* when the one-sided 95 % lower bound of A - B is above 0, *not held* when
 the upper bound is below 0, else *inconclusive*. A claim "A >= B" (at least as good) is a
 non-inferiority test with margin ``delta``: held when the lower bound is above -delta, not held
-when the upper bound is below 0. :func:`margin_test` is the thesis' own test of table 5.2.
+when the upper bound is below -delta (a loss larger than the margin), else inconclusive.
+:func:`margin_test` is the thesis' own test of table 5.2.
+
+A finding of several sub-claims (per object, per task) is judged by :func:`combine`: *held* when
+every sub-claim holds at one-sided 5 % (an intersection-union test, which needs no correction);
+*not held* when Holm's step-down correction across the sub-claims still rejects at least one of
+them at family-wise 5 % (so ten borderline failures do not add up to a false "not held"); else
+inconclusive.
 
 Examples
 --------
@@ -70,6 +77,9 @@ class Comparison:
     low: float  # one-sided 95 % lower bound of A - B
     high: float  # one-sided 95 % upper bound
     verdict: str
+    threshold: float = 0.0  # the claim is A - B > threshold (0, or -delta for "at least as good")
+    p_against: float = float("nan")  # one-sided p of "A - B >= threshold": small when the claim fails
+    p_for: float = float("nan")  # one-sided p of "A - B <= threshold": small when the claim holds
 
     def text(self) -> str:
         bounds = f"one-sided 95 % bounds {self.low:+.3f} / {self.high:+.3f}, df {self.df}"
@@ -92,28 +102,51 @@ def _difference(a: Estimate | np.ndarray, b: Estimate | np.ndarray, test_fractio
     return d.mean, d.se, d.n - 1
 
 
+def _compare(diff: float, se: float, df: int, threshold: float, claim: str) -> Comparison:
+    low, high = _bounds(diff, se, df)
+    verdict = HELD if low > threshold else NOT_HELD if high < threshold else INCONCLUSIVE
+    if se > 0:
+        t = stats.t.cdf((diff - threshold) / se, df=max(df, 1))
+        p_for, p_against = float(1 - t), float(t)
+    else:  # no spread: the difference is what it is
+        p_for, p_against = (0.0, 1.0) if diff > threshold else (1.0, 0.0) if diff < threshold else (1.0, 1.0)
+    return Comparison(claim, diff, se, df, low, high, verdict, threshold, p_against, p_for)
+
+
 def greater(a, b, *, test_fraction: float | None = None, claim: str = "A > B") -> Comparison:
     """Is A better than B? ``a``/``b``: two :class:`Estimate` (unpaired) or per-unit scores on the same splits."""
-    diff, se, df = _difference(a, b, test_fraction)
-    low, high = _bounds(diff, se, df)
-    verdict = HELD if low > 0 else NOT_HELD if high < 0 else INCONCLUSIVE
-    return Comparison(claim, diff, se, df, low, high, verdict)
+    return _compare(*_difference(a, b, test_fraction), 0.0, claim)
 
 
 def at_least(a, b, *, delta: float = 0.02, test_fraction: float | None = None, claim: str = "A >= B") -> Comparison:
-    """Is A at least as good as B (non-inferiority with margin ``delta``)?"""
-    diff, se, df = _difference(a, b, test_fraction)
-    low, high = _bounds(diff, se, df)
-    verdict = HELD if low > -delta else NOT_HELD if high < 0 else INCONCLUSIVE
-    return Comparison(claim, diff, se, df, low, high, verdict)
+    """Is A at least as good as B, within the margin ``delta`` (non-inferiority: A - B > -delta)?"""
+    return _compare(*_difference(a, b, test_fraction), -delta, claim)
 
 
-def combine(verdicts) -> str:
-    """One verdict from several (per object, per task): held if all hold, not held if any fails."""
-    verdicts = list(verdicts)
-    if verdicts and all(v == HELD for v in verdicts):
+def holm(pvalues, alpha: float = 1 - ONE_SIDED) -> np.ndarray:
+    """Holm's step-down rejections at family-wise level ``alpha`` (statsmodels' ``multipletests``)."""
+    from statsmodels.stats.multitest import multipletests
+
+    p = np.asarray(list(pvalues), float)
+    return multipletests(p, alpha=alpha, method="holm")[0] if len(p) else np.zeros(0, bool)
+
+
+def combine(comparisons) -> str:
+    """One verdict from a finding's sub-claims (per object, per task; see the module docstring):
+    held if every one holds, not held if Holm across them rejects at least one, else inconclusive.
+
+    A borderline loss (p 0.038) fails one claim, but not a family of ten:
+
+    >>> edge = greater(Estimate(-0.02, 0.011, 50), Estimate(0.0, 0.0, 50))
+    >>> edge.verdict, round(edge.p_against, 3), combine([edge]), combine([edge] * 10)
+    ('not held', 0.038, 'not held', 'inconclusive')
+    """
+    comparisons = list(comparisons)
+    if not all(isinstance(c, Comparison) for c in comparisons):
+        raise TypeError("combine takes the Comparison of every sub-claim (its p-values are corrected together)")
+    if comparisons and all(c.verdict == HELD for c in comparisons):
         return HELD
-    if any(v == NOT_HELD for v in verdicts):
+    if holm(c.p_against for c in comparisons).any():
         return NOT_HELD
     return INCONCLUSIVE
 

@@ -16,7 +16,7 @@ from experiments.reproduce.findings import (
 from experiments.reproduce.plan import OBJECTS, POSE_NOISE
 from graspbench.data.analytic import analytic_labels
 from graspbench.harness.evaluate import evaluate
-from graspbench.harness.statistics import HELD, INCONCLUSIVE, NOT_HELD, combine, wilson
+from graspbench.harness.statistics import HELD, INCONCLUSIVE, NOT_HELD, wilson
 from graspbench.harness.tasks import Task
 from graspbench.predictors.registry import make_predictor
 
@@ -49,10 +49,17 @@ def klr_records(mixed, tmp_path_factory):
     return records
 
 
+def _follows(verdict: str, parts: list[str]) -> None:
+    """A finding holds exactly when every part holds, and fails only where a part fails (Holm across
+    the parts may leave a single borderline failure inconclusive for the finding)."""
+    assert (verdict == HELD) == all(v == HELD for v in parts), (verdict, parts)
+    assert verdict != NOT_HELD or NOT_HELD in parts, (verdict, parts)
+
+
 def test_the_pose_touch_verdicts_follow_their_per_object_parts(klr_records):
     f = finding_pose_touch(klr_records)
     assert f.verdict in (HELD, NOT_HELD, INCONCLUSIVE) and len(f.rows) == len(OBJECTS)
-    assert f.verdict == combine(v for row in f.rows for v in row[-2:])
+    _follows(f.verdict, [v for row in f.rows for v in row[-2:]])
     tp = klr_records["sim-pose-touch-box-klr-tactile+pose"]
     fpr = np.mean([np.mean(np.asarray(u["pred"])[np.asarray(u["y"]) == 0] == 1) for u in tp["units"]])
     assert f.rows[0][6] == f"{fpr:.3f}"  # the false-positive rate read from the stored predictions
@@ -61,7 +68,7 @@ def test_the_pose_touch_verdicts_follow_their_per_object_parts(klr_records):
 
 def test_the_pose_noise_verdict_reads_the_noisy_variants_of_the_same_folds(klr_records):
     f = finding_pose_noise(klr_records)
-    assert f.verdict == combine(row[-1] for row in f.rows)
+    _follows(f.verdict, [row[-1] for row in f.rows])
     pose = klr_records["sim-pose-touch-box-klr-pose"]
     top = noise_variant(POSE_NOISE[-1])
     direct = np.mean([np.mean(np.asarray(u["variants"][top]["pred"]) == np.asarray(u["y"])) for u in pose["units"]])
@@ -142,7 +149,7 @@ def test_table_5_2s_comparison_pairs_the_bn_and_klr_hold_outs(mixed, tmp_path):
     for r in runs.values():
         r["task"]["target"] = "hand_over"  # the thesis row it is printed next to
     f = finding_partial({f"{name}-{k}": r for name in CHAPTER5_TASKS for k, r in runs.items()})
-    assert f.verdict == combine(row[-1] for row in f.rows)
+    _follows(f.verdict, [row[-1] for row in f.rows])
     loss_klr = np.nanmean(estimate(runs["klr-full"]).mean - estimate(runs["klr-partial"]).mean)
     loss_bn = estimate(runs["bn"]).mean - estimate(runs["bn"], variant="partial_observation").mean
     assert f.rows[0][5].startswith(f"{loss_klr - loss_bn:+.3f}")

@@ -7,10 +7,12 @@ from graspbench.harness.statistics import (
     HELD,
     INCONCLUSIVE,
     NOT_HELD,
+    Comparison,
     Estimate,
     at_least,
     combine,
     greater,
+    holm,
     margin_test,
     wilson,
 )
@@ -49,11 +51,46 @@ def test_at_least_tolerates_the_margin_and_rejects_a_clear_loss(seed):
     assert greater(base - 0.005, base, test_fraction=0.2).verdict != HELD
 
 
-def test_combine_needs_every_part_to_hold_and_one_failure_fails_it():
-    assert combine([HELD, HELD]) == HELD
-    assert combine([HELD, INCONCLUSIVE]) == INCONCLUSIVE
-    assert combine([HELD, INCONCLUSIVE, NOT_HELD]) == NOT_HELD
+def test_at_least_fails_only_on_a_loss_beyond_the_margin(seed):
+    """A - B >= -delta: a small, certain loss inside the margin holds; one certainly beyond it fails;
+    one whose interval straddles -delta is undecided (the old test called a loss of 0.01 "not held")."""
+    rng = np.random.default_rng(seed)
+    base = 0.8 + rng.normal(0, 0.01, 40)
+    inside = at_least(base - 0.01 + rng.normal(0, 0.001, 40), base, delta=0.02, test_fraction=0.2)
+    assert inside.high < 0 and inside.verdict == HELD
+    beyond = at_least(base - 0.04 + rng.normal(0, 0.001, 40), base, delta=0.02, test_fraction=0.2)
+    assert beyond.high < -0.02 and beyond.verdict == NOT_HELD and beyond.p_against < 0.05
+    edge = at_least(base - 0.02 + rng.normal(0, 0.01, 40), base, delta=0.02, test_fraction=0.2)
+    assert edge.low < -0.02 < edge.high and edge.verdict == INCONCLUSIVE
+
+
+def _claim(diff: float, se: float, n: int = 50) -> Comparison:
+    return greater(Estimate(diff, se, n), Estimate(0.0, 0.0, n))
+
+
+def test_combine_holds_when_every_part_holds_and_fails_only_after_holm():
+    held, unsure, clear_fail, borderline = (
+        _claim(0.05, 0.01),
+        _claim(0.0, 0.01),
+        _claim(-0.05, 0.01),
+        _claim(-0.02, 0.011),
+    )
+    assert combine([held, held]) == HELD  # intersection-union: each at 5 %, no correction
+    assert combine([held, unsure]) == INCONCLUSIVE
+    assert combine([held, unsure, clear_fail]) == NOT_HELD
+    assert borderline.verdict == NOT_HELD and 0.005 < borderline.p_against < 0.05
+    assert combine([borderline]) == NOT_HELD
+    assert combine([held] * 9 + [borderline]) == INCONCLUSIVE  # p ~0.04 is not below 0.05 / 10
+    assert combine([held] * 9 + [clear_fail]) == NOT_HELD
     assert combine([]) == INCONCLUSIVE
+    with pytest.raises(TypeError):
+        combine([HELD, HELD])  # bare verdicts carry no p-values to correct
+
+
+def test_holm_steps_down():
+    assert holm([0.001, 0.02, 0.04]).tolist() == [True, True, True]  # 0.001<0.05/3, 0.02<0.05/2, 0.04<0.05
+    assert holm([0.001, 0.03, 0.04]).tolist() == [True, False, False]  # 0.03 > 0.025 stops the steps
+    assert holm([0.02] * 3).tolist() == [False] * 3
 
 
 def test_wilson_matches_the_textbook_values():

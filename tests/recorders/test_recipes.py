@@ -256,10 +256,15 @@ def test_thesis_size_is_one_flag_away():
 
 
 @pytest.mark.slow
-def test_the_v1_recipe_file_still_records_the_published_sim_hierarchy_bytes(tmp_path):
-    """sim-hierarchy-v1 (the shipped tasks' data) must not move when recipes or strategies change: about 4 min."""
-    from graspbench.data.fingerprint import fingerprint
+def test_the_v1_recipe_file_still_records_the_reference_sim_hierarchy_bytes(tmp_path):
+    """sim-hierarchy-v1 must not move when recipes or strategies change: about 4 min. The bytes are the
+    reference's of graspbench/hub/references.json, in the locked environment ./dev installs; where the
+    environment is another, the content digest (values, not encoding) must still agree."""
+    from graspbench.data.fingerprint import content_digest, fingerprint
+    from graspbench.hub.download import reference_of, regeneration_difference
 
     out = tmp_path / "sim-hierarchy-v1"
     record("pybullet", out, seed=0, progress=False, recipe="sim-hierarchy-v1", workers=2)
-    assert fingerprint(out) == "c8611dafe3e7fdd4"  # as recorded in sessions 4 and 5 (docs/sensorshift/table.json)
+    ref = reference_of("sim-hierarchy-v1")
+    assert content_digest(out) == ref["content"], regeneration_difference("sim-hierarchy-v1", out)
+    assert fingerprint(out) == ref["fingerprint"], regeneration_difference("sim-hierarchy-v1", out)

@@ -24,7 +24,7 @@ from graspbench.harness.statistics import Estimate, at_least, combine, greater, 
 
 ONE_SHOT = ("adaboost", "svm")
 NON_INFERIORITY = 0.02  # "at least as good": not worse by more than 2 points at one-sided 95 %
-NEAR_CHANCE = 0.60  # figure 4.14's "around 50 %": pose-only accuracy whose upper bound is below this
+NEAR_CHANCE = 0.10  # figure 4.14's "around 50 %": within 10 points of the fold's own chance (chance_scores)
 
 
 @dataclass
@@ -58,6 +58,19 @@ def estimate(record: dict, metric: str | None = None, variant: str | None = None
         n = len(record["units"][0]["y"])
         return Estimate(float(v[0]), float(np.sqrt(v[0] * (1 - v[0]) / n)), n)
     return Estimate.of(v, test_fraction=record["splits"]["test_fraction"])
+
+
+def chance_scores(record: dict) -> np.ndarray:
+    """Per unit, the main score of the best constant prediction on that unit's test episodes: 0.5 for
+    balanced accuracy, the majority share for accuracy. Chance is measured on the data, not assumed
+    (on a node where a quarter hold, a constant already scores 0.75); the best constant of the test
+    fold bounds what a majority predictor trained on the training fold can score there."""
+    if record["task"]["main_score"] == "balanced_accuracy":
+        return np.full(len(record["units"]), 0.5)
+    if record["task"]["main_score"] != "accuracy":
+        raise ValueError(f"{record['task']['id']}: no chance level defined for {record['task']['main_score']}")
+    share = np.array([np.mean(np.asarray(u["y"]) == 1) for u in record["units"]])
+    return np.maximum(share, 1 - share)
 
 
 def pooled(estimates: list[Estimate]) -> Estimate:
@@ -303,13 +316,18 @@ def finding_pose_noise(records: dict) -> Finding:
             claim=f"{o}: touch+pose > pose at {POSE_NOISE[-1]:g} mm/deg",
         )
         tp_top, p_top = estimate(tp, variant=top), estimate(p, variant=top)
+        floor = chance_scores(p)
         chance = greater(
-            Estimate(NEAR_CHANCE, 0.0, p_top.n),
-            p_top,
-            claim=f"{o}: pose-only < {NEAR_CHANCE:.0%} at {POSE_NOISE[-1]:g} mm/deg",
+            floor + NEAR_CHANCE,
+            scores(p, variant=top),
+            test_fraction=tf,
+            claim=f"{o}: pose-only < chance ({floor.mean():.2f}) + {NEAR_CHANCE:.2f} at {POSE_NOISE[-1]:g} mm/deg",
         )
         above = greater(
-            tp_top, Estimate(0.5, 0.0, tp_top.n), claim=f"{o}: touch+pose > 50 % at {POSE_NOISE[-1]:g} mm/deg"
+            scores(tp, variant=top),
+            chance_scores(tp),
+            test_fraction=tf,
+            claim=f"{o}: touch+pose > chance ({chance_scores(tp).mean():.2f}) at {POSE_NOISE[-1]:g} mm/deg",
         )
         parts = [fell, chance, helps, above]
         claims += parts
@@ -325,7 +343,8 @@ def finding_pose_noise(records: dict) -> Finding:
         "Pose noise drives pose-only accuracy towards chance; touch keeps it up",
         "figure 4.14",
         f"per object, at {POSE_NOISE[-1]:g} mm / {POSE_NOISE[-1]:g}°: pose-only accuracy has fallen (paired "
-        f"per fold) to near chance (below {NEAR_CHANCE:.0%}), touch + pose beats pose-only (paired) and "
+        f"per fold) to near chance (within {NEAR_CHANCE:.2f} of each fold's best constant prediction, paired), "
+        "touch + pose beats pose-only (paired) and "
         "stays above 50 %",
         combine(claims),  # every object's sub-claims, Holm-corrected together
         "; ".join(c.text() for c in claims),
@@ -335,7 +354,7 @@ def finding_pose_noise(records: dict) -> Finding:
             f"touch + pose at {levels}",
             f"pose at {POSE_NOISE[-1]:g}",
             f"touch + pose at {POSE_NOISE[-1]:g}",
-            f"pose < {NEAR_CHANCE:.0%}",
+            f"pose < chance + {NEAR_CHANCE:.2f}",
             "verdict",
         ],
         rows,

@@ -1,0 +1,67 @@
+"""Chance is measured on the data: the pose-noise finding on synthetic records of an unbalanced node,
+where a constant prediction already scores 0.75 (a fixed 60 % threshold called this "not near chance")."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from experiments.reproduce.findings import chance_scores, finding_pose_noise, noise_variant
+from experiments.reproduce.plan import OBJECTS, POSE_NOISE
+from graspbench.harness.statistics import HELD, NOT_HELD
+
+N_UNITS, N_TEST = 20, 40
+
+
+def _record(rng, variant: str, accuracy: float, noisy_accuracy: float, *, positives: float = 0.75) -> dict:
+    """A record whose units predict each test episode right with the given probability (pose noise:
+    ``noisy_accuracy``); where it is exactly the positive share, the prediction is the constant 1."""
+
+    def predict(y, acc):
+        if acc == positives:
+            return np.ones_like(y)
+        return np.where(rng.random(len(y)) < acc, y, 1 - y)
+
+    units = []
+    for _ in range(N_UNITS):
+        y = (np.arange(N_TEST) < positives * N_TEST).astype(int)
+        variants = {noise_variant(x): {"pred": predict(y, noisy_accuracy).tolist()} for x in POSE_NOISE}
+        units.append({"status": "ok", "y": y.tolist(), "pred": predict(y, accuracy).tolist(), "variants": variants})
+    return {
+        "task": {"id": "synthetic-node", "main_score": "accuracy"},
+        "predictor": {"name": "klr", "params": {"variant": variant}},
+        "splits": {"digest": "same", "test_fraction": 0.2},
+        "units": units,
+    }
+
+
+def _records(seed: int, pose_noisy: float) -> dict:
+    rng = np.random.default_rng(seed)
+    out = {}
+    for o in OBJECTS:
+        out[f"sim-pose-touch-{o}-klr-pose"] = _record(rng, "pose", 0.95, pose_noisy)
+        out[f"sim-pose-touch-{o}-klr-tactile+pose"] = _record(rng, "tactile+pose", 0.97, 0.95)
+    return out
+
+
+def test_chance_is_the_best_constant_of_each_fold():
+    rng = np.random.default_rng(0)
+    r = _record(rng, "pose", 0.9, 0.75)
+    assert chance_scores(r) == pytest.approx(np.full(N_UNITS, 0.75))
+    r["task"]["main_score"] = "balanced_accuracy"
+    assert chance_scores(r) == pytest.approx(np.full(N_UNITS, 0.5))
+    r["task"]["main_score"] = "roc_auc"
+    with pytest.raises(ValueError, match="no chance level"):
+        chance_scores(r)
+
+
+def test_pose_only_at_the_majority_rate_is_near_chance(seed):
+    f = finding_pose_noise(_records(seed, pose_noisy=0.75))  # the constant 1 on a node where 3 in 4 hold
+    assert f.verdict == HELD, f.statistic
+    assert all(row[-2] == HELD for row in f.rows) and "chance (0.75)" in f.statistic
+
+
+def test_pose_only_that_keeps_its_accuracy_under_noise_is_not_near_chance(seed):
+    f = finding_pose_noise(_records(seed, pose_noisy=0.95))
+    assert f.verdict == NOT_HELD, f.statistic
+    assert all(row[-2] == NOT_HELD for row in f.rows)

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from graspbench.data.outcome import STABLE_FROM, rule_text
 from graspbench.utils.files import write_text_atomic
 
 SOURCE_FILE = Path("meta") / "graspbench_source.json"
@@ -68,6 +69,8 @@ def balance(ds) -> pd.DataFrame:
 
 def _describe(section: dict) -> str:
     lines = [f"- {k}: `{v}`" for k, v in section.items() if k != "environment"]
+    if section.get("outcome_test") in STABLE_FROM:  # the one rule labels follow (validate checks them)
+        lines.append(f"- labels: {rule_text(section['outcome_test'])}")
     env = section.get("environment")
     if env:  # what the simulation's bytes may depend on (regeneration compares it)
         packages = ", ".join(f"{k} {v}" for k, v in env.get("packages", {}).items())

@@ -62,9 +62,9 @@ def content_digest(root: str | Path) -> str:
     --------
     >>> from graspbench.data.synthetic import write_synthetic_dataset
     >>> import tempfile, pathlib
-    >>> root = write_synthetic_dataset(pathlib.Path(tempfile.mkdtemp()) / "a", n_episodes=4)
-    >>> len(content_digest(root))
-    16
+    >>> ds = write_synthetic_dataset(pathlib.Path(tempfile.mkdtemp()) / "a", n_episodes=4)
+    >>> len(content_digest(ds.root)), content_digest(ds.root) != fingerprint(ds.root)
+    (16, True)
     """
     return _content(disk_state(Path(root)))
 

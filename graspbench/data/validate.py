@@ -23,7 +23,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from graspbench.data import contacts, schema
+from graspbench.data.card import read_source
 from graspbench.data.dataset import arrow_to_numpy
+from graspbench.data.outcome import STABLE_FROM, label_of, rule_text
 from graspbench.data.value_checks import check_episode_value, check_reading
 from graspbench.errors import GraspbenchError
 
@@ -193,11 +195,48 @@ def iter_problems(root: str | Path) -> Iterator[Problem]:
         elif n_meta != n_data:
             yield Problem("data", f"{n_data} frames, meta/episodes says {n_meta}", episode=ep)
     yield from _contact_problems(root, hand, rows_per_episode)
+    yield from _outcome_problems(root, files)
     known = labels & set(schema.LABELS)
     if len(known) == 1:
         yield Problem(
             "data", f"only one class ({known.pop()!r}); a stability dataset needs both", field="episode.label"
         )
+
+
+def _outcome_problems(root: Path, files: list[Path]) -> Iterator[Problem]:
+    """Every episode's label is what its stage gives by the outcome rule the dataset names
+    (:mod:`graspbench.data.outcome`); a dataset that names none is not checked."""
+    try:
+        test = read_source(root).get("recorded", {}).get("outcome_test")
+    except ValueError as exc:
+        yield Problem("meta/graspbench_source.json", f"not valid JSON ({exc})")
+        return
+    if test is None:
+        return
+    if test not in STABLE_FROM:
+        yield Problem("meta/graspbench_source.json", f"recorded.outcome_test {test!r}: known {', '.join(STABLE_FROM)}")
+        return
+    label_key, stage_key = schema.EPISODE_PREFIX + "label", schema.EPISODE_PREFIX + "stage"
+    for path in files:
+        try:
+            table = pq.read_table(path, columns=["episode_index", label_key, stage_key])
+        except (pa.ArrowInvalid, OSError, KeyError):
+            continue  # the file's own problems are reported above
+        episodes, labels, stages = (table.column(i).to_pylist() for i in range(3))
+        seen = set()
+        for ep, label, stage in zip(episodes, labels, stages):
+            if ep in seen or stage not in schema.STAGES:
+                continue
+            seen.add(ep)
+            if label != label_of(stage, test):
+                yield Problem(
+                    _rel(root, path),
+                    f"label {label!r} with stage {stage!r}; the dataset's rule says {label_of(stage, test)!r} "
+                    f"({rule_text(test)})",
+                    episode=int(ep),
+                    field=label_key,
+                )
+                return  # one is enough to say the labels do not follow the rule
 
 
 def _contact_problems(root: Path, hand, rows_per_episode: dict[int, int]) -> Iterator[Problem]:

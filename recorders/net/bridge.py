@@ -36,10 +36,10 @@ TOKEN_ENV = "GRASPBENCH_BRIDGE_TOKEN"
 class Bridge:
     """Serve ``rig`` on ``host:port`` to clients that know ``token`` (see the module docstring)."""
 
-    def __init__(self, rig: Rig, *, token: str, host: str = "127.0.0.1", port: int = 0, name: str = "rig"):
+    def __init__(self, rig: Rig, *, token: str, host: str = "127.0.0.1", port: int = 0, name: str | None = None):
         if not token:
             raise ValueError("a bridge needs a shared token: it moves hardware")
-        self.rig, self.token, self.name = rig, token, name
+        self.rig, self.token, self.name = rig, token, name or getattr(rig, "rig_name", None) or "rig"
         self.server = socket.create_server((host, port))
         self.server.settimeout(0.2)
         self.address = self.server.getsockname()[:2]
@@ -196,30 +196,91 @@ class Bridge:
             time.sleep(max(0.0, next_tick - time.perf_counter()))
 
 
-def _rig(name: str, hz: float) -> Rig:
+class OperatorLabelled(Rig):
+    """``rig`` without an outcome test of its own, as most hardware is: the operator labels each
+    trial by the highest stage reached (``--operator-labels``; a way to rehearse a hardware session)."""
+
+    def __init__(self, rig: Rig):
+        self.rig = rig
+        self.rig_name = getattr(rig, "rig_name", None)
+
+    def connect(self) -> None:
+        self.rig.connect()
+
+    def disconnect(self) -> None:
+        self.rig.disconnect()
+
+    def describe(self):
+        return self.rig.describe()
+
+    def limits(self):
+        return self.rig.limits()
+
+    def read(self):
+        return self.rig.read()
+
+    def send(self, cmd: dict) -> dict:
+        if "outcome" in cmd:
+            raise CommandError("command outcome: this rig has no outcome test of its own; the operator labels")
+        return self.rig.send(cmd)
+
+
+def _rig(name: str, hz: float, recipe: str | None = None) -> Rig:
     if name != "pybullet":
         raise SystemExit(f"--rig {name}: this bridge ships only the PyBullet rig; write yours (see docs/bridge.md)")
     from dataclasses import replace
 
     from recorders.pybullet_rig.live import LivePyBulletRig
-    from recorders.pybullet_rig.trial import PhysicsSettings, TrialSettings
+    from recorders.pybullet_rig.trial import TrialSettings
 
+    settings = TrialSettings()
+    if recipe:  # the recipe's hand, sensor and outcome test, so teleoperated trials compare with its recording
+        from recorders.pybullet_rig.recipes import get_recipe
+
+        try:
+            settings = get_recipe(recipe).settings
+        except (KeyError, ValueError) as exc:
+            raise SystemExit(f"--recipe {recipe}: {exc}") from None
     # the simulated world advances one frame per frame sent: real time at the stream's rate
-    return LivePyBulletRig(settings=replace(TrialSettings(), physics=PhysicsSettings(fps=int(hz))))
+    return LivePyBulletRig(settings=replace(settings, physics=replace(settings.physics, fps=int(hz))))
+
+
+DESCRIPTION = """Serve a rig to graspbench over the network: the process next to the hardware drivers.
+
+The shipped bridge serves the PyBullet rig, so the whole real-rig path runs on one machine; for
+hardware, implement recorders.rig.Rig over your drivers and hand it to recorders.net.bridge.Bridge
+(docs/bridge.md). It binds to loopback unless --host says otherwise, refuses clients without the
+shared token, checks every command against the rig's limits, and serves one client at a time."""
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rig", default="pybullet")
+    parser = argparse.ArgumentParser(
+        prog="python -m recorders.net.bridge",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="example: GRASPBENCH_BRIDGE_TOKEN=... .venv/bin/python -m recorders.net.bridge --rig pybullet",
+    )
+    parser.add_argument("--rig", default="pybullet", help="the rig to serve (this bridge ships: pybullet)")
     parser.add_argument("--host", default="127.0.0.1", help="address to bind (default loopback only)")
-    parser.add_argument("--port", type=int, default=8765, help="0: any free port (printed)")
-    parser.add_argument("--hz", type=float, default=100.0, help="the simulated rig's frame rate")
+    parser.add_argument("--port", type=int, default=8765, help="port to listen on; 0 picks a free one (printed)")
+    parser.add_argument("--hz", type=float, default=100.0, help="frames streamed per second (default 100)")
+    parser.add_argument(
+        "--recipe", help="the simulated rig takes this recipe's hand, sensor and outcome settings (default the rig's)"
+    )
+    parser.add_argument(
+        "--operator-labels",
+        action="store_true",
+        help="run no outcome test: the operator labels every trial, as on hardware without one",
+    )
     parser.add_argument("--token-file", help=f"file holding the shared token (else ${TOKEN_ENV})")
     args = parser.parse_args(argv)
     token = open(args.token_file).read().strip() if args.token_file else os.environ.get(TOKEN_ENV, "")
     if not token:
         raise SystemExit(f"no token: pass --token-file or set {TOKEN_ENV} (a bridge moves hardware)")
-    bridge = Bridge(_rig(args.rig, args.hz), token=token, host=args.host, port=args.port, name=args.rig).start()
+    rig = _rig(args.rig, args.hz, args.recipe)
+    if args.operator_labels:
+        rig = OperatorLabelled(rig)
+    bridge = Bridge(rig, token=token, host=args.host, port=args.port, name=args.rig).start()
     print(f"bridge: serving {args.rig} on {bridge.address[0]}:{bridge.address[1]}", flush=True)
     try:
         while bridge.thread.is_alive():

@@ -39,8 +39,18 @@ def parse_address(address: str) -> tuple[str, int]:
 class NetRig(Rig):
     """A rig reached through a bridge (see the module docstring)."""
 
-    def __init__(self, address: str, *, token: str, hz: float = 100.0, timeout: float = 2.0, queue: int = 64):
+    def __init__(
+        self,
+        address: str,
+        *,
+        token: str,
+        hz: float = 100.0,
+        timeout: float = 2.0,
+        queue: int = 64,
+        connect_wait_s: float = 15.0,
+    ):
         self.address, self.token, self.hz, self.timeout = parse_address(address), token, hz, timeout
+        self.connect_wait_s = connect_wait_s  # how long a refused connection is retried
         self.sock: socket.socket | None = None
         self._frames: collections.deque = collections.deque(maxlen=queue)
         self._arrived = threading.Condition()
@@ -60,10 +70,20 @@ class NetRig(Rig):
 
     # --- Rig -------------------------------------------------------------------------------------
     def connect(self) -> None:
-        try:
-            self.sock = socket.create_connection(self.address, timeout=self.timeout)
-        except OSError as exc:
-            raise RigError(f"bridge {self.address[0]}:{self.address[1]}: cannot connect ({exc})") from None
+        deadline = time.monotonic() + self.connect_wait_s
+        while True:  # a bridge started a moment ago (in the background, by the same script) may not listen yet
+            try:
+                self.sock = socket.create_connection(self.address, timeout=self.timeout)
+                break
+            except ConnectionRefusedError as exc:
+                if time.monotonic() >= deadline:
+                    raise RigError(
+                        f"bridge {self.address[0]}:{self.address[1]}: cannot connect ({exc}; "
+                        f"waited {self.connect_wait_s:g} s)"
+                    ) from None
+                time.sleep(0.2)
+            except OSError as exc:
+                raise RigError(f"bridge {self.address[0]}:{self.address[1]}: cannot connect ({exc})") from None
         self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         try:
             wire.send(self.sock, {"op": "hello", "version": wire.VERSION, "token": self.token})

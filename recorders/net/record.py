@@ -4,7 +4,9 @@ The rig is whatever the bridge at ``--address`` serves (:mod:`recorders.net.brid
 driven from this terminal's keyboard (:class:`~recorders.teleop.keys.TerminalKeyboardTeleop`, no
 display needed) through :mod:`recorders.teleop.session`. ``--objects`` names the objects the operator
 will grasp (the simulated bridge sets each scene up itself) and ``--episodes`` the trials to keep per
-object. ``--out`` may exist: the session appends to it. A session stopped by Ctrl-C, a lost bridge
+object, ``--fps`` the frame rate recorded (default the recipes' 50) and ``--outcome`` the rule
+labels follow (default the recipes' staged test: stable once at least rotated). ``--out`` may
+exist: the session appends to it. A session stopped by Ctrl-C, a lost bridge
 or a kill keeps every trial kept so far; the next one on the same ``--out`` resumes from them.
 """
 
@@ -20,7 +22,7 @@ from graspbench.rigs import RecordRequest
 if TYPE_CHECKING:  # the config imports this module when it records
     from recorders.net.config import NetRigConfig
 
-TELEOPS = ("keyboard",)
+TELEOPS = ("keyboard", "gamepad")  # gamepad: LeRobot's GamepadTeleop moves, the terminal's keys command
 
 
 def record(request: RecordRequest, config: NetRigConfig) -> Path | None:
@@ -47,12 +49,19 @@ def record(request: RecordRequest, config: NetRigConfig) -> Path | None:
     if not token:
         raise DatasetError(f"--rig net: no token (--token-file or ${TOKEN_ENV}); the bridge refuses clients without it")
     robot = GraspRigRobot(GraspRigRobotConfig(rig=NetRig(config.address, token=token)))
-    keys = TerminalKeyboardTeleop(TerminalKeyboardTeleopConfig())
-    config = SessionConfig(
+    if teleop == "gamepad":
+        from recorders.teleop.keys import GamepadTerminalTeleop, GamepadTerminalTeleopConfig
+
+        keys = GamepadTerminalTeleop(GamepadTerminalTeleopConfig())
+    else:
+        keys = TerminalKeyboardTeleop(TerminalKeyboardTeleopConfig())
+    session = SessionConfig(
         out=Path(request.out),
         objects=tuple(request.objects) or ("object",),
         per_object=request.episodes or 10,
+        fps=config.fps,
+        outcome=config.outcome,
         rig_name="net",
         extra={"bridge": config.address},
     )
-    return run_session(robot, keys, config)
+    return run_session(robot, keys, session)

@@ -16,21 +16,27 @@ Examples
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from graspbench.data.hand import HandDescription
 from recorders.pybullet_rig import quat
 from recorders.pybullet_rig.grasp_plan import GraspPlan
 from recorders.pybullet_rig.objects import thesis_object
-from recorders.pybullet_rig.trial import OBJECT_GROUP, OutcomeTest, TrialSettings, _label, _outcome, _Sim
+from recorders.pybullet_rig.sim_hand import FLEXION, FLEXION_TARGET
+from recorders.pybullet_rig.trial import OBJECT_GROUP, TrialSettings, _label, _outcome, _place, _Sim
 from recorders.rig import CommandError, Limits, Rig, RigFrame, check_command
 
 START_WRIST = (-0.16, 0.0, 0.0, *quat.from_axis_angle(np.array([0.0, 1.0, 0.0]), np.pi / 2))  # facing +x at the object
+CLEARANCE_M = 0.01  # a trial starts where closing the hand, in any preshape, stays this far from the object
 OPEN_FLEXION = (-1.4, 0.0) * 3
 
 
 class LivePyBulletRig(Rig):
     """One PyBullet scene driven frame by frame (see the module docstring)."""
+
+    rig_name = "pybullet"  # what moves the hand: datasets of this rig are robot_type graspbench_sdh_pybullet
 
     def __init__(
         self,
@@ -165,11 +171,40 @@ class LivePyBulletRig(Rig):
         approach = quat.rotate(wrist[3:], np.array([0.0, 0.0, 1.0]))
         plan = GraspPlan("teleop", 3, approach, wrist[:3], wrist[3:], np.array([*OPEN_FLEXION, 0.0]))
         self.sim = _Sim(self.p, self.client, obj, plan, self.settings)
+        wrist = self._clear_of_object(wrist, approach)
         self.wrist, self.time, self.seq = wrist.copy(), 0.0, 0
         self.rng = np.random.default_rng([self.seed, len(object_id)])
         self._tracked_at = -np.inf
         self._track()
         self._outcome_done = False
+
+    def _clear_of_object(self, wrist: np.ndarray, approach: np.ndarray) -> np.ndarray:
+        """Back the hand off along its approach until closing it there, in any preshape, would grasp
+        nothing: the fingers' sweep from open to their limit (seven postures each) stays
+        CLEARANCE_M from the object. What an operator drives in from (the thesis' pre-grasp pose)."""
+        p, sim, c = self.p, self.sim, self.client
+        hand = sim.hand
+        upper = np.array([p.getJointInfo(hand.id, hand.joints[n], physicsClientId=c)[9] for n in FLEXION])
+        closed = np.minimum(FLEXION_TARGET, upper)
+        opened = np.asarray(OPEN_FLEXION, float)
+        position = np.asarray(wrist[:3], float).copy()
+        for _ in range(100):
+            _place(sim, position, wrist[3:])
+            touches = False
+            for preshape in np.deg2rad((0.0, 60.0, 90.0)):
+                for alpha in np.linspace(0.0, 1.0, 7):
+                    hand.set_preshape(np.append(opened + alpha * (closed - opened), preshape))
+                    p.performCollisionDetection(physicsClientId=c)
+                    if p.getClosestPoints(hand.id, sim.obj, CLEARANCE_M, physicsClientId=c):
+                        touches = True
+                        break
+                if touches:
+                    break
+            if not touches:
+                break
+            position = position - approach * 0.005
+        hand.set_preshape(np.append(opened, 0.0))
+        return np.concatenate([position, wrist[3:]])
 
     def _track(self) -> None:
         pos, orn = self.sim.object_pose()
@@ -184,7 +219,7 @@ class LivePyBulletRig(Rig):
         wrist = sim.hand.wrist_pose()
         approach = quat.rotate(wrist[3:], np.array([0.0, 0.0, 1.0]))
         plan = GraspPlan("teleop", 3, approach, wrist[:3], wrist[3:], np.zeros(7))
-        test = OutcomeTest(kind=kind)
+        test = replace(self.settings.outcome, kind=kind)  # the rig's (or its recipe's) thresholds, the kind asked
         self._outcome_done = True
         stage, drift, rotation = _outcome(sim, plan, wrist[:3], test)
         return {

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from graspbench.data.analytic import QualityThresholds
+from graspbench.data.outcome import label_of
 from graspbench.data.writer import EpisodeMeta
 from graspbench.sensing.tactile_model import TactileModel
 from recorders.pybullet_rig import quat
@@ -358,8 +359,7 @@ STAGES_IN_ORDER = ("reached", "lifted", "transported", "rotated", "pushed")
 
 
 def _label(stage: str, test: OutcomeTest) -> str:
-    needed = {"staged": "rotated", "lift": "lifted", "tasks": "transported"}[test.kind]
-    return "stable" if STAGES_IN_ORDER.index(stage) >= STAGES_IN_ORDER.index(needed) else "unstable"
+    return label_of(stage, test.kind)  # the one rule every rig labels by (graspbench.data.outcome)
 
 
 def _outcome(

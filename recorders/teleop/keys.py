@@ -8,12 +8,15 @@ a list of keys, one control step per entry, for tests and demos.
 
 ==========  =====================================================
 w / s       wrist +x / -x          a / d   wrist +y / -y
-r / f       wrist up / down        c / o   close / open the hand
-p           next preshape (parallel 0, ball 60, 90 deg)
+r / f       wrist up / down        [ / ]   halve / double the step
+c / o       close / open the hand  p       next preshape (0, 60, 90 deg)
 1 ... 5     highest stage reached: reached, lifted, transported, rotated, pushed
-y / n       stable / unstable      k / x / g   keep / discard / redo the trial
-q           end the session
+k / x / g   keep / discard / redo the trial
+?           show every key         q       end the session
 ==========  =====================================================
+
+A motion key is one step of motion: keys typed faster than the control loop runs wait their turn
+(one motion per control step), so ten presses move the wrist ten steps.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import os
 import queue
 import select
 import sys
+from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,6 +42,11 @@ MOTION = {
     "f": ("delta_z", -1),
 }
 GRIPPER = {"c": 0.0, "o": 2.0}
+HELP_LINE = (
+    "keys: w/s a/d r/f move, [ ] step, p preshape, c/o close/open, 1-5 stage, k/x/g keep/discard/redo, "
+    "? all keys, q end"
+)
+KEYS_TABLE = __doc__[__doc__.index("=====") :].split("\n\n")[0]
 
 
 def action_from_keys(keys, misc: queue.Queue) -> dict[str, float]:
@@ -132,15 +141,21 @@ class TerminalKeyboardTeleop(_KeyTeleop):
             raise RuntimeError("the terminal keyboard needs a terminal on stdin (run it in a shell or tmux)")
         self._saved = termios.tcgetattr(self.fd)
         tty.setcbreak(self.fd)  # keys arrive one by one, unechoed; Ctrl-C still interrupts
+        self._pending: deque[str] = deque()
         self._connected = True
 
     def get_action(self) -> dict[str, float]:
-        keys = []
         while select.select([self.fd], [], [], 0)[0]:
             char = os.read(self.fd, 1).decode(errors="ignore")
             if not char:
                 break
-            keys.append(char.lower())
+            self._pending.append(char.lower())
+        keys = []
+        while self._pending:  # every command key now; motion keys one per control step
+            key = self._pending[0]
+            if key in MOTION and any(k in MOTION for k in keys):
+                break
+            keys.append(self._pending.popleft())
         return action_from_keys(keys, self.misc_keys_queue)
 
     def disconnect(self) -> None:
@@ -148,4 +163,55 @@ class TerminalKeyboardTeleop(_KeyTeleop):
             import termios
 
             termios.tcsetattr(self.fd, termios.TCSADRAIN, self._saved)
+            self._connected = False
+
+
+@TeleoperatorConfig.register_subclass("graspbench_gamepad_terminal")
+@dataclass(kw_only=True)
+class GamepadTerminalTeleopConfig(TeleoperatorConfig):
+    calibration_dir: Path | None = field(default_factory=lambda: Path.home() / ".cache" / "graspbench" / "lerobot")
+
+
+class GamepadTerminalTeleop(_KeyTeleop):
+    """LeRobot's own ``GamepadTeleop`` moves the wrist and works the gripper (its sticks give
+    ``delta_x/y/z``, its buttons ``gripper``: the action format of the keyboard); the session's
+    commands (preshape, stage, keep, ...) stay on this terminal's keys. Needs pygame and a
+    connected gamepad; without either, :meth:`connect` says so in one line."""
+
+    config_class = GamepadTerminalTeleopConfig
+    name = "graspbench_gamepad_terminal"
+
+    def connect(self, calibrate: bool = True) -> None:
+        from lerobot.teleoperators.gamepad import GamepadTeleop, GamepadTeleopConfig
+
+        try:
+            import pygame
+
+            pygame.init()
+            pygame.joystick.init()
+            found = pygame.joystick.get_count()
+        except ImportError:
+            raise RuntimeError("--teleop gamepad needs pygame (pip install pygame) and a connected gamepad") from None
+        if not found:
+            raise RuntimeError("--teleop gamepad: no gamepad is connected to this machine")
+        self.pad = GamepadTeleop(GamepadTeleopConfig(use_gripper=True))
+        self.pad.connect()
+        self.keys = TerminalKeyboardTeleop(TerminalKeyboardTeleopConfig())
+        self.keys.misc_keys_queue = self.misc_keys_queue  # the session reads its commands here
+        self.keys.connect()
+        self._connected = True
+
+    def get_action(self) -> dict[str, float]:
+        keys = self.keys.get_action()
+        pad = {k: float(v) for k, v in self.pad.get_action().items()}
+        if round(pad.get("gripper", 1.0)) == 1:  # the pad's gripper stays: the keys' c / o still count
+            pad["gripper"] = keys["gripper"]
+        for axis in ("delta_x", "delta_y", "delta_z"):
+            pad[axis] = pad.get(axis, 0.0) or keys[axis]
+        return pad
+
+    def disconnect(self) -> None:
+        if self._connected:
+            self.keys.disconnect()
+            self.pad.disconnect()
             self._connected = False

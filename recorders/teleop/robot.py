@@ -54,6 +54,7 @@ class GraspRigRobot(Robot):
         self.frame = None
         self.wrist: np.ndarray | None = None
         self.closed = False
+        self.fates: list[str] = []  # what became of the last send_action's commands
         self._connected = False
 
     # --- features ----------------------------------------------------------------------------------
@@ -106,30 +107,59 @@ class GraspRigRobot(Robot):
         return obs
 
     def send_action(self, action: dict[str, Any]) -> dict[str, Any]:
-        """Move the wrist by the deltas, close or open on ``gripper``, set ``preshape``; returns what was sent."""
+        """Move the wrist by the deltas, close or open on ``gripper``, set ``preshape``; returns what was sent.
+
+        What became of each command is in :attr:`fates` (one line each, for the operator's screen):
+        applied; clipped at a workspace limit (the wrist goes to the limit, named); or refused by the
+        rig (its reason), in which case nothing moved.
+        """
         sent: dict[str, Any] = {}
+        self.fates: list[str] = []
         delta = np.array([float(action.get(k, 0.0) or 0.0) for k in ("delta_x", "delta_y", "delta_z")])
         if np.any(delta):
             target = self.wrist.copy()
             target[:3] += np.clip(delta, -1, 1) * self.config.step_m
-            lo, hi = self.rig.limits().workspace
-            if np.all(target[:3] >= lo) and np.all(
-                target[:3] <= hi
-            ):  # past the edge the wrist stays, as an arm's limits hold it
-                self.rig.send({"wrist": target.tolist()})
+            lo, hi = (np.asarray(b, float) for b in self.rig.limits().workspace)
+            clipped = np.clip(target[:3], lo, hi)
+            what = "wrist " + " ".join(f"{'+' if d > 0 else '-'}{axis}" for axis, d in zip("xyz", delta) if d)
+            limits = [
+                f"{axis} {'>=' if t < lo_ else '<='} {lo_ if t < lo_ else hi_:+.2f} m"
+                for axis, t, lo_, hi_ in zip("xyz", target[:3], lo, hi)
+                if t < lo_ or t > hi_
+            ]
+            target[:3] = clipped
+            if np.allclose(target[:3], self.wrist[:3]):
+                self.fates.append(f"{what}: clipped, at the workspace limit {', '.join(limits)}; not moved")
+            elif self._send({"wrist": target.tolist()}, what):
                 self.wrist = target
                 sent |= dict(zip(("delta_x", "delta_y", "delta_z"), delta.tolist()))
+                step = f"{self.config.step_m * 1000:g} mm"
+                at_limit = f"{what}: clipped at the workspace limit {', '.join(limits)}"
+                self.fates.append(at_limit if limits else f"{what} {step}: applied")
         gripper = action.get("gripper", 1.0)
         if gripper is not None and round(float(gripper)) == 0 and not self.closed:
-            self.rig.send({"close": None})
-            self.closed, sent["gripper"] = True, 0.0
+            if self._send({"close": None}, "close"):
+                self.closed, sent["gripper"] = True, 0.0
+                self.fates.append("close: applied")
         elif gripper is not None and round(float(gripper)) == 2 and self.closed:
-            self.rig.send({"open": True})
-            self.closed, sent["gripper"] = False, 2.0
+            if self._send({"open": True}, "open"):
+                self.closed, sent["gripper"] = False, 2.0
+                self.fates.append("open: applied")
         if action.get("preshape") is not None:
-            self.rig.send({"preshape": float(action["preshape"])})
-            sent["preshape"] = float(action["preshape"])
+            value = float(action["preshape"])
+            if self._send({"preshape": value}, "preshape"):
+                sent["preshape"] = value
+                self.fates.append(f"preshape {np.rad2deg(value):.0f} deg: applied")
         return sent
+
+    def _send(self, cmd: dict, what: str) -> bool:
+        """Send one command; a refusal is a fate on the screen, not an exception (nothing moved)."""
+        try:
+            self.rig.send(cmd)
+            return True
+        except CommandError as exc:
+            self.fates.append(f"{what}: refused ({exc})")
+            return False
 
     def reset_scene(self, obj: str | None = None) -> bool:
         """A simulated rig's new scene (with ``obj``); False when the rig cannot reset itself (hardware)."""

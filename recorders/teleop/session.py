@@ -1,12 +1,21 @@
 """An operator's recording session: a person teleoperates grasp trials, the rig records them.
 
-For every trial: the scene is reset to the next object (a simulated rig does it; on hardware the
-operator does), the operator drives the wrist to the object and closes the hand; recording starts
-at first contact and stops at steady state (every joint slower than ``still_rad_s`` for 0.1 s).
-Then the outcome: the rig's own test where it has one (it lifts and its tracker sees the drift),
-otherwise the operator presses the highest stage reached (1-5) and stable/unstable (y/n). Then
-keep (k), discard (x) or redo (g). The screen shows the pads live, the label balance and the trial
-count against the target per object.
+For every trial: the scene is reset to the next object (a simulated rig does it, with the hand at
+a pre-grasp pose clear of the object; on hardware the operator does), the operator drives the
+wrist to the object and closes the hand; recording starts at first contact and stops at steady
+state (every joint slower than ``still_rad_s`` for 0.1 s), at ``fps`` frames per second by the
+rig's clock (default the recipes' 50: a faster stream is resampled, each kept frame's stream
+stamps go with the dataset). Then the outcome: the rig's own test where it has one (the simulated
+rig lifts, transports, rotates and pushes), otherwise the operator presses the highest stage
+reached (1-5); either way the label is the one rule of :mod:`graspbench.data.outcome` applied to
+that stage (``outcome``, default the recipes' staged test: stable once at least rotated), and the
+dataset records which rule labelled it. Then keep (k), discard (x) or redo (g).
+
+The screen (a plain terminal) shows the wrist's position and approach relative to the tracked
+object, the step size ([ and ] change it), the preshape, what became of each command (applied,
+clipped at a workspace limit, refused by the rig), each pad's contact above ``contact_kpa`` (the
+sensor noise stays blank), the label balance and each object's count per label, and a help line
+(``?`` shows every key).
 
 What survives what: every kept trial is checkpointed at once (``<out>.session/trials/*.npz``,
 written to a temporary name and renamed: a kill leaves it whole or absent); a trial in progress
@@ -29,13 +38,16 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from graspbench.data.outcome import STABLE_FROM, label_of, rule_text
 from graspbench.data.writer import EpisodeMeta, GraspDatasetWriter
 from graspbench.errors import GraspbenchError
 from recorders.pybullet_rig import quat
 from recorders.rig import CommandError, RigError
+from recorders.teleop.keys import HELP_LINE, KEYS_TABLE
 
 STAGE_KEYS = {"1": "reached", "2": "lifted", "3": "transported", "4": "rotated", "5": "pushed"}
 PRESHAPES_DEG = (0.0, 60.0, 90.0)  # parallel, ball, the third of the thesis' preshapes
+STEPS_M = (0.001, 0.002, 0.004, 0.008, 0.016, 0.032)  # the wrist step an operator picks with [ and ]
 SHADES = " .:-=+*#%@"
 STREAMS_DIR = "streams"  # <dataset>/streams/episode_NNNNNN.npz: per frame, when each stream's reading was taken
 
@@ -45,14 +57,20 @@ class SessionConfig:
     out: Path
     objects: tuple[str, ...] = ("cylinder@1.00",)
     per_object: int = 5
-    fps: float = 100.0
-    outcome: str = "lift"  # the rig's outcome test, where it has one
-    contact_kpa: float = 2.0  # first contact: any texel above this
+    fps: float = 50.0  # frames recorded per second of the rig's clock: the recipes' rate
+    outcome: str = "staged"  # the outcome rule (graspbench.data.outcome), and the rig's test where it has one
+    contact_kpa: float = 2.0  # contact: a texel above this (the pads' noise is 0.3 kPa sigma)
     still_rad_s: float = 0.05
     max_close_s: float = 3.0
     screen_every: int = 10  # redraw every this many control steps
     rig_name: str = "net"
     extra: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.outcome not in STABLE_FROM:
+            raise GraspbenchError(f"outcome {self.outcome!r}: known {', '.join(STABLE_FROM)}")
+        if not self.fps > 0:
+            raise GraspbenchError(f"fps {self.fps}: must be positive")
 
 
 class OperatorSession:
@@ -64,6 +82,9 @@ class OperatorSession:
         self.work = Path(str(config.out) + ".session")
         self.trials = self.work / "trials"
         self.message = ""
+        self.fates: list[str] = []  # what became of the latest commands, newest last
+        self.preshape = 0
+        self.show_keys = False
 
     # --- the session ---------------------------------------------------------------------------
     def run(self) -> Path | None:
@@ -102,40 +123,44 @@ class OperatorSession:
     def _trial(self, obj: str):
         """The kept trial ``(frames, meta)``, None (discarded), or "quit"."""
         robot, cfg = self.robot, self.config
+        period = 1.0 / cfg.fps
         while True:  # a redo comes back here
             robot.reset_scene(obj)
-            preshape, frames, phase, still_s, step = 0, [], "approach", 0.0, 0
+            frames, phase, still_s, step = [], "approach", 0.0, 0
             label = stage = None
             result: dict = {}
-            closing_steps = 0
+            closed_at = None
+            self.preshape = 0
             self.message = f"trial on {obj}: drive the wrist to the object (w/s a/d r/f), p preshape, c close"
             while True:
                 action = self.teleop.get_action()
                 keys = self._keys()
                 if "q" in keys:
                     return "quit"
+                self._session_keys(keys)
                 if phase == "approach" and "p" in keys:
-                    preshape = (preshape + 1) % len(PRESHAPES_DEG)
-                    action["preshape"] = float(np.deg2rad(PRESHAPES_DEG[preshape]))
+                    self.preshape = (self.preshape + 1) % len(PRESHAPES_DEG)
+                    action["preshape"] = float(np.deg2rad(PRESHAPES_DEG[self.preshape]))
                 if phase in ("approach", "closing"):
                     robot.send_action(action)
+                    self.fates = (self.fates + list(robot.fates))[-3:]
                 robot.get_observation()
                 frame = robot.frame
                 step += 1
                 if phase == "approach" and robot.closed:
-                    phase = "closing"
+                    phase, closed_at = "closing", frame.t
                     self.message = "closing: recording from first contact to steady state"
                 elif phase == "closing":
-                    closing_steps += 1
                     touching = max(float(v.max()) for v in frame.tactile.values()) > cfg.contact_kpa
-                    if frames or touching:
+                    due = not frames or frame.t - frames[-1].t >= period - 1e-9  # resampled by the rig's clock
+                    if (frames or touching) and due:
                         frames.append(frame)
-                    if len(frames) >= 2:  # by the rig's clock: a frame lost on the way does not fake a fast joint
-                        dt = max(frames[-1].t - frames[-2].t, 1e-6)
-                        speed = np.abs(frames[-1].joints[:6] - frames[-2].joints[:6]).max() / dt
-                        still_s = still_s + dt if speed < cfg.still_rad_s else 0.0
+                        if len(frames) >= 2:  # by the rig's clock: a frame lost on the way does not fake a fast joint
+                            dt = max(frames[-1].t - frames[-2].t, 1e-6)
+                            speed = np.abs(frames[-1].joints[:6] - frames[-2].joints[:6]).max() / dt
+                            still_s = still_s + dt if speed < cfg.still_rad_s else 0.0
                     steady = bool(frames) and frames[-1].t - frames[0].t >= 0.2 and still_s >= 0.1
-                    if steady or closing_steps > cfg.max_close_s * cfg.fps:
+                    if steady or frame.t - closed_at > cfg.max_close_s:
                         if not frames:
                             phase, self.message = "decide", "no contact: g redo, x discard"
                         else:
@@ -143,16 +168,22 @@ class OperatorSession:
                 elif phase == "outcome":
                     try:
                         result = robot.rig.send({"outcome": cfg.outcome})
-                        label, stage = result["label"], result["stage"]
-                        phase, self.message = "decide", f"outcome test: {stage}, {label}: k keep, x discard, g redo"
+                        stage = result["stage"]
+                        label = label_of(stage, cfg.outcome)
+                        phase = "decide"
+                        self.message = f"outcome test: {stage}, so {label}: k keep, x discard, g redo"
                     except CommandError:
-                        phase, self.message = "label", "label it: 1-5 highest stage reached, y stable / n unstable"
+                        phase = "label"
+                        self.message = (
+                            "label it: the highest stage reached, 1 reached 2 lifted 3 transported 4 rotated 5 pushed "
+                            f"({rule_text(cfg.outcome)})"
+                        )
                 elif phase == "label":
                     for key in keys:
                         stage = STAGE_KEYS.get(key, stage)
-                        label = {"y": "stable", "n": "unstable"}.get(key, label)
-                    if label and stage:
-                        phase, self.message = "decide", f"{stage}, {label}: k keep, x discard, g redo"
+                    if stage:
+                        label = label_of(stage, cfg.outcome)
+                        phase, self.message = "decide", f"{stage}, so {label}: k keep, x discard, g redo"
                 elif phase == "decide":
                     if "k" in keys and frames and label:
                         return frames, self._meta(obj, frames, label, stage, result)
@@ -160,8 +191,20 @@ class OperatorSession:
                         return None
                     if "g" in keys:
                         break
-                if step % cfg.screen_every == 0 or phase in ("label", "decide"):
+                if step % cfg.screen_every == 0 or phase in ("label", "decide") or keys:
                     self._draw(frame, obj, phase)
+
+    def _session_keys(self, keys: list[str]) -> None:
+        """The keys that change the session, not the trial: the step size and the key list."""
+        steps = list(STEPS_M)
+        for key in keys:
+            if key in "[]":
+                now = min(range(len(steps)), key=lambda i: abs(steps[i] - self.robot.config.step_m))
+                new = max(0, now - 1) if key == "[" else min(len(steps) - 1, now + 1)
+                self.robot.config.step_m = steps[new]
+                self.fates = (self.fates + [f"step {steps[new] * 1000:g} mm"])[-3:]
+            elif key == "?":
+                self.show_keys = not self.show_keys
 
     def _meta(self, obj: str, frames, label: str, stage: str, result: dict) -> EpisodeMeta:
         name, _, scale = obj.partition("@")
@@ -244,6 +287,8 @@ class OperatorSession:
             "rig": self.config.rig_name,
             "teleoperated": True,
             "objects": list(self.config.objects),
+            "outcome_test": self.config.outcome,  # the rule every label follows (validate checks it)
+            "fps": self.config.fps,
             **self.config.extra,
         }
         with GraspDatasetWriter.create(
@@ -252,7 +297,9 @@ class OperatorSession:
             repo_id=f"local/{out.name}",
             recorded=recorded,
             fps=int(self.config.fps),
-            robot_type=f"graspbench_{self.config.rig_name}",
+            # the hand and the rig that moves it, as the batch recorder names them ("graspbench_sdh_pybullet"
+            # through the simulated bridge): lerobot merges only datasets of one robot_type
+            robot_type=f"graspbench_{hand.name}_{getattr(self.robot.rig, 'rig_name', None) or self.config.rig_name}",
         ) as writer:
             for path in checkpoints:
                 frames, meta, _ = load_trial(path)
@@ -290,30 +337,66 @@ class OperatorSession:
 
     # --- the screen ----------------------------------------------------------------------------
     def _draw(self, frame, obj: str, phase: str) -> None:
-        counts = self._counts()
+        cfg = self.config
+        counts: dict[str, dict[str, int]] = {}
+        for o, label in self.kept:
+            counts.setdefault(o, {}).setdefault(label, 0)
+            counts[o][label] += 1
         labels = [label for _, label in self.kept]
+        per_object = ", ".join(
+            f"{o} {sum(counts.get(o, {}).values())}/{cfg.per_object} "
+            f"({counts.get(o, {}).get('stable', 0)} stable, {counts.get(o, {}).get('unstable', 0)} unstable)"
+            for o in cfg.objects
+        )
         lines = [
-            f"graspbench teleop | {self.config.rig_name} | trial on {obj} | phase: {phase}",
+            f"graspbench teleop | {cfg.rig_name} | trial on {obj} | phase: {phase}",
             f"kept {len(self.kept)}: stable {labels.count('stable')}, unstable {labels.count('unstable')} | "
-            + ", ".join(f"{o} {counts.get(o, 0)}/{self.config.per_object}" for o in self.config.objects),
+            + per_object,
+            _wrist_line(frame, self.robot.wrist),
+            f"step {self.robot.config.step_m * 1000:g} mm ([ ] change) | preshape "
+            f"{PRESHAPES_DEG[self.preshape]:g} deg (p next) | hand {'closed' if self.robot.closed else 'open'} | "
+            f"labels: {rule_text(cfg.outcome)}",
+            "last: " + (" | ".join(self.fates) if self.fates else "-"),
             "",
         ]
         pads = list(frame.tactile.items())
         rows = max(v.shape[0] for _, v in pads)
-        lines.append("  ".join(f"{name[:12]:<{max(12, v.shape[1])}}" for name, v in pads))
+        width = {name: max(16, v.shape[1]) for name, v in pads}
+        lines.append("  ".join(f"{name[:16]:<{width[name]}}" for name, v in pads))
+        contact = {n: f"contact {float(v.max()):.0f} kPa" if v.max() > cfg.contact_kpa else "-" for n, v in pads}
+        lines.append("  ".join(f"{contact[n]:<{width[n]}}" for n, _ in pads))
         for r in range(rows):
             cells = []
-            for _, v in pads:
+            for name, v in pads:
                 row = v[r] if r < v.shape[0] else np.zeros(v.shape[1])
                 cells.append(
                     "".join(
-                        SHADES[min(int(x / 250 * (len(SHADES) - 1) + 0.999), len(SHADES) - 1)] if x > 0.5 else " "
+                        SHADES[min(int(x / 250 * (len(SHADES) - 1) + 0.999), len(SHADES) - 1)]
+                        if x > cfg.contact_kpa
+                        else " "
                         for x in row
-                    ).ljust(max(12, v.shape[1]))
+                    ).ljust(width[name])
                 )
             lines.append("  ".join(cells))
-        lines += ["", self.message]
+        lines += ["", self.message, HELP_LINE]
+        if self.show_keys:
+            lines += ["", KEYS_TABLE]
         self.screen(lines)
+
+
+def _wrist_line(frame, commanded) -> str:
+    """Where the wrist is told to be (what the keys move, world frame), and the wrist as measured
+    relative to the tracked object: distance, and how far the approach (the palm's z axis) points
+    off the object."""
+    offset = np.asarray(frame.wrist_pose[:3], float) - np.asarray(frame.object_pose[:3], float)
+    distance = float(np.linalg.norm(offset))
+    approach = quat.rotate(np.asarray(frame.wrist_pose[3:], float), np.array([0.0, 0.0, 1.0]))
+    off = float(np.degrees(np.arccos(np.clip(-offset @ approach / max(distance, 1e-9), -1.0, 1.0))))
+    x, y, z = (float(v) for v in np.asarray(commanded, float)[:3])
+    return (
+        f"wrist x {x:+.3f} y {y:+.3f} z {z:+.3f} m | from the object {offset[0]:+.3f} {offset[1]:+.3f} "
+        f"{offset[2]:+.3f} m, distance {distance:.3f} m, approach {off:.0f} deg off it"
+    )
 
 
 def _stream_times(frames) -> dict[str, np.ndarray]:
@@ -356,8 +439,15 @@ def _terminal_screen(lines: list[str]) -> None:
 
 def run_session(robot, teleop, config: SessionConfig, screen=None) -> Path | None:
     """Connect both, run the session, disconnect both (also on Ctrl-C: the kept trials are checkpointed)."""
-    robot.connect()
-    teleop.connect()
+    try:  # the operator's device first: without it nothing should move
+        teleop.connect()
+    except RuntimeError as exc:  # no terminal, no gamepad: say so in one line
+        raise GraspbenchError(str(exc)) from None
+    try:
+        robot.connect()
+    except BaseException:
+        teleop.disconnect()
+        raise
     try:
         return OperatorSession(robot, teleop, config, screen).run()
     except RigError as exc:

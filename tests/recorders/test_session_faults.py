@@ -29,7 +29,7 @@ OBJECTS = ("sphere@1.00", "box@1.25")
 
 
 def trial(*decision: str) -> list[str]:
-    return ["w"] * 10 + ["c"] + [""] * 320 + list(decision) * 3
+    return ["w"] * 30 + ["c"] + [""] * 320 + list(decision) * 3  # from the pre-grasp start to a grasp
 
 
 def _run(tmp_path, bridge, steps, *, timeout=2.0):

@@ -9,10 +9,10 @@ import pytest
 pytest.importorskip("pybullet")
 
 import graspbench  # noqa: E402
+from graspbench.data.outcome import label_of  # noqa: E402
 from graspbench.data.validate import validate  # noqa: E402
-from recorders.net.bridge import Bridge, _rig  # noqa: E402
+from recorders.net.bridge import Bridge, OperatorLabelled, _rig  # noqa: E402
 from recorders.net.client import NetRig  # noqa: E402
-from recorders.rig import CommandError  # noqa: E402
 from recorders.teleop.keys import ScriptedKeysTeleop, ScriptedKeysTeleopConfig  # noqa: E402
 from recorders.teleop.robot import GraspRigRobot, GraspRigRobotConfig  # noqa: E402
 from recorders.teleop.session import SessionConfig, run_session  # noqa: E402
@@ -21,9 +21,12 @@ TOKEN = "teleop-test-token"
 OBJECTS = ("sphere@1.00", "box@1.25")  # the staged test holds the sphere and drops the big box from this approach
 
 
+APPROACH = 30  # w presses (4 mm each) from the pre-grasp start (about -0.25 m) to a grasp near the palm
+
+
 def trial(*decision: str) -> list[str]:
-    """Keys of one trial: approach 4 cm, close, wait (closing ends within max_close_s = 300 steps), then decide."""
-    return ["w"] * 10 + ["c"] + [""] * 320 + list(decision) * 3
+    """Keys of one trial: approach, close, wait (closing ends within max_close_s = 3 s = 300 steps), then decide."""
+    return ["w"] * APPROACH + ["c"] + [""] * 320 + list(decision) * 3
 
 
 def _session(tmp_path, steps, *, out=None, rig=None, **config):
@@ -57,37 +60,31 @@ def test_a_scripted_teleoperator_records_five_labelled_trials_over_the_bridge(br
     assert len(eps) == 5 and set(eps.label) == {"stable", "unstable"}
     assert sorted(eps.object_id) == sorted(["sphere@1.00"] * 3 + ["box@1.25"] * 2)
     assert (eps.strategy == "teleop").all() and (eps.rig == "net:pybullet").all()
-    assert (eps.length >= 20).all()  # first contact to steady state at 100 Hz
+    assert (eps.length >= 10).all()  # first contact to steady state, 0.2 s at least, at the recipes' 50 fps
+    assert graspbench.load(out).info["fps"] == 50  # the bridge streams at 100 Hz: resampled by the rig's clock
+    assert (eps.label == [label_of(s, "staged") for s in eps.stage]).all()  # the recipes' rule
     assert max(float(v.max()) for v in ds.tactile().values()) > 20  # the pads felt the objects
     assert len(ds.lerobot) == int(eps.length.sum())  # LeRobotDataset reads it
     assert not (tmp_path / "teleop.session").exists()
     with np.load(out / "streams" / "episode_000004.npz") as z:  # when each stream's reading was taken
         assert len(z["t"]) == eps.length[4] and z["stamp.object"].max() <= z["t"].max()
         assert 0 <= z["alignment_error_s"].max() <= 1 / 30 + 1e-9  # the tracker runs at 30 Hz, the pads at 100
+        assert np.allclose(np.diff(z["t"]), 0.02)  # every other frame of the 100 Hz stream
     screen = "\n".join(screens[-1])
-    assert "kept 5: stable 3, unstable 2" in screen and "sphere@1.00 3/3" in screen and "box@1.25 2/3" in screen
+    assert "kept 5: stable 3, unstable 2" in screen and "sphere@1.00 3/3 (3 stable, 0 unstable)" in screen
+    assert "box@1.25 2/3 (0 stable, 2 unstable)" in screen
 
 
-class _NoOutcome:
+def _NoOutcome():
     """The live rig as hardware is: it cannot run an outcome test by itself, the operator labels it."""
-
-    def __init__(self):
-        self.rig = _rig("pybullet", 100)
-
-    def __getattr__(self, name):
-        return getattr(self.rig, name)
-
-    def send(self, cmd):
-        if "outcome" in cmd:
-            raise CommandError("outcome: this rig has no automatic outcome test")
-        return self.rig.send(cmd)
+    return OperatorLabelled(_rig("pybullet", 100))
 
 
 def test_the_operator_labels_where_the_rig_cannot_and_a_second_session_appends(tmp_path):
-    out, _ = _session(tmp_path, trial("4", "y", "k") + trial("1", "n", "k") + ["q"], rig=_NoOutcome())
+    out, _ = _session(tmp_path, trial("4", "k") + trial("1", "k") + ["q"], rig=_NoOutcome())
     eps = graspbench.load(out).episodes
     assert list(eps.label) == ["stable", "unstable"] and list(eps.stage) == ["rotated", "reached"]
-    out2, screens = _session(tmp_path, trial("2", "n", "k") + ["q"], rig=_NoOutcome(), out=out)
+    out2, screens = _session(tmp_path, trial("2", "k") + ["q"], rig=_NoOutcome(), out=out)
     eps = graspbench.load(out2).episodes
     assert list(eps.label) == ["stable", "unstable", "unstable"] and validate(out2) == []
     assert "kept 3:" in "\n".join(screens[-1])  # the count includes the episodes already in --out
@@ -98,7 +95,7 @@ def test_the_operator_labels_where_the_rig_cannot_and_a_second_session_appends(t
 def test_a_killed_session_resumes_with_every_kept_trial_and_no_half_trial(tmp_path):
     rig = _NoOutcome()
     # the session "dies" mid-trial: the scripted keys stop (q) while the third trial is closing
-    steps = trial("3", "y", "k") + trial("1", "n", "k") + ["w"] * 10 + ["c"] + [""] * 5
+    steps = trial("5", "k") + trial("1", "k") + ["w"] * APPROACH + ["c"] + [""] * 5
     robot = GraspRigRobot(GraspRigRobotConfig(rig=rig, calibration_dir=tmp_path / "calibration"))
     teleop = ScriptedKeysTeleop(ScriptedKeysTeleopConfig(steps=steps, calibration_dir=tmp_path / "calibration"))
     cfg = SessionConfig(out=tmp_path / "killed", objects=OBJECTS, per_object=3, rig_name="net:pybullet")
@@ -118,10 +115,10 @@ def test_a_killed_session_resumes_with_every_kept_trial_and_no_half_trial(tmp_pa
         "00001.streams",
         "00002.npz.tmp",
     ]
-    out, _ = _session(tmp_path, trial("2", "y", "k") + ["q"], rig=_NoOutcome(), out=tmp_path / "killed")
+    out, _ = _session(tmp_path, trial("4", "k") + ["q"], rig=_NoOutcome(), out=tmp_path / "killed")
     eps = graspbench.load(out).episodes
     assert list(eps.label) == ["stable", "unstable", "stable"] and validate(out) == []
-    np.testing.assert_array_equal(eps.stage, ["transported", "reached", "lifted"])
+    np.testing.assert_array_equal(eps.stage, ["pushed", "reached", "rotated"])
 
 
 def test_the_rig_takes_lerobot_end_effector_actions_as_keyboard_ee_and_gamepad_emit_them(tmp_path):
@@ -140,8 +137,18 @@ def test_the_rig_takes_lerobot_end_effector_actions_as_keyboard_ee_and_gamepad_e
             "delta_z": -1.0,
         }
         np.testing.assert_allclose(robot.wrist[:3] - start[:3], [0.004, 0.0, -0.004])
+        assert robot.fates == ["wrist +x -z 4 mm: applied"]
         assert robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0, "gripper": 0.0}) == {"gripper": 0.0}
         assert robot.closed and robot.rig.sim.hand.torques.max() > 0
+        for _ in range(50):
+            robot.get_observation()
+        # the start is a pre-grasp pose: closing there grasps nothing, the pads read noise only
+        assert max(float(v.max()) for v in robot.frame.tactile.values()) < 2.0 and not robot.rig.sim.in_contact()
+        robot.reset_scene("sphere@1.00")
+        for _ in range(APPROACH):
+            robot.send_action({"delta_x": 1.0})
+            robot.get_observation()
+        robot.send_action({"gripper": 0.0})
         for _ in range(50):
             robot.get_observation()
         assert max(float(v.max()) for v in robot.frame.tactile.values()) > 20  # closed on the sphere
@@ -149,6 +156,47 @@ def test_the_rig_takes_lerobot_end_effector_actions_as_keyboard_ee_and_gamepad_e
         far = {"delta_x": 1.0}
         for _ in range(200):  # past the workspace edge the wrist stops, as an arm's limits hold it
             robot.send_action(far)
-        assert robot.wrist[0] <= robot.rig.limits().workspace[1][0]
+        assert robot.wrist[0] == robot.rig.limits().workspace[1][0]
+        assert robot.fates == ["wrist +x: clipped, at the workspace limit x <= +0.50 m; not moved"]
     finally:
         robot.disconnect()
+
+
+def test_the_gamepad_without_a_device_is_a_one_line_error_and_records_nothing(tmp_path):
+    """LeRobot's gamepad teleoperator drives the wrist where the machine has one; these machines have none."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    try:
+        import pygame
+
+        pygame.init()
+        pygame.joystick.init()
+        if pygame.joystick.get_count():
+            pytest.skip("a gamepad is connected: the error path cannot be shown here")
+    except ImportError:
+        pass
+    cli = Path(sys.executable).with_name("graspbench")
+    proc = subprocess.run(
+        [
+            str(cli),
+            "record",
+            "--rig",
+            "net",
+            "--address",
+            "127.0.0.1:1",
+            "--teleop",
+            "gamepad",
+            "--out",
+            str(tmp_path / "gp"),
+        ],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "GRASPBENCH_BRIDGE_TOKEN": TOKEN},
+    )
+    assert proc.returncode != 0 and "Traceback" not in proc.stderr
+    (line,) = proc.stderr.strip().splitlines()
+    assert "--teleop gamepad" in line and ("pygame" in line or "no gamepad" in line)
+    assert not list(tmp_path.iterdir())

@@ -6,7 +6,9 @@ runs in a tmux pane; the test types into it with ``send-keys`` and reads it with
 
 from __future__ import annotations
 
+import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -43,11 +45,10 @@ def _wait_for(session: str, text: str, timeout: float = 90.0) -> str:
     raise AssertionError(f"{text!r} never appeared; the screen:\n{_screen(session)}")
 
 
-@pytest.fixture
-def bridge():
+def _serve(*flags: str):
     env = {**os.environ, "GRASPBENCH_BRIDGE_TOKEN": TOKEN}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "recorders.net.bridge", "--port", "0", "--hz", "100"],
+        [sys.executable, "-m", "recorders.net.bridge", "--port", "0", "--hz", "100", *flags],
         cwd=ROOT,
         env=env,
         stdout=subprocess.PIPE,
@@ -61,6 +62,20 @@ def bridge():
     proc.terminate()
     proc.wait(10)
     proc.stdout.close()
+
+
+@pytest.fixture
+def bridge():
+    yield from _serve()
+
+
+@pytest.fixture
+def operator_bridge():
+    """The simulated rig without an outcome test of its own, as most hardware: the operator labels."""
+    yield from _serve("--operator-labels")
+
+
+APPROACH = "w" * 30  # typed at once: one wrist step per control step, from the pre-grasp start to a grasp
 
 
 def _start(tmp_path, bridge, out, episodes: int, name: str) -> str:
@@ -78,7 +93,7 @@ def _start(tmp_path, bridge, out, episodes: int, name: str) -> str:
 
 def _keep_one_trial(session: str) -> None:
     _wait_for(session, "phase: approach")
-    _tmux("send-keys", "-t", session, "c")
+    _tmux("send-keys", "-t", session, APPROACH + "c")
     _wait_for(session, "k keep, x discard, g redo")
     _tmux("send-keys", "-t", session, "k")
 
@@ -88,10 +103,7 @@ def test_an_operator_records_a_trial_from_the_terminal(bridge, tmp_path):
     session = _start(tmp_path, bridge, out, 1, "one")
     try:
         _wait_for(session, "phase: approach")
-        for key in "wwwww":
-            _tmux("send-keys", "-t", session, key)
-            time.sleep(0.05)
-        _tmux("send-keys", "-t", session, "c")
+        _tmux("send-keys", "-t", session, APPROACH + "c")
         screen = _wait_for(session, "k keep, x discard, g redo")
         assert "sphere@1.00 0/1" in screen and "outcome test:" in screen
         assert any(ch in screen for ch in "#%@")  # the live pads show pressure
@@ -115,7 +127,7 @@ def test_an_interrupted_or_killed_session_resumes_where_it_stopped(bridge, tmp_p
     try:
         _keep_one_trial(session)
         _wait_for(session, "kept 1:")
-        _tmux("send-keys", "-t", session, "c")  # the second trial is closing when the session stops
+        _tmux("send-keys", "-t", session, APPROACH + "c")  # the second trial is closing when the session stops
         _wait_for(session, "phase: closing")
         if how == "ctrl-c":
             _tmux("send-keys", "-t", session, "C-c")
@@ -144,3 +156,91 @@ def test_an_interrupted_or_killed_session_resumes_where_it_stopped(bridge, tmp_p
     ds = graspbench.load(out)  # one object, so possibly one class: the only complaint validate may have
     assert len(ds) == 2 and [p for p in graspbench.validate(out) if "only one class" not in p.message] == []
     assert len(ds.lerobot) == int(ds.lengths.sum())
+
+
+def _wrist_x(screen: str) -> float:
+    return float(re.search(r"wrist x ([-+][0-9.]+)", screen).group(1))
+
+
+def test_every_key_shows_its_effect_on_the_screen(bridge, tmp_path):
+    session = _start(tmp_path, bridge, tmp_path / "keys", 1, "keys")
+    try:
+        screen = _wait_for(session, "phase: approach")
+        assert "q end" in screen and "? all keys" in screen  # the help line names every key, q too
+        assert "step 4 mm" in screen and "preshape 0 deg" in screen and "hand open" in screen
+        contact, *texels = screen.split("finger1_proximal", 1)[1].split("\n\n", 1)[0].splitlines()[1:]
+        assert "contact" not in contact and "".join(texels).strip() == ""  # out of contact; the noise stays blank
+        x = _wrist_x(screen)
+        assert "distance 0.2" in screen  # the pre-grasp start: about a hand's length from the object
+        _tmux("send-keys", "-t", session, "w")
+        screen = _wait_for(session, "wrist +x 4 mm: applied")
+        assert _wrist_x(screen) == pytest.approx(x + 0.004, abs=1e-9)
+        _tmux("send-keys", "-t", session, "]")
+        _wait_for(session, "step 8 mm ([ ] change)")
+        _tmux("send-keys", "-t", session, "w")
+        screen = _wait_for(session, "wrist +x 8 mm: applied")
+        assert _wrist_x(screen) == pytest.approx(x + 0.012, abs=1e-9)
+        _tmux("send-keys", "-t", session, "p")
+        screen = _wait_for(session, "preshape 60 deg: applied")
+        assert "preshape 60 deg (p next)" in screen
+        _tmux("send-keys", "-t", session, "?")
+        screen = _wait_for(session, "halve / double the step")
+        assert "keep / discard / redo the trial" in screen
+        _tmux("send-keys", "-t", session, "]]" + "s" * 12)  # 32 mm steps towards -x, past the workspace
+        screen = _wait_for(session, "clipped")
+        assert "x >= -0.50 m" in screen and _wrist_x(screen) >= -0.5
+        _tmux("send-keys", "-t", session, "q")
+        assert "SESSION-EXIT-0" in _wait_for(session, "SESSION-EXIT-")
+    finally:
+        subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
+
+
+def test_a_lifted_but_not_rotated_trial_gets_the_recipes_label(operator_bridge, tmp_path):
+    out = tmp_path / "lifted"
+    session = _start(tmp_path, operator_bridge, out, 1, "lifted")
+    try:
+        _wait_for(session, "phase: approach")
+        _tmux("send-keys", "-t", session, APPROACH + "c")
+        screen = _wait_for(session, "label it:")
+        assert "stable once at least rotated" in screen
+        _tmux("send-keys", "-t", session, "2")
+        _wait_for(session, "lifted, so unstable: k keep")
+        _tmux("send-keys", "-t", session, "k")
+        assert "SESSION-EXIT-0" in _wait_for(session, "SESSION-EXIT-")
+    finally:
+        subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
+    ds = graspbench.load(out)
+    assert ds.episodes.stage.tolist() == ["lifted"] and ds.episodes.label.tolist() == ["unstable"]
+    assert ds.info["fps"] == 50  # the recipes' rate, from a 100 Hz stream
+    assert [p for p in graspbench.validate(out) if "only one class" not in p.message] == []
+    source = json.loads((out / "meta" / "graspbench_source.json").read_text())
+    assert source["recorded"]["outcome_test"] == "staged"  # which rule labelled it
+
+
+def _teleoperation_block() -> list[str]:
+    text = (ROOT / "docs" / "teleoperation.md").read_text()
+    block = text.split("```bash\n", 1)[1].split("```", 1)[0]
+    return [line for line in block.splitlines() if line.strip()]
+
+
+def test_the_docs_teleoperation_block_runs_verbatim(tmp_path):
+    """The block of docs/teleoperation.md typed into a shell, as a reader would, in a folder of their own."""
+    (tmp_path / ".venv").symlink_to(ROOT / ".venv")
+    session = f"graspbench-test-{os.getpid()}-docs"
+    _tmux("new-session", "-d", "-s", session, "-x", "160", "-y", "40", "-c", str(tmp_path), "bash --norc --noprofile")
+    try:
+        for line in _teleoperation_block():
+            _tmux("send-keys", "-t", session, "-l", line)
+            _tmux("send-keys", "-t", session, "Enter")
+        _wait_for(session, "phase: approach")
+        _tmux("send-keys", "-t", session, APPROACH + "c")
+        _wait_for(session, "k keep, x discard, g redo")
+        _tmux("send-keys", "-t", session, "k")
+        _wait_for(session, "kept 1:")
+        _tmux("send-keys", "-t", session, "q")
+        _wait_for(session, "recorded ")
+    finally:
+        subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
+        subprocess.run(["pkill", "-f", "recorders.net.bridge --rig pybullet --port 8765"], capture_output=True)
+    ds = graspbench.load(tmp_path / "my-trials")
+    assert len(ds) == 1 and ds.info["fps"] == 50

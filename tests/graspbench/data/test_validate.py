@@ -51,6 +51,20 @@ def _edit_info(root: Path, edit) -> None:
     path.write_text(json.dumps(info, indent=4))
 
 
+def labels_against_their_rule(root):
+    """The synthetic labels follow the staged rule (stable once rotated): under chapter 4's lift rule
+    a grasp that lifted is stable, so the dataset's own labels contradict the rule it names."""
+    from graspbench.data.card import note_source
+
+    note_source(root, recorded={"outcome_test": "lift"})
+
+
+def unknown_rule(root):
+    from graspbench.data.card import note_source
+
+    note_source(root, recorded={"outcome_test": "wobble"})
+
+
 def truncated(root):
     data = (root / DATA).read_bytes()
     (root / DATA).write_bytes(data[: len(data) // 2])
@@ -173,6 +187,12 @@ CASES = [
         label_changes_within_episode,
         r"^data/chunk-000/file-000.parquet: episode 1: field episode.label: changes within the episode$",
     ),
+    (
+        labels_against_their_rule,
+        r"^data/chunk-000/file-000.parquet: episode \d+: field episode.label: label 'unstable' with stage 'lifted'; "
+        r"the dataset's rule says 'stable' \(stable once at least lifted \(the lift outcome test\)\)$",
+    ),
+    (unknown_rule, r"^meta/graspbench_source.json: recorded.outcome_test 'wobble': known staged, lift, tasks$"),
     (bad_info_json, r"^meta/info.json: not valid JSON"),
     (not_graspbench, r"^meta/info.json: field observation.state: no graspbench hand description"),
 ]
@@ -182,6 +202,13 @@ def test_a_valid_dataset_has_no_problems(synthetic_root):
     before = tree_digest(synthetic_root)
     assert graspbench.validate(synthetic_root) == []
     assert tree_digest(synthetic_root) == before
+
+
+def test_labels_that_follow_the_named_rule_validate(dataset_copy):
+    from graspbench.data.card import note_source
+
+    note_source(dataset_copy, recorded={"outcome_test": "staged"})  # stable once rotated: the synthetic labels
+    assert graspbench.validate(dataset_copy) == []
 
 
 @pytest.mark.parametrize("corrupt_fn, expected", CASES, ids=[c[0].__name__ for c in CASES])

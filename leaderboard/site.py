@@ -178,13 +178,13 @@ def _board(track: str, records: list[dict]) -> str:
     )
 
 
-def _entry_page(record: dict, out: Path) -> str:
+def _entry_page(record: dict, out: Path, *, figures: bool = True) -> str:
     from graspbench.harness.plots import plot_records
 
     name = _entry_name(record)
     page = out / _entry_file(record)
     figures_dir = page.with_suffix("")
-    figures = plot_records([record], figures_dir)
+    pngs = plot_records([record], figures_dir) if figures else []
     card = record["predictor"]["card"]
     card_rows = "".join(
         f"<tr><td class=name>{html.escape(k)}</td><td class=name>{html.escape(str(v))}</td></tr>"
@@ -211,7 +211,7 @@ def _entry_page(record: dict, out: Path) -> str:
         "submission": sub,
         "verification": record.get("verification", {}).get("digest"),
     }
-    imgs = "".join(f"<img alt='{p.stem.rsplit('-', 1)[-1]}' src='{figures_dir.name}/{p.name}'>" for p in figures)
+    imgs = "".join(f"<img alt='{p.stem.rsplit('-', 1)[-1]}' src='{figures_dir.name}/{p.name}'>" for p in pngs)
     body = (
         f"<p><a href='../index.html'>&larr; leaderboard</a></p><h1>{html.escape(name)}</h1>"
         f"<p>task <b>{html.escape(record['task']['id'])}</b> on dataset fingerprint "
@@ -235,8 +235,12 @@ def records_in(folder: str | Path) -> list[dict]:
     return [load_record(p) for p in paths if "tasks" not in p.relative_to(folder).parts]
 
 
-def build_site(records: list[dict], out: str | Path, *, title: str = "graspbench leaderboard") -> Path:
-    """Write the site for ``records`` into ``out`` (replacing an older build there); returns index.html."""
+def build_site(
+    records: list[dict], out: str | Path, *, title: str = "graspbench leaderboard", figures: bool = True
+) -> Path:
+    """Write the site for ``records`` into ``out`` (replacing an older build there); returns index.html.
+    ``figures=False`` leaves the entry pages without their plots (most of the build's time: three
+    matplotlib figures per record), for a check of the tables alone."""
     out = Path(out)
     staging = out.with_name(out.name + ".building")
     shutil.rmtree(staging, ignore_errors=True)
@@ -245,7 +249,7 @@ def build_site(records: list[dict], out: str | Path, *, title: str = "graspbench
     grouped: dict[str, list[dict]] = defaultdict(list)
     for r in records:
         grouped[_track(r, known)].append(r)
-        _entry_page(r, staging)
+        _entry_page(r, staging, figures=figures)
     order = (
         [t.title for t in known.values()] + sorted(set(grouped) - {t.title for t in known.values()} - {OTHER}) + [OTHER]
     )

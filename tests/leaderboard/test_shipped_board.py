@@ -70,7 +70,7 @@ def test_the_shipped_board_renders_every_task_with_every_baseline_and_floor(tmp_
     from selenium.webdriver.chrome.service import Service
 
     records = records_in(BOARD / "records")
-    index = build_site(records, tmp_path / "site")
+    index = build_site(records, tmp_path / "site", figures=False)  # the tables; entry figures: test_site_in_a_browser
     options = webdriver.ChromeOptions()
     options.binary_location = CHROMIUM
     for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", f"--user-data-dir={tmp_path / 'chromium'}"):

@@ -50,7 +50,8 @@ def test_a_bridge_streams_frames_of_the_hand_it_describes(bridge):
 def test_the_rig_grasps_and_lifts_through_the_bridge(bridge):
     with NetRig(_address(bridge), token=TOKEN) as rig:
         wrist = np.array(rig.read().wrist_pose, float)
-        for _ in range(40):
+        assert wrist[0] < -0.2  # the pre-grasp start, clear of the object
+        while wrist[0] < -0.08:  # in along +x, 2 mm a frame, to a grasp at the palm
             wrist[0] += 0.002
             rig.send({"wrist": wrist.tolist()})
             rig.read()

@@ -200,3 +200,24 @@ def test_the_gamepad_without_a_device_is_a_one_line_error_and_records_nothing(tm
     (line,) = proc.stderr.strip().splitlines()
     assert "--teleop gamepad" in line and ("pygame" in line or "no gamepad" in line)
     assert not list(tmp_path.iterdir())
+
+
+def test_a_command_the_rig_refuses_is_a_fate_on_the_screen_and_moves_nothing(tmp_path):
+    from recorders.pybullet_rig.live import LivePyBulletRig
+    from recorders.rig import CommandError
+
+    class Refusing(LivePyBulletRig):
+        def send(self, cmd):
+            if "preshape" in cmd:
+                raise CommandError("command preshape: the preshape motor is disabled")
+            return super().send(cmd)
+
+    robot = GraspRigRobot(GraspRigRobotConfig(rig=Refusing(obj="sphere@1.00"), calibration_dir=tmp_path / "cal"))
+    robot.connect()
+    try:
+        before = robot.rig.sim.hand.preshape_angle
+        assert robot.send_action({"preshape": 1.0}) == {}
+        assert robot.fates == ["preshape: refused (command preshape: the preshape motor is disabled)"]
+        assert robot.rig.sim.hand.preshape_angle == before
+    finally:
+        robot.disconnect()

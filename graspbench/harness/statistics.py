@@ -81,9 +81,16 @@ class Comparison:
     p_against: float = float("nan")  # one-sided p of "A - B >= threshold": small when the claim fails
     p_for: float = float("nan")  # one-sided p of "A - B <= threshold": small when the claim holds
 
+    def mdd(self, power: float = 0.8) -> float:
+        """The minimal detectable difference: how far above the threshold the true A - B must lie for
+        this test, at this standard error and df, to call the claim held with probability ``power``
+        ((t_0.95 + t_power) x se, the usual normal-approximation power bound with t quantiles)."""
+        df = max(self.df, 1)
+        return float((stats.t.ppf(ONE_SIDED, df) + stats.t.ppf(power, df)) * self.se)
+
     def text(self) -> str:
         bounds = f"one-sided 95 % bounds {self.low:+.3f} / {self.high:+.3f}, df {self.df}"
-        return f"{self.claim}: Δ = {self.diff:+.3f} ({bounds})"
+        return f"{self.claim}: Δ = {self.diff:+.3f} ({bounds}; detectable at 80 % power: {self.mdd():.3f})"
 
 
 def _t(level: float, n: int) -> float:

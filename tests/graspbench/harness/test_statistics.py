@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from graspbench.harness.statistics import (
     HELD,
@@ -104,3 +105,29 @@ def test_the_thesis_margin_test_accepts_a_drop_larger_than_the_margin(seed):
     full = 0.95 + rng.normal(0, 0.01, 50)
     assert margin_test(full, 0.80 + rng.normal(0, 0.01, 50))["accepted"]
     assert not margin_test(full, 0.92 + rng.normal(0, 0.01, 50))["accepted"]
+
+
+def test_the_minimal_detectable_difference_is_what_the_test_calls_held_four_times_in_five(seed):
+    """Per-unit differences with a true gap equal to the MDD are called held in about 80 % of repeated
+    experiments, a gap of a third of it in far fewer. The units share an offset, as resampled folds
+    do (overlapping training sets), of the size the corrected variance allows for (Nadeau & Bengio)."""
+    rng = np.random.default_rng(seed)
+    n, sigma, tf = 20, 0.03, 0.2
+    se = sigma * np.sqrt(1 / n + tf / (1 - tf))
+    mdd = _claim(0.0, se, n + 1).mdd()
+    assert mdd == pytest.approx((stats.t.ppf(0.95, n) + stats.t.ppf(0.8, n)) * se)
+
+    def shared():  # the fold-overlap term: its variance is tf / (1 - tf) of a unit's
+        return rng.normal(0, sigma * np.sqrt(tf / (1 - tf)))
+
+    def held(gap):
+        return np.mean(
+            [
+                greater(gap + shared() + rng.normal(0, sigma, n), np.zeros(n), test_fraction=tf).verdict == HELD
+                for _ in range(400)
+            ]
+        )
+
+    assert 0.6 < held(mdd) < 0.95
+    assert held(mdd / 3) < 0.4
+    assert "detectable at 80 % power" in _claim(0.01, se).text()

@@ -46,7 +46,8 @@ HELP_LINE = (
     "keys: w/s a/d r/f move, [ ] step, p preshape, c/o close/open, 1-5 stage, k/x/g keep/discard/redo, "
     "? all keys, q end"
 )
-KEYS_TABLE = __doc__[__doc__.index("=====") :].split("\n\n")[0]
+# the table above, shown by "?" (the help line alone where docstrings are stripped, python -OO)
+KEYS_TABLE = __doc__[__doc__.index("=====") :].split("\n\n")[0] if __doc__ else HELP_LINE
 
 
 def action_from_keys(keys, misc: queue.Queue) -> dict[str, float]:

@@ -202,7 +202,7 @@ LIMITS = {
         import time; time.sleep(3600)
         """,
         "exceeded the (submission's )?wall-clock limit",
-        {"time_limit": 30},
+        {"time_limit": 12},
     ),
 }
 

@@ -68,8 +68,8 @@ FAULTS = {
     "raise": ('raise RuntimeError("the submission broke")\n', "folds failed .*RuntimeError: the submission broke", {}),
     "hang": (
         "import time; time.sleep(3600)\n",
-        "exceeded the submission's wall-clock limit of 25 s",
-        {"time_limit": 25},
+        "exceeded the submission's wall-clock limit of 12 s",
+        {"time_limit": 12},
     ),
     "memory": (
         "import numpy as np; hog = [np.ones(50_000_000) for _ in range(20)]\n",

@@ -115,28 +115,14 @@ def run_unit(
     sensors=(),
 ) -> dict:
     """One unit's record entry (``status`` ``"ok"`` or ``"failed"`` with ``message``)."""
-    train, test = splits.train(u), splits.test(u)
-    entry = {
-        "unit": int(u),
-        "repeat": int(splits.repeat[u]),
-        "fold": int(splits.fold[u]),
-        "tag": str(splits.tag[u]),
-        "episode_index": splits.episode_index[test].tolist(),
-        "y": y[test].astype(int).tolist(),
-    }
     start = time.perf_counter()
-    ok, result = run_limited(
+    outcome = run_limited(
         unit_work,
-        (predictor, X, y, train, test, splits.inner_folds(u), metric, variants, partial, sensors),
+        (predictor, X, y, splits.train(u), splits.test(u), splits.inner_folds(u), metric, variants, partial, sensors),
         time_limit=time_limit,
         memory_limit_mb=memory_limit_mb,
     )
-    entry["wall_s"] = time.perf_counter() - start
-    if ok:
-        entry.update(status="ok", message="", **result)
-    else:
-        entry.update(status="failed", message=str(result))
-    return entry
+    return _entry(splits, y, u, outcome, time.perf_counter() - start)
 
 
 def sensor_variants(task: Task) -> tuple[tuple[str, bool] | None, list[tuple[str, str]]]:
@@ -380,7 +366,12 @@ def assemble(plan: RunPlan, info: PredictorInfo, done: dict[int, dict], run: dic
 def unit_entry(plan: RunPlan, u: int, status_and_result: tuple[bool, object], wall_s: float) -> dict:
     """A unit's record entry from its work's outcome (``(True, result)`` or ``(False, message)``),
     the labels joined here, on the trusted side (a sandboxed unit returns predictions only)."""
-    splits = plan.splits
+    return _entry(plan.splits, plan.y, u, status_and_result, wall_s)
+
+
+def _entry(splits: Splits, y, u: int, status_and_result: tuple[bool, object], wall_s: float) -> dict:
+    """The entry both paths file: the unit's place and labels from the splits, then its work's result
+    (which cannot overwrite them)."""
     test = splits.test(u)
     entry = {
         "unit": int(u),
@@ -388,7 +379,7 @@ def unit_entry(plan: RunPlan, u: int, status_and_result: tuple[bool, object], wa
         "fold": int(splits.fold[u]),
         "tag": str(splits.tag[u]),
         "episode_index": splits.episode_index[test].tolist(),
-        "y": plan.y[test].astype(int).tolist(),
+        "y": y[test].astype(int).tolist(),
         "wall_s": wall_s,
     }
     ok, result = status_and_result

@@ -44,9 +44,10 @@ def git_hash(path: str | Path | None = None) -> str | None:
         return None
 
 
-def versions() -> dict[str, str]:
+def versions(names=None) -> dict[str, str]:
+    """Installed versions of ``names`` (default :data:`PACKAGES`); packages not installed are left out."""
     out = {}
-    for name in PACKAGES:
+    for name in PACKAGES if names is None else names:
         try:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
@@ -123,14 +124,8 @@ def _blas() -> str:
 def recording_environment() -> dict:
     """The environment a recording was made in (stored with every dataset a rig writes, compared on
     regeneration): package versions, Python, CPU model and SIMD features, BLAS, thread settings."""
-    versions_ = {}
-    for name in RECORDING_PACKAGES:
-        try:
-            versions_[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            pass
     return {
-        "packages": versions_,
+        "packages": versions(RECORDING_PACKAGES),
         "python": platform.python_version(),
         "cpu": _cpu(),
         "blas": _blas(),

@@ -33,9 +33,15 @@ def add_arguments(parser) -> None:
     parser.add_argument("--repeats", type=int, default=2, help="repeats of the double cross-validation (default 2)")
     parser.add_argument("--jobs", type=int, default=2, help="parallel folds (default 2)")
     parser.add_argument(
+        "--baselines",
+        metavar="NAMES",
+        help="comma-separated shipped baselines and floors to score beside --predictor (default: all of them)",
+    )
+    parser.add_argument(
         "--no-baselines",
         dest="baselines",
-        action="store_false",
+        action="store_const",
+        const="",
         help="score only --predictor, not the installed predictors too",
     )
 
@@ -68,13 +74,22 @@ def run(args) -> int:
     from graspbench import load
     from graspbench.cli.info import run as info_run
     from graspbench.data.validate import validate
-    from graspbench.errors import DatasetError
+    from graspbench.errors import DatasetError, RegistryError
     from graspbench.predictors.checks import check_predictor
-    from graspbench.predictors.registry import resolve_predictor
+    from graspbench.predictors.registry import available_predictors, resolve_predictor
 
     if args.episodes < 30:
         raise DatasetError(f"--episodes {args.episodes}: the demo's 5 x 3-fold cross-validation needs at least 30")
     cls = resolve_predictor(args.predictor)  # fail before recording anything
+    # The baselines and the floors every score is read against (the single-modality probes are for
+    # `python -m experiments.task_measures`).
+    shipped = [n for n in available_predictors() if resolve_predictor(n).card.kind in ("baseline", "floor")]
+    if args.baselines is not None:
+        wanted = [n for n in args.baselines.split(",") if n]
+        unknown = [n for n in wanted if n not in shipped]
+        if unknown:
+            raise RegistryError(f"--baselines: {', '.join(unknown)} not among the shipped {', '.join(shipped)}")
+        shipped = wanted
     out = args.out or Path("demo-output") / args.rig
     if out.exists():
         problems = validate(out)
@@ -100,7 +115,6 @@ def run(args) -> int:
     from graspbench.harness.plots import plot_records
     from graspbench.harness.results import compare_table, load, main_score
     from graspbench.harness.tasks import Task
-    from graspbench.predictors.registry import available_predictors
     from leaderboard.site import build_site, records_in
     from leaderboard.submit import submit
 
@@ -119,17 +133,6 @@ def run(args) -> int:
     print(
         f"[4/4] {task.id}: {args.repeats} x 5 outer x 3 inner folds on {len(ds)} episodes "
         f"(majority class {max(y.mean(), 1 - y.mean()):.3f}); each predictor submitted to {board} (sandboxed)"
-    )
-    # The baselines and the floors every score is read against (the single-modality probes are for
-    # `python -m experiments.task_measures`).
-    shipped = (
-        [
-            name
-            for name, ep in available_predictors().items()
-            if resolve_predictor(name).card.kind in ("baseline", "floor")
-        ]
-        if args.baselines
-        else []
     )
     rows = [(cls.card.name, args.predictor)] + [(name, name) for name in shipped]
     records = []

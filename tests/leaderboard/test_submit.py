@@ -64,24 +64,10 @@ def _faulty(tmp_path: Path, kind: str, body: str) -> str:
     return f"{path}:Faulty"
 
 
+# The limits (wall clock, memory, processes) are held by the cheat corpus, which submits through the
+# same path: tests/leaderboard/test_cheats.py::test_a_cheat_past_a_limit_is_stopped_and_named.
 FAULTS = {
     "raise": ('raise RuntimeError("the submission broke")\n', "folds failed .*RuntimeError: the submission broke", {}),
-    "hang": (
-        "import time; time.sleep(3600)\n",
-        "exceeded the submission's wall-clock limit of 12 s",
-        {"time_limit": 12},
-    ),
-    "memory": (
-        "import numpy as np; hog = [np.ones(50_000_000) for _ in range(20)]\n",
-        "exceeded the memory limit of 3000 MB",
-        {"memory_limit_mb": 3000},
-    ),
-    "fork": (
-        "import subprocess; kids = [subprocess.Popen(['sleep', '60']) for _ in range(80)]; "
-        "import time; time.sleep(60)\n",
-        "started more than 64 processes",
-        {},
-    ),
 }
 
 
@@ -118,12 +104,25 @@ def test_a_submission_cannot_write_to_the_data_or_the_leaderboard(synthetic_root
     board = tmp_path / "board"
     board.mkdir()
     before, data_before, splits_before = tree_digest(board), tree_digest(synthetic_root), tree_digest(store)
-    for target in (synthetic_root / "meta" / "info.json", board / "records.json", store / "x.npz"):
-        body = f'open({str(target)!r}, "w").write("overwritten")\n'
-        with pytest.raises(SubmissionError, match="folds failed .*(Read-only file system|No such file or directory)"):
-            submit(_faulty(tmp_path, "write", body), [TINY], data=synthetic_root, leaderboard=board, split_store=store)
+    targets = [str(t) for t in (synthetic_root / "meta" / "info.json", board / "records.json", store / "x.npz")]
+    body = f"""
+    refused = []
+    for target in {targets!r}:
+        try:
+            open(target, "w").write("overwritten")
+        except OSError as exc:
+            refused.append(exc.strerror)
+        else:
+            refused.append("WROTE " + target)
+    raise RuntimeError("; ".join(refused))
+    """
+    with pytest.raises(SubmissionError, match="folds failed .*RuntimeError: ") as info:
+        submit(_faulty(tmp_path, "write", body), [TINY], data=synthetic_root, leaderboard=board, split_store=store)
+    reasons = str(info.value).split("RuntimeError: ", 1)[1].split(" (faulty_write.py")[0].split("; ")
+    assert len(reasons) == 3 and set(reasons) <= {"Read-only file system", "No such file or directory"}, reasons
     assert tree_digest(board) == before and tree_digest(synthetic_root) == data_before
-    assert tree_digest(store) == splits_before
+    after = tree_digest(store)  # the parent may have stored this task's splits; nothing else changed or appeared
+    assert {k: after[k] for k in splits_before} == splits_before and not (store / "x.npz").exists()
 
 
 @pytest.fixture(scope="module")

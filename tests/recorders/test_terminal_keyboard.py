@@ -27,8 +27,24 @@ ROOT = Path(__file__).resolve().parents[2]
 TOKEN = "tmux-test-token"
 
 
+# A tmux server of this worker's own, kept alive while it has no session: on the shared default server
+# a kill-session that empties it makes it exit, and a new-session racing that exit fails (CI, stop 29).
+SOCKET = f"graspbench-test-{os.getpid()}"
+
+
 def _tmux(*args: str) -> str:
-    return subprocess.run(["tmux", *args], check=True, capture_output=True, text=True).stdout
+    return subprocess.run(["tmux", "-L", SOCKET, *args], check=True, capture_output=True, text=True).stdout
+
+
+def _kill(session: str) -> None:
+    subprocess.run(["tmux", "-L", SOCKET, "kill-session", "-t", session], capture_output=True)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _tmux_server():
+    _tmux("start-server", ";", "set-option", "-g", "exit-empty", "off")
+    yield
+    subprocess.run(["tmux", "-L", SOCKET, "kill-server"], capture_output=True)
 
 
 def _screen(session: str) -> str:
@@ -112,7 +128,7 @@ def test_an_operator_records_a_trial_from_the_terminal(bridge, tmp_path):
         assert "SESSION-EXIT-0" in screen, screen
         assert f"recorded {out}" in screen
     finally:
-        subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
+        _kill(session)
     ds = graspbench.load(out)
     assert len(ds) == 1 and ds.episodes.object_id.tolist() == ["sphere@1.00"]
     assert ds.episodes.rig.tolist() == ["net"] and len(ds.lerobot) == int(ds.lengths.sum())
@@ -139,7 +155,7 @@ def test_an_interrupted_or_killed_session_resumes_where_it_stopped(bridge, tmp_p
             os.kill(child, signal.SIGKILL)
             assert "SESSION-EXIT-137" in _wait_for(session, "SESSION-EXIT-")
     finally:
-        subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
+        _kill(session)
     assert not out.exists()  # nothing half-written where the dataset goes
     assert [p.name for p in sorted((tmp_path / "stopped.session" / "trials").iterdir())] == [
         "00000.npz",
@@ -152,7 +168,7 @@ def test_an_interrupted_or_killed_session_resumes_where_it_stopped(bridge, tmp_p
         _keep_one_trial(session)
         assert "SESSION-EXIT-0" in _wait_for(session, "SESSION-EXIT-")
     finally:
-        subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
+        _kill(session)
     ds = graspbench.load(out)  # one object, so possibly one class: the only complaint validate may have
     assert len(ds) == 2 and [p for p in graspbench.validate(out) if "only one class" not in p.message] == []
     assert len(ds.lerobot) == int(ds.lengths.sum())
@@ -192,7 +208,7 @@ def test_every_key_shows_its_effect_on_the_screen(bridge, tmp_path):
         _tmux("send-keys", "-t", session, "q")
         assert "SESSION-EXIT-0" in _wait_for(session, "SESSION-EXIT-")
     finally:
-        subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
+        _kill(session)
 
 
 def test_a_lifted_but_not_rotated_trial_gets_the_recipes_label(operator_bridge, tmp_path):
@@ -208,7 +224,7 @@ def test_a_lifted_but_not_rotated_trial_gets_the_recipes_label(operator_bridge, 
         _tmux("send-keys", "-t", session, "k")
         assert "SESSION-EXIT-0" in _wait_for(session, "SESSION-EXIT-")
     finally:
-        subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
+        _kill(session)
     ds = graspbench.load(out)
     assert ds.episodes.stage.tolist() == ["lifted"] and ds.episodes.label.tolist() == ["unstable"]
     assert ds.info["fps"] == 50  # the recipes' rate, from a 100 Hz stream
@@ -240,7 +256,7 @@ def test_the_docs_teleoperation_block_runs_verbatim(tmp_path):
         _tmux("send-keys", "-t", session, "q")
         _wait_for(session, "recorded ")
     finally:
-        subprocess.run(["tmux", "kill-session", "-t", session], capture_output=True)
+        _kill(session)
         subprocess.run(["pkill", "-f", "recorders.net.bridge --rig pybullet --port 8765"], capture_output=True)
     ds = graspbench.load(tmp_path / "my-trials")
     assert len(ds) == 1 and ds.info["fps"] == 50

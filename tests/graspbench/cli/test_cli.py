@@ -57,11 +57,24 @@ def test_predictors_lists_without_crashing():
 def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
     out = tmp_path / "demo"
     first = graspbench(
-        "demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE, "--repeats", 1
+        "demo",
+        "--rig",
+        "synthetic",
+        "--out",
+        out,
+        "--episodes",
+        30,
+        "--predictor",
+        EXAMPLE,
+        "--repeats",
+        1,
+        "--baselines",
+        "adaboost,floor-majority",  # every shipped one costs 3 minutes here; one of each kind shows the path
     )
     assert first.returncode == 0, first.stderr[-2000:]
     assert "[4/4] graspbench/demo-demo-v1: 1 x 5 outer x 3 inner folds on 30 episodes" in first.stdout
     assert "example-total-pressure" in first.stdout and "adaboost" in first.stdout
+    assert "floor-majority (floor)" in first.stdout and " svm " not in first.stdout
     assert "corrected resampled t-test" in first.stdout  # the comparison table
     results = tmp_path / "demo-results"
     assert (tmp_path / "demo-leaderboard" / "records" / "demo-demo-v1" / "adaboost-1.0.json").exists()
@@ -83,6 +96,12 @@ def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
         1,
     )
     assert second.returncode == 0 and "reusing the dataset" in second.stdout
+
+
+def test_demo_names_an_unknown_baseline_before_it_records(tmp_path):
+    proc = graspbench("demo", "--rig", "synthetic", "--out", tmp_path / "d", "--predictor", EXAMPLE, "--baselines", "svn")
+    assert proc.returncode != 0 and "--baselines: svn not among the shipped" in proc.stderr
+    assert not (tmp_path / "d").exists()
 
 
 def test_demo_refuses_to_touch_a_folder_that_is_not_a_dataset(tmp_path):

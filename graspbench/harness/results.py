@@ -172,12 +172,15 @@ def paired(a: dict, b: dict, metric: str | None = None) -> dict:
     if a["splits"]["digest"] != b["splits"]["digest"]:
         raise DatasetError(f"{a['predictor']['name']} and {b['predictor']['name']}: different splits, not comparable")
     metric = metric or a["task"]["main_score"]
-    sa = {u["unit"]: unit_scores(u) for u in a["units"]}
-    sb = {u["unit"]: unit_scores(u) for u in b["units"]}
-    common = sorted(k for k in sa if sa[k] is not None and sb.get(k) is not None)
-    return corrected_ttest(
-        [sa[k][metric] for k in common], [sb[k][metric] for k in common], test_fraction=a["splits"]["test_fraction"]
-    )
+    sa, sb = _ok_units(a, metric), _ok_units(b, metric)
+    common = sorted(k for k in sa if k in sb)
+    return corrected_ttest([sa[k] for k in common], [sb[k] for k in common], test_fraction=a["splits"]["test_fraction"])
+
+
+def _ok_units(record: dict, metric: str) -> dict:
+    """``metric`` per unit id of the units that did not fail (the one metric: a page pairs many records)."""
+    values = unit_values(record, metric)
+    return {u["unit"]: v for u, v in zip(record["units"], values) if u["status"] == "ok"}
 
 
 def compare_table(records: list[dict], metric: str | None = None, alpha: float = 0.05) -> str:

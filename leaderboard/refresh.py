@@ -27,9 +27,15 @@ from graspbench.predictors.registry import available_predictors, make_predictor
 from leaderboard.signing import sign, signing_key
 
 SHIPPED_KINDS = ("baseline", "floor")
-# The tracks whose records are committed (tests/leaderboard/test_shipped_board.py holds every current
-# task of these to a record of every shipped baseline and floor). The others are refreshed by hand.
-SHIPPED_TRACKS = ("hierarchy",)
+# Tracks whose records are not committed yet, and why; tests/leaderboard/test_shipped_board.py holds
+# every current task of the others to a committed record of every shipped baseline and floor that may
+# read it.
+PENDING_TRACKS = {
+    "sensor-shift": "a record holds every unit's P(stable) through 8 sensors: 0.05-1.2 MB per record at full "
+    "precision (2.3 MB for one task's floors, AdaBoost and SVM), about 30 MB for the track, too much for the "
+    "repository until fold predictions are stored compactly; and the two-HMM's one repeat took 5-10 min per "
+    "task on sim-hierarchy-v3 here (objects track), about 1.5 h for the track's 9 tasks",
+}
 
 
 def shipped_predictors() -> list[str]:
@@ -117,9 +123,12 @@ def main(argv: list[str] | None = None) -> int:
         t
         for t in all_tasks().values()
         if not t.deprecated
-        and (not args.track or t.track in args.track)
+        and (t.track in args.track if args.track else t.track not in PENDING_TRACKS or args.task)
         and (not args.task or t.id in args.task or t.name in args.task)
     ]
+    if not args.track and not args.task:
+        for track, why in PENDING_TRACKS.items():
+            print(f"skipping the {track} track (--track {track} to refresh it): {why}")
     names = args.predictor or shipped_predictors()
     paths = refresh(args.leaderboard, tasks, names, jobs=args.jobs, max_repeats=args.max_repeats)
     print(f"{len(paths)} records under {args.leaderboard / 'records'}")

@@ -1,8 +1,9 @@
 """The leaderboard shipped as data: the records committed under ``leaderboard/records/`` verify
 (signature by a committed key, scores recomputed from the stored fold predictions, the task as
-defined today, the metric version), every task they cover has a record of every shipped baseline
-and floor that may read it, and the page built from them in a fresh clone shows each of them in
-headless Chromium. The records' total size is printed (``-s``) and bounded.
+defined today, the metric version), every current task has a record of every shipped baseline
+and floor that may read it (but those of the tracks ``leaderboard.refresh.PENDING_TRACKS`` names,
+with why), and the page built from them in a fresh clone shows each of them in headless Chromium.
+The records' total size is printed (``-s``) and bounded.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from graspbench.harness.evaluate import refuse_hidden
 from graspbench.harness.tasks import get_task
 from graspbench.predictors.registry import make_predictor
 from leaderboard.audit import record_files, verify_leaderboard
-from leaderboard.refresh import SHIPPED_TRACKS, shipped_predictors
+from leaderboard.refresh import PENDING_TRACKS, shipped_predictors
 from leaderboard.site import build_site, records_in
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -32,7 +33,7 @@ def _expected() -> dict[str, set[str]]:
     out = {}
     for name in all_tasks():
         task = get_task(name)
-        if task.deprecated or task.track not in SHIPPED_TRACKS:
+        if task.deprecated or task.track in PENDING_TRACKS:
             continue
         ok = set()
         for spec in shipped_predictors():
@@ -54,12 +55,19 @@ def test_the_committed_records_verify_and_are_small():
     assert size < SIZE_BUDGET, f"the committed records take {size / 1e6:.2f} MB, over {SIZE_BUDGET / 1e6:.0f} MB"
 
 
+def test_a_pending_track_is_a_current_track_and_says_why():
+    from graspbench.harness.tasks import all_tasks
+
+    tracks = {t.track for t in all_tasks().values() if not t.deprecated}
+    assert all(track in tracks and why for track, why in PENDING_TRACKS.items()), PENDING_TRACKS
+
+
 def test_every_shipped_task_has_every_baseline_and_floor():
     filed: dict[str, set[str]] = {}
     for record in records_in(BOARD / "records"):
         filed.setdefault(record["task"]["id"], set()).add(record["submission"]["spec"])
     expected = _expected()
-    assert expected, f"no current task in the shipped tracks {SHIPPED_TRACKS}"
+    assert expected, "no current task"
     missing = {task: sorted(names - filed.get(task, set())) for task, names in expected.items()}
     assert not any(missing.values()), f"records missing: { {t: m for t, m in missing.items() if m} }"
 
@@ -78,15 +86,21 @@ def test_the_shipped_board_renders_every_task_with_every_baseline_and_floor(tmp_
     driver = webdriver.Chrome(service=Service(DRIVER), options=options)
     try:
         driver.get(index.as_uri())
+        # Read in one script: a WebDriver round trip per cell costs more than the page's build.
+        tables = driver.execute_script(
+            """return [...document.querySelectorAll('table.board')].map(t => ({
+                heads: [...t.querySelectorAll('thead th')].map(th => th.title),
+                rows: [...t.querySelectorAll('tbody tr')].map(tr => [...tr.querySelectorAll('td')].map(
+                    td => [td.innerText, td.dataset.sort === undefined ? null : td.dataset.sort]))}))"""
+        )
         shown: dict[str, set[str]] = {}
-        for table in driver.find_elements("css selector", "table.board"):
-            heads = [th.get_attribute("title") for th in table.find_elements("css selector", "thead th")][1:-1]
-            for row in table.find_elements("css selector", "tbody tr"):
-                cells = row.find_elements("tag name", "td")
-                name = cells[0].text.split()[0]
-                for task, cell in zip(heads, cells[1:-1]):
-                    if cell.get_attribute("data-sort") != "-1":
-                        assert "[" in cell.text and "repeats" in cell.text, f"{task} {name}: {cell.text!r}"
+        for table in tables:
+            heads = table["heads"][1:-1]
+            for cells in table["rows"]:
+                name = cells[0][0].split()[0]
+                for task, (text, sort) in zip(heads, cells[1:-1]):
+                    if sort != "-1":
+                        assert "[" in text and "repeats" in text, f"{task} {name}: {text!r}"
                         shown.setdefault(task, set()).add(name)
         for task, names in _expected().items():
             cards = {make_predictor(n).card.name for n in names}

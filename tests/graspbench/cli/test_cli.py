@@ -99,7 +99,9 @@ def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
 
 
 def test_demo_names_an_unknown_baseline_before_it_records(tmp_path):
-    proc = graspbench("demo", "--rig", "synthetic", "--out", tmp_path / "d", "--predictor", EXAMPLE, "--baselines", "svn")
+    proc = graspbench(
+        "demo", "--rig", "synthetic", "--out", tmp_path / "d", "--predictor", EXAMPLE, "--baselines", "svn"
+    )
     assert proc.returncode != 0 and "--baselines: svn not among the shipped" in proc.stderr
     assert not (tmp_path / "d").exists()
 

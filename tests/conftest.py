@@ -18,7 +18,29 @@ def pytest_addoption(parser):
     parser.addoption("--slow", action="store_true", help="also run tests marked slow")
 
 
+# The longest modules first (seconds measured on the 2-core box, 2026-12-15): `--dist loadscope` hands
+# out modules in collection order, so a long one collected last would run alone at the end.
+LONGEST_FIRST = (
+    "tests/leaderboard/test_submit.py",  # 146
+    "tests/baselines/test_on_the_rig.py",  # 143
+    "tests/leaderboard/test_cheats.py",  # 134
+    "tests/graspbench/cli/test_cli.py",  # 120
+    "tests/graspbench/harness/test_harness.py",  # 90
+    "tests/recorders/test_terminal_keyboard.py",  # 87
+    "tests/recorders/test_session_faults.py",  # 77
+    "tests/leaderboard/test_site_in_a_browser.py",  # 68
+    "tests/recorders/test_recorder.py",  # 67
+    "tests/experiments/test_reproduce_findings.py",  # 60
+    "tests/test_docs_commands.py",  # 57
+    "tests/baselines/test_known_answers.py",  # 53
+    "tests/recorders/test_teleop_session.py",  # 50
+)
+
+
 def pytest_collection_modifyitems(config, items):
+    rank = {path: i for i, path in enumerate(LONGEST_FIRST)}
+    root = Path(config.rootpath)
+    items.sort(key=lambda item: rank.get(Path(item.fspath).relative_to(root).as_posix(), len(rank)))  # stable
     if config.getoption("--slow"):
         return
     skip = pytest.mark.skip(reason="slow; run with ./dev test --slow")

@@ -56,21 +56,9 @@ def test_predictors_lists_without_crashing():
 
 def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
     out = tmp_path / "demo"
-    first = graspbench(
-        "demo",
-        "--rig",
-        "synthetic",
-        "--out",
-        out,
-        "--episodes",
-        30,
-        "--predictor",
-        EXAMPLE,
-        "--repeats",
-        1,
-        "--baselines",
-        "adaboost,floor-majority",  # every shipped one costs 3 minutes here; one of each kind shows the path
-    )
+    demo = ("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE, "--repeats", 1)
+    # every shipped baseline and floor costs 3 minutes here; one of each kind shows the path
+    first = graspbench(*demo, "--baselines", "adaboost,floor-majority")
     assert first.returncode == 0, first.stderr[-2000:]
     assert "[4/4] graspbench/demo-demo-v1: 1 x 5 outer x 3 inner folds on 30 episodes" in first.stdout
     assert "example-total-pressure" in first.stdout and "adaboost" in first.stdout
@@ -81,20 +69,7 @@ def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
     assert (results / "figures" / "demo-demo-roc.png").exists()
     index = results / "site" / "index.html"
     assert f"leaderboard: open {index.resolve().as_uri()}" in first.stdout and "adaboost 1.0" in index.read_text()
-    second = graspbench(
-        "demo",
-        "--rig",
-        "synthetic",
-        "--out",
-        out,
-        "--episodes",
-        30,
-        "--predictor",
-        EXAMPLE,
-        "--no-baselines",
-        "--repeats",
-        1,
-    )
+    second = graspbench(*demo, "--no-baselines")
     assert second.returncode == 0 and "reusing the dataset" in second.stdout
 
 

@@ -76,14 +76,15 @@ def run(args) -> int:
     from graspbench.data.validate import validate
     from graspbench.errors import DatasetError, RegistryError
     from graspbench.predictors.checks import check_predictor
-    from graspbench.predictors.registry import available_predictors, resolve_predictor
+    from graspbench.predictors.registry import resolve_predictor
+    from leaderboard.refresh import shipped_predictors
 
     if args.episodes < 30:
         raise DatasetError(f"--episodes {args.episodes}: the demo's 5 x 3-fold cross-validation needs at least 30")
     cls = resolve_predictor(args.predictor)  # fail before recording anything
     # The baselines and the floors every score is read against (the single-modality probes are for
     # `python -m experiments.task_measures`).
-    shipped = [n for n in available_predictors() if resolve_predictor(n).card.kind in ("baseline", "floor")]
+    shipped = shipped_predictors()
     if args.baselines is not None:
         wanted = [n for n in args.baselines.split(",") if n]
         unknown = [n for n in wanted if n not in shipped]

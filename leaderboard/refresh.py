@@ -8,9 +8,11 @@ task allows is scored on the task's stored splits at the repeats its card budget
 repeat without a budget), in process by :func:`graspbench.harness.evaluate.evaluate`: these are
 the package's own predictors, and the sandbox gives them the very same fold predictions
 (``tests/leaderboard/test_cheats.py`` holds it to that). Each record is signed with the
-maintainers' key and filed compactly (gzipped JSON) as
-``<leaderboard>/records/<task>/<name>-<version>.json.gz``; a record already filed for the same
-task, predictor version, dataset fingerprint and repeats is kept. The datasets are the tasks'
+maintainers' key and filed compactly as ``<leaderboard>/records/<task>/<name>-<version>.json.gz``:
+P(stable) on a 1/32768 grid with the scores recomputed from it
+(:func:`graspbench.harness.results.on_grid`), the arrays packed, gzipped. A record already filed
+for the same task, predictor version, dataset fingerprint and repeats is kept (moved onto the grid
+and signed again if it was filed at full precision). The datasets are the tasks'
 catalogue copies (``graspbench download NAME --regenerate`` first).
 """
 
@@ -21,7 +23,7 @@ import time
 from pathlib import Path
 
 from graspbench.harness.evaluate import evaluate, refuse_hidden
-from graspbench.harness.results import load, main_score, save
+from graspbench.harness.results import load, main_score, on_grid, save
 from graspbench.harness.tasks import all_tasks, resolve_data
 from graspbench.predictors.registry import available_predictors, make_predictor
 from leaderboard.signing import sign, signing_key
@@ -69,6 +71,9 @@ def refresh(
                     and old["task"]["id"] == task.id
                     and (repeats is None or old["splits"]["repeats"] == repeats)
                 ):
+                    unsigned = {k: v for k, v in old.items() if k != "verification"}
+                    if on_grid(unsigned)["units"] != unsigned["units"]:  # filed before the grid: same units, re-filed
+                        save(sign(on_grid(unsigned), key), path)
                     written.append(path)
                     continue
             start = time.perf_counter()
@@ -81,6 +86,7 @@ def refresh(
                     "tool": "none needed: a predictor shipped with graspbench, scored in process by graspbench evaluate"
                 },
             }
+            record = on_grid(record)
             save(sign(record, key), path)
             written.append(path)
             if progress:

@@ -13,6 +13,7 @@ training size (``tag``).
 
 from __future__ import annotations
 
+import base64
 import gzip
 import json
 from collections import defaultdict
@@ -35,6 +36,10 @@ FORMATS = ("graspbench/result-v1", FORMAT)  # v1 records read as metric version 
 #   2: the record's metric names, 95 % t-interval with Nadeau and Bengio's corrected variance over
 #      the units (J - 1 degrees of freedom), the standard deviation over repeats beside it
 METRIC_VERSION = 2
+# A shipped record's P(stable) lies on this grid (:func:`on_grid`): 3.1e-5 apart, 0.5 and every k / 2**15 exact
+# in binary, two bytes a value packed.
+P_GRID = 2**15
+PACKED = "graspbench/packed-arrays-v1"
 
 
 def unit_scores(unit: dict, variant: str | None = None) -> dict[str, float] | None:
@@ -139,13 +144,86 @@ def main_score(record: dict, tag: str | None = None) -> dict:
     return s[tag if tag is not None else next(iter(s))][record["task"]["main_score"]]
 
 
+def on_grid(record: dict) -> dict:
+    """``record`` with every P(stable) rounded to the nearest multiple of 1/:data:`P_GRID` and its
+    summaries recomputed from the rounded values (what the shipped leaderboard files: a score the
+    record states is always the score of the predictions it stores)."""
+    units = []
+    for u in record["units"]:
+        if u["status"] == "ok":
+            u = {**u, "p": _rounded(u["p"])}
+            if "variants" in u:
+                u["variants"] = {k: {**v, "p": _rounded(v["p"])} for k, v in u["variants"].items()}
+        units.append(u)
+    return rescore({**record, "units": units})
+
+
+def _rounded(p: list) -> list:
+    return (np.rint(np.asarray(p, float) * P_GRID) / P_GRID).tolist()
+
+
+def _pack(values: list, how: str):
+    """One array in the packed form when it packs without loss, else as it was. Written by hand:
+    a few lines over numpy and base64, where a columnar format would split a record in files."""
+    a = np.asarray(values)
+    if how == "p":
+        if a.dtype.kind != "f" or not np.all(np.isfinite(a)):
+            return values
+        k = np.rint(a * P_GRID)
+        if not np.array_equal(k / P_GRID, a):
+            return values  # off the grid: kept exact
+        kind, data = "u16", k.astype("<u2")
+    elif how == "index" and a.size and a.dtype.kind in "iu" and a[0] >= 0 and np.all(np.diff(a) > 0):
+        mask = np.zeros(int(a[-1]) + 1, bool)
+        mask[a] = True
+        kind, data = "mask", np.packbits(mask)  # a test fold's sorted episodes: a bit per dataset episode
+    elif a.size and a.dtype.kind in "iu" and np.isin(a, (0, 1)).all():
+        kind, data = "bits", np.packbits(a.astype(bool))
+    elif a.dtype.kind in "iu" and (not a.size or (a.min() >= -(2**31) and a.max() < 2**31)):
+        kind, data = "i32", a.astype("<i4")
+    else:
+        return values
+    return {"packed": kind, "n": int(a.size), "data": base64.b64encode(data.tobytes()).decode()}
+
+
+def _unpack(value):
+    if not (isinstance(value, dict) and "packed" in value):
+        return value
+    raw, n = base64.b64decode(value["data"]), value["n"]
+    if value["packed"] == "u16":
+        return (np.frombuffer(raw, "<u2").astype(float) / P_GRID).tolist()
+    if value["packed"] == "mask":
+        return np.flatnonzero(np.unpackbits(np.frombuffer(raw, np.uint8))).astype(int).tolist()
+    if value["packed"] == "bits":
+        return np.unpackbits(np.frombuffer(raw, np.uint8))[:n].astype(int).tolist()
+    return np.frombuffer(raw, "<i4").astype(int).tolist()
+
+
+def _map_arrays(record: dict, fn) -> dict:
+    """``record`` with ``fn(values, how)`` applied to every unit's per-episode arrays."""
+
+    def one(d: dict) -> dict:
+        d = dict(d)
+        for key, how in (("episode_index", "index"), ("y", "class"), ("pred", "class"), ("p", "p")):
+            if key in d:
+                d[key] = fn(d[key], how)
+        if "variants" in d:
+            d["variants"] = {k: one(v) for k, v in d["variants"].items()}
+        return d
+
+    return {**record, "units": [one(u) for u in record["units"]]}
+
+
 def save(record: dict, path: str | Path) -> Path:
-    """Write a record as JSON; a ``.json.gz`` path is compact (no indentation, gzip: what the
-    shipped leaderboard stores), read back identically by :func:`load`."""
+    """Write a record as JSON; a ``.json.gz`` path is compact (what the shipped leaderboard stores):
+    no indentation, gzip, and every unit's arrays packed where that loses nothing — labels and
+    classes as bits, a fold's sorted episode indices as a bit mask (else int32), P(stable) on the
+    :data:`P_GRID` grid as uint16 (:func:`on_grid` puts it there). :func:`load` reads either back identically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.name.endswith(".gz"):
-        blob = gzip.compress(json.dumps(record, separators=(",", ":"), allow_nan=True).encode(), mtime=0)
+        packed = {**_map_arrays(record, _pack), "arrays": PACKED}
+        blob = gzip.compress(json.dumps(packed, separators=(",", ":"), allow_nan=True).encode(), mtime=0)
         tmp = path.with_name(path.name + ".tmp")
         tmp.write_bytes(blob)
         tmp.replace(path)
@@ -164,6 +242,11 @@ def load(path: str | Path) -> dict:
         raise DatasetError(f"{path}: unreadable result record ({exc})") from None
     if not isinstance(record, dict) or record.get("format") not in FORMATS:
         raise DatasetError(f"{path}: not a graspbench result record (format {FORMAT!r} expected)")
+    arrays = record.pop("arrays", None)
+    if arrays is not None:
+        if arrays != PACKED:
+            raise DatasetError(f"{path}: arrays packed as {arrays!r}, which this graspbench does not read")
+        record = _map_arrays(record, lambda v, how: _unpack(v))
     return record
 
 

@@ -1,5 +1,6 @@
 """The evaluation harness end to end on a dataset written by lerobot: leakage, failures, resume, backends."""
 
+import gzip
 import json
 import os
 
@@ -141,6 +142,35 @@ def test_a_record_rescores_from_its_stored_predictions_alone(ds, tmp_path):
     assert prov["packages"]["graspbench"] and prov["machine"]["cpus"] and prov["date"]
     assert record["dataset"]["fingerprint"] and record["task"]["id"] == task.id
     assert all(u["params"]["C"] in Pressure.param_grid["C"] for u in record["units"])
+
+
+def test_a_compact_record_reads_back_exactly_and_its_scores_are_those_of_what_it_stores(ds, tmp_path):
+    from graspbench.errors import DatasetError
+    from graspbench.harness.results import P_GRID, on_grid, save
+
+    task = task_for("rdcv")
+    record = evaluate(Pressure(), task, ds)
+    record["units"][0]["episode_index"] = record["units"][0]["episode_index"][::-1]  # unsorted: kept as int32
+    same = lambda a, b: json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)  # noqa: E731 - NaN-aware (summaries)
+    save(record, tmp_path / "full.json.gz")  # off the grid: every P(stable) kept exact
+    assert same(load_record(tmp_path / "full.json.gz"), record)
+    gridded = on_grid(record)
+    p = np.concatenate([u["p"] for u in gridded["units"][2:]])
+    assert np.array_equal(np.rint(p * P_GRID) / P_GRID, p) and not np.array_equal(
+        p, np.concatenate([u["p"] for u in record["units"][2:]])
+    )
+    assert np.abs(p - np.concatenate([u["p"] for u in record["units"][2:]])).max() <= 0.5 / P_GRID
+    assert same(rescore(gridded)["summary"], gridded["summary"])  # the scores follow from the stored values
+    save(gridded, tmp_path / "grid.json.gz")
+    assert same(load_record(tmp_path / "grid.json.gz"), gridded)
+    assert (tmp_path / "grid.json.gz").stat().st_size < (tmp_path / "full.json.gz").stat().st_size
+    packed = json.loads(gzip.decompress((tmp_path / "grid.json.gz").read_bytes()))
+    assert packed["arrays"] == "graspbench/packed-arrays-v1" and packed["units"][2]["p"]["packed"] == "u16"
+    assert [packed["units"][i]["episode_index"]["packed"] for i in (0, 2)] == ["i32", "mask"]
+    packed["arrays"] = "graspbench/packed-arrays-v9"
+    (tmp_path / "future.json.gz").write_bytes(gzip.compress(json.dumps(packed).encode()))
+    with pytest.raises(DatasetError, match="future.json.gz: arrays packed as 'graspbench/packed-arrays-v9'"):
+        load_record(tmp_path / "future.json.gz")
 
 
 @pytest.mark.parametrize("cls", ["svm", "klr"])

@@ -2,7 +2,8 @@
 
 Frames of the current episode are buffered until :meth:`GraspDatasetWriter.save_episode`, because
 the per-episode fields (the outcome label above all) are stored as columns of every frame and are
-known only once the trial is over.
+known only once the trial is over. A recording written from its checkpoints saves its episodes
+inside :meth:`GraspDatasetWriter.batched`: the same files, byte for byte, at a fraction of the cost.
 
 Examples
 --------
@@ -29,6 +30,7 @@ import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -36,6 +38,9 @@ from graspbench.data import schema
 from graspbench.data.hand import HandDescription
 from graspbench.data.value_checks import check_episode_value, check_reading
 from graspbench.errors import SchemaError
+
+if TYPE_CHECKING:
+    import pyarrow as pa
 
 log = logging.getLogger(__name__)
 
@@ -178,6 +183,54 @@ class GraspDatasetWriter:
         self._frames = []
         return self._dataset.meta.total_episodes - 1
 
+    @contextmanager
+    def batched(self):
+        """Save many episodes at once, for a dataset nobody reads before :meth:`finalize` (a recording
+        written from its checkpoints, whose interrupted write is started again from them).
+
+        The files are those :meth:`save_episode` writes alone, byte for byte (the tests compare
+        the fingerprints); three costs of lerobot 0.4.4's ``save_episode`` go, through its own
+        module's names, for the block only: its per-episode statistics are computed by
+        :func:`graspbench.data.episode_stats.episode_stats` (the same numbers, vectorised); the
+        episode's Arrow table, which lerobot builds with ``datasets.Dataset.from_dict`` (encoding
+        every value in Python and fingerprinting a table it never caches) only to write it, is
+        built by :func:`arrow_table` (the same table, schema and metadata included); and
+        ``meta/info.json`` and ``meta/stats.json``, which lerobot rewrites whole after every episode,
+        are written once, on leaving the block. Sequential within a process, like every write here.
+        """
+        import datasets
+        import lerobot.datasets.lerobot_dataset as module
+
+        from graspbench.data.episode_stats import episode_stats
+
+        if self._dataset.meta.image_keys or self._dataset.meta.video_keys:
+            raise SchemaError("batched(): a dataset with images or videos is saved episode by episode")
+        original_from_dict = vars(datasets.Dataset)["from_dict"]
+
+        def from_dict(cls, mapping, features=None, info=None, split=None):
+            if features is None or info is not None:
+                return original_from_dict.__func__(cls, mapping, features=features, info=info, split=split)
+            return _EpisodeTable(arrow_table(mapping, features))
+
+        patched = {
+            (module, "compute_episode_stats"): episode_stats,
+            (module, "write_info"): lambda info, root: None,
+            (module, "write_stats"): lambda stats, root: None,
+            (datasets.Dataset, "from_dict"): classmethod(from_dict),
+        }
+        originals = {(owner, name): vars(owner)[name] for owner, name in patched}
+        for (owner, name), value in patched.items():
+            setattr(owner, name, value)
+        try:
+            yield self
+        finally:
+            for (owner, name), value in originals.items():
+                setattr(owner, name, value)
+            meta = self._dataset.meta
+            module.write_info(meta.info, meta.root)
+            if meta.stats is not None:
+                module.write_stats(meta.stats, meta.root)
+
     def discard_episode(self) -> None:
         """Drop the buffered frames (for example after a failed trial that should not be kept)."""
         self._frames = []
@@ -201,6 +254,45 @@ class GraspDatasetWriter:
         if self._frames:
             log.warning("discarding %d buffered frames of an unsaved episode", len(self._frames))
         self.finalize()
+
+
+def arrow_table(mapping: dict, features) -> pa.Table:
+    """The Arrow table ``datasets.Dataset.from_dict(mapping, features=features)`` holds, for
+    numeric, string and fixed-length list features, built column by column from numpy."""
+    import pyarrow as pa
+
+    schema = features.arrow_schema
+    columns = []
+    for spec in schema:
+        kind = spec.type
+        if pa.types.is_fixed_size_list(kind) and not pa.types.is_nested(kind.value_type):
+            values = np.asarray(mapping[spec.name], dtype=kind.value_type.to_pandas_dtype())
+            columns.append(pa.FixedSizeListArray.from_arrays(pa.array(values.reshape(-1)), kind.list_size))
+        elif pa.types.is_string(kind):
+            columns.append(pa.array([str(v) for v in mapping[spec.name]], type=kind))
+        elif pa.types.is_integer(kind) or pa.types.is_floating(kind) or pa.types.is_boolean(kind):
+            values = np.asarray(mapping[spec.name], dtype=kind.to_pandas_dtype())
+            columns.append(pa.array(values.reshape(len(values))))  # lerobot keeps scalars as (1,) arrays
+        else:
+            raise SchemaError(f"field {spec.name}: Arrow type {kind} is not written by the batched writer")
+    return pa.Table.from_arrays(columns, schema=schema)
+
+
+class _EpisodeTable:
+    """What lerobot 0.4.4's ``_save_episode_data`` reads of the ``datasets.Dataset`` it builds: its
+    length and, through ``with_format("arrow")[:]``, its Arrow table."""
+
+    def __init__(self, table):
+        self.table = table
+
+    def __len__(self) -> int:
+        return self.table.num_rows
+
+    def with_format(self, kind: str) -> _EpisodeTable:
+        return self
+
+    def __getitem__(self, key):
+        return self.table
 
 
 @contextmanager

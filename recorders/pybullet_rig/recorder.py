@@ -16,6 +16,7 @@ Trials run in this process (``--workers 1``), in a local process pool, or on a D
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 import logging
@@ -474,8 +475,18 @@ def _inline(recipe, request, config, index, trials):
 
 
 def _write(
-    out: Path, kept: list[int], trials: Path, recipe: Recipe, request: RecordRequest, config: PyBulletRigConfig
+    out: Path,
+    kept: list[int],
+    trials: Path,
+    recipe: Recipe,
+    request: RecordRequest,
+    config: PyBulletRigConfig,
+    *,
+    batched: bool = True,
 ) -> Path:
+    """The checkpointed trials ``kept`` as the dataset ``out``, through a ``.writing`` folder renamed
+    when complete. ``batched=False`` saves episode by episode as lerobot alone would (the same
+    bytes, slower: kept for the tests and the benchmark that compare the two)."""
     tmp = out.with_name(out.name + ".writing")
     shutil.rmtree(tmp, ignore_errors=True)  # a write cut short: the checkpoints are still there
     from tqdm import tqdm
@@ -505,17 +516,20 @@ def _write(
         contacts.write_sensor(tmp, recipe.settings.tactile.to_params())
         without_contacts = 0
         poses = {}
-        for episode, index in enumerate(tqdm(kept, desc="writing episodes", unit="ep", disable=not request.progress)):
-            frames, meta, extra = load_trial(trials / f"{index:07d}.npz")
-            if extra["lift_poses"]:
-                poses[episode] = extra["lift_poses"]
-            for frame in frames:
-                writer.add_frame(**frame)
-            writer.save_episode(meta)
-            if extra["felt"]:
-                contacts.write_episode(tmp, episode, extra["felt"])
-            else:  # a checkpoint of a graspbench from before contacts were kept (a resumed recording)
-                without_contacts += 1
+        with writer.batched() if batched else contextlib.nullcontext():
+            for episode, index in enumerate(
+                tqdm(kept, desc="writing episodes", unit="ep", disable=not request.progress)
+            ):
+                frames, meta, extra = load_trial(trials / f"{index:07d}.npz")
+                if extra["lift_poses"]:
+                    poses[episode] = extra["lift_poses"]
+                for frame in frames:
+                    writer.add_frame(**frame)
+                writer.save_episode(meta)
+                if extra["felt"]:
+                    contacts.write_episode(tmp, episode, extra["felt"])
+                else:  # a checkpoint of a graspbench from before contacts were kept (a resumed recording)
+                    without_contacts += 1
     if poses:
         lift_poses.write(tmp, poses)
     if without_contacts:

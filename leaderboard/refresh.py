@@ -74,6 +74,8 @@ def refresh(
                     unsigned = {k: v for k, v in old.items() if k != "verification"}
                     if on_grid(unsigned)["units"] != unsigned["units"]:  # filed before the grid: same units, re-filed
                         save(sign(on_grid(unsigned), key), path)
+                    else:
+                        save(old, path)  # the packed form of the same signed record (the same bytes if it was)
                     written.append(path)
                     continue
             start = time.perf_counter()

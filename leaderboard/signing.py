@@ -217,8 +217,12 @@ def verify_record(
         problem = _signature_problem(block, keys)
         if problem:
             problems.append(problem)
-    if part_digest(rescore(record)["summary"]) != part_digest(record["summary"]):
+    again = rescore(record)
+    if part_digest(again["summary"]) != part_digest(record["summary"]):
         problems.append("summary does not follow from the stored predictions (with the record's metric version)")
+    if part_digest(again["variant_summary"]) != part_digest(record.get("variant_summary") or {}):
+        # not a signed part (records signed before it was checked stay valid); its units are
+        problems.append("variant_summary does not follow from the stored predictions (a test-time variant's scores)")
     task_id = record["task"]["id"]
     if tasks is not None:
         current = tasks.get(task_id)

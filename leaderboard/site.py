@@ -9,7 +9,8 @@ best entry over the best floor, ``*`` where an entry differs from the best signi
 harness's corrected resampled t-test on the same splits), the
 modalities the predictor reads and a link to its card. Every header sorts its table (a few lines
 of inline script). Each (predictor, task) has a page with its card, every metric, the chosen
-hyperparameters, failed folds, provenance, what the sandbox isolated, and its ROC curve, P(stable)
+hyperparameters, the main score under each test-time variant (the sensor-shift track's sensors),
+failed folds, provenance, what the sandbox isolated, and its ROC curve, P(stable)
 distributions and reliability diagram (:mod:`graspbench.harness.plots`). Nothing is fetched from the
 internet and nothing needs a server: the files open from disk. Scores are read from the records'
 summaries; the site computes none (the significance marks are the records' own paired test).
@@ -196,6 +197,21 @@ def _entry_page(record: dict, out: Path, *, figures: bool = True) -> str:
         f"<td>[{s['low']:.4f}, {s['high']:.4f}]</td><td>{s['n']}</td></tr>"
         for m, s in summary.items()
     )
+    main = record["task"]["main_score"]
+    variant_rows = "".join(
+        f"<tr><td class=name>{html.escape(v)}</td><td>{s[main]['mean']:.4f}</td>"
+        f"<td>[{s[main]['low']:.4f}, {s[main]['high']:.4f}]</td></tr>"
+        for v, tagged in sorted(record.get("variant_summary", {}).items())
+        for s in [next(iter(tagged.values()))]
+        if main in s
+    )
+    variants = (
+        f"<h2>Under each test-time variant</h2><p><small>{html.escape(main)} of the same fitted models, the held-out "
+        f"grasps changed at test time (the sensor-shift track: each preset sensor)</small></p><table><tr>"
+        f"<th class=name>variant</th><th>mean</th><th>95% interval</th></tr>{variant_rows}</table>"
+        if variant_rows
+        else ""
+    )
     params = defaultdict(int)
     for u in record["units"]:
         if u["status"] == "ok":
@@ -219,7 +235,7 @@ def _entry_page(record: dict, out: Path, *, figures: bool = True) -> str:
         f"{record['splits']['repeats']} repeats; {len(record['failed'])} failed folds</p>"
         f"<h2>Figures</h2>{imgs}"
         f"<h2>Scores</h2><table><tr><th class=name>metric</th><th>mean</th><th>std</th><th>95% interval</th>"
-        f"<th>n</th></tr>{metric_rows}</table>"
+        f"<th>n</th></tr>{metric_rows}</table>{variants}"
         f"<h2>Card</h2><table>{card_rows}</table>"
         f"<h2>Chosen hyperparameters</h2><table><tr><th class=name>params</th><th>folds</th></tr>{param_rows}</table>"
         f"<h2>Provenance</h2><pre>{html.escape(json.dumps(provenance_block, indent=1))}</pre>"

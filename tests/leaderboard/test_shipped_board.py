@@ -1,75 +1,20 @@
-"""The leaderboard shipped as data: the records committed under ``leaderboard/records/`` verify
-(signature by a committed key, scores recomputed from the stored fold predictions, the task as
-defined today, the metric version), every current task has a record of every shipped baseline
-and floor that may read it (but those of the tracks ``leaderboard.refresh.PENDING_TRACKS`` names,
-with why), and the page built from them in a fresh clone shows each of them in headless Chromium.
-The records' total size is printed (``-s``) and bounded.
+"""The leaderboard shipped as data, rendered: the page built from the committed records in a fresh
+clone shows every current task with every shipped baseline and floor that may read it (those of
+``leaderboard.refresh.PENDING_TRACKS`` aside), checked in headless Chromium. The records
+themselves: test_shipped_records.py.
 """
 
 from __future__ import annotations
 
 import shutil
-from pathlib import Path
 
 import pytest
 
-from graspbench.harness.evaluate import refuse_hidden
-from graspbench.harness.tasks import get_task
 from graspbench.predictors.registry import make_predictor
-from leaderboard.audit import record_files, verify_leaderboard
-from leaderboard.refresh import PENDING_TRACKS, shipped_predictors
-from leaderboard.site import build_site, records_in
+from leaderboard.site import _entry_file, build_site, records_in
+from tests.leaderboard.test_shipped_records import BOARD, _expected
 
-ROOT = Path(__file__).resolve().parents[2]
-BOARD = ROOT / "leaderboard"
 CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
-SIZE_BUDGET = 8_000_000  # bytes: the folder must stay small enough to live in the repository
-
-
-def _expected() -> dict[str, set[str]]:
-    """Per shipped task id, the shipped predictors that may read it (the ones refresh files)."""
-    from graspbench.harness.tasks import all_tasks
-
-    out = {}
-    for name in all_tasks():
-        task = get_task(name)
-        if task.deprecated or task.track in PENDING_TRACKS:
-            continue
-        ok = set()
-        for spec in shipped_predictors():
-            try:
-                refuse_hidden(make_predictor(spec), task)
-            except Exception:  # noqa: BLE001 - it reads what the task hides: refresh files nothing
-                continue
-            ok.add(spec)
-        out[task.id] = ok
-    return out
-
-
-def test_the_committed_records_verify_and_are_small():
-    problems, checked = verify_leaderboard(BOARD, report=True)
-    assert checked["records"] > 0, "no record is shipped under leaderboard/records/"
-    assert problems == [], "\n".join(problems)
-    size = sum(p.stat().st_size for p in record_files(BOARD))
-    print(f"\n{checked['records']} committed records, {size / 1e6:.2f} MB in leaderboard/records/")
-    assert size < SIZE_BUDGET, f"the committed records take {size / 1e6:.2f} MB, over {SIZE_BUDGET / 1e6:.0f} MB"
-
-
-def test_a_pending_track_is_a_current_track_and_says_why():
-    from graspbench.harness.tasks import all_tasks
-
-    tracks = {t.track for t in all_tasks().values() if not t.deprecated}
-    assert all(track in tracks and why for track, why in PENDING_TRACKS.items()), PENDING_TRACKS
-
-
-def test_every_shipped_task_has_every_baseline_and_floor():
-    filed: dict[str, set[str]] = {}
-    for record in records_in(BOARD / "records"):
-        filed.setdefault(record["task"]["id"], set()).add(record["submission"]["spec"])
-    expected = _expected()
-    assert expected, "no current task"
-    missing = {task: sorted(names - filed.get(task, set())) for task, names in expected.items()}
-    assert not any(missing.values()), f"records missing: { {t: m for t, m in missing.items() if m} }"
 
 
 @pytest.mark.skipif(not (CHROMIUM and DRIVER), reason="needs chromium and chromedriver (./dev installs them)")
@@ -107,5 +52,15 @@ def test_the_shipped_board_renders_every_task_with_every_baseline_and_floor(tmp_
             assert cards <= shown.get(task, set()), f"{task}: the page lacks {sorted(cards - shown.get(task, set()))}"
         floors = driver.find_elements("css selector", "tr.floor")
         assert floors, "the floors are reference rows of the page"
+        shifted = next(
+            r for r in records if r["task"]["name"] == "sim-sensor-shift-soft" and r["predictor"]["name"] == "svm"
+        )
+        driver.get((index.parent / _entry_file(shifted)).as_uri())
+        rows = driver.execute_script(
+            """const h = [...document.querySelectorAll('h2')].find(h => h.innerText.startsWith('Under each'));
+            return h ? [...h.nextElementSibling.nextElementSibling.querySelectorAll('tr')].slice(1).map(
+                tr => tr.innerText) : []"""
+        )
+        assert len(rows) == 7 and all(r.startswith("sensor_") for r in rows), rows  # the 7 shifted sensors
     finally:
         driver.quit()

@@ -1,0 +1,93 @@
+"""The leaderboard shipped as data: the records committed under ``leaderboard/records/`` verify
+(signature by a committed key, scores and every test-time variant's scores recomputed from the
+stored fold predictions, the task as defined today, the metric version), are stored compactly,
+and every current task has a record of every shipped baseline and floor that may read it (but
+those of the tracks ``leaderboard.refresh.PENDING_TRACKS`` names, with why). The records' total
+size is printed (``-s``) and bounded. The page built from them: test_shipped_board.py.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from graspbench.harness.evaluate import refuse_hidden
+from graspbench.harness.tasks import get_task
+from graspbench.predictors.registry import make_predictor
+from leaderboard.audit import record_files, verify_leaderboard
+from leaderboard.refresh import PENDING_TRACKS, shipped_predictors
+from leaderboard.site import records_in
+
+ROOT = Path(__file__).resolve().parents[2]
+BOARD = ROOT / "leaderboard"
+SIZE_BUDGET = 10_000_000  # bytes: the folder must stay small enough to live in the repository
+
+
+def _expected() -> dict[str, set[str]]:
+    """Per shipped task id, the shipped predictors that may read it (the ones refresh files)."""
+    from graspbench.harness.tasks import all_tasks
+
+    out = {}
+    for name in all_tasks():
+        task = get_task(name)
+        if task.deprecated or task.track in PENDING_TRACKS:
+            continue
+        ok = set()
+        for spec in shipped_predictors():
+            try:
+                refuse_hidden(make_predictor(spec), task)
+            except Exception:  # noqa: BLE001 - it reads what the task hides: refresh files nothing
+                continue
+            ok.add(spec)
+        out[task.id] = ok
+    return out
+
+
+def test_the_committed_records_verify_and_are_small():
+    problems, checked = verify_leaderboard(BOARD, report=True)
+    assert checked["records"] > 0, "no record is shipped under leaderboard/records/"
+    assert problems == [], "\n".join(problems)
+    size = sum(p.stat().st_size for p in record_files(BOARD))
+    print(f"\n{checked['records']} committed records, {size / 1e6:.2f} MB in leaderboard/records/")
+    assert size < SIZE_BUDGET, f"the committed records take {size / 1e6:.2f} MB, over {SIZE_BUDGET / 1e6:.0f} MB"
+
+
+def test_the_committed_records_store_their_predictions_compactly():
+    """Filed by refresh: P(stable) on the grid (the scores recomputed from it), the arrays packed."""
+    import gzip
+    import json
+
+    from graspbench.harness.results import PACKED, load, on_grid
+
+    for path in record_files(BOARD):
+        assert json.loads(gzip.decompress(path.read_bytes()))["arrays"] == PACKED, path
+        record = load(path)
+        assert on_grid(record)["units"] == record["units"], f"{path}: P(stable) off the grid"
+
+
+def test_a_pending_track_is_a_current_track_and_says_why():
+    from graspbench.harness.tasks import all_tasks
+
+    tracks = {t.track for t in all_tasks().values() if not t.deprecated}
+    assert all(track in tracks and why for track, why in PENDING_TRACKS.items()), PENDING_TRACKS
+
+
+def test_every_shipped_task_has_every_baseline_and_floor():
+    filed: dict[str, set[str]] = {}
+    for record in records_in(BOARD / "records"):
+        filed.setdefault(record["task"]["id"], set()).add(record["submission"]["spec"])
+    expected = _expected()
+    assert expected, "no current task"
+    missing = {task: sorted(names - filed.get(task, set())) for task, names in expected.items()}
+    assert not any(missing.values()), f"records missing: { {t: m for t, m in missing.items() if m} }"
+
+
+def test_a_changed_variant_score_is_caught():
+    from graspbench.harness.results import load
+    from leaderboard.signing import trusted_keys, verify_record
+
+    (path,) = [p for p in record_files(BOARD) if "sensor-shift-soft" in str(p) and "floor-majority" in p.name]
+    record = load(path)
+    assert verify_record(record, keys=trusted_keys(BOARD)) == []
+    record["variant_summary"]["sensor_dead"][""]["balanced_accuracy"]["mean"] += 0.1
+    problems = verify_record(record, keys=trusted_keys(BOARD))
+    assert problems == ["variant_summary does not follow from the stored predictions (a test-time variant's scores)"]

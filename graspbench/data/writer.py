@@ -218,6 +218,10 @@ class GraspDatasetWriter:
             (module, "write_stats"): lambda stats, root: None,
             (datasets.Dataset, "from_dict"): classmethod(from_dict),
         }
+        if any(name not in vars(owner) for owner, name in patched):  # another lerobot: its own path, slower
+            log.info("batched(): this lerobot's writer lacks a name the batch replaces; saving episode by episode")
+            yield self
+            return
         originals = {(owner, name): vars(owner)[name] for owner, name in patched}
         for (owner, name), value in patched.items():
             setattr(owner, name, value)

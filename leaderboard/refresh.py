@@ -23,21 +23,30 @@ import time
 from pathlib import Path
 
 from graspbench.harness.evaluate import evaluate, refuse_hidden
-from graspbench.harness.results import load, main_score, on_grid, save
+from graspbench.harness.results import is_on_grid, load, main_score, on_grid, save
 from graspbench.harness.tasks import all_tasks, resolve_data
 from graspbench.predictors.registry import available_predictors, make_predictor
 from leaderboard.signing import sign, signing_key
 
 SHIPPED_KINDS = ("baseline", "floor")
-# Tracks whose records are not committed yet, and why; tests/leaderboard/test_shipped_board.py holds
-# every current task of the others to a committed record of every shipped baseline and floor that may
-# read it.
-PENDING_TRACKS = {
-    "sensor-shift": "a record holds every unit's P(stable) through 8 sensors: 0.05-1.2 MB per record at full "
-    "precision (2.3 MB for one task's floors, AdaBoost and SVM), about 30 MB for the track, too much for the "
-    "repository until fold predictions are stored compactly; and the two-HMM's one repeat took 5-10 min per "
-    "task on sim-hierarchy-v3 here (objects track), about 1.5 h for the track's 9 tasks",
+# Records not committed yet, and why: per track, the shipped predictors whose records on it are
+# pending ("*": the whole track, which refresh then skips unless named). tests/leaderboard/
+# test_shipped_records.py holds every other (current task, shipped predictor that may read it) to a
+# committed record.
+PENDING: dict[str, dict[str, str]] = {
+    "sensor-shift": {
+        "hmm": "the two-HMM's one repeat takes 8-9 min per fold on these 1,560-grasp tasks on the 2-core box "
+        "(inner model selection, then 8 sensors), about 1.7 h of both cores for the track's 45 folds; the "
+        "records made so far are shipped, the rest by `python -m leaderboard.refresh --track sensor-shift "
+        "--predictor hmm`",
+    },
 }
+
+
+def pending(track: str, predictor: str) -> str | None:
+    """Why the records of ``predictor`` on ``track`` are not committed (None: they must be)."""
+    why = PENDING.get(track, {})
+    return why.get("*") or why.get(predictor)
 
 
 def shipped_predictors() -> list[str]:
@@ -72,7 +81,7 @@ def refresh(
                     and (repeats is None or old["splits"]["repeats"] == repeats)
                 ):
                     unsigned = {k: v for k, v in old.items() if k != "verification"}
-                    if on_grid(unsigned)["units"] != unsigned["units"]:  # filed before the grid: same units, re-filed
+                    if not is_on_grid(unsigned):  # filed before the grid: the same units on it, signed again
                         save(sign(on_grid(unsigned), key), path)
                     else:
                         save(old, path)  # the packed form of the same signed record (the same bytes if it was)
@@ -131,12 +140,13 @@ def main(argv: list[str] | None = None) -> int:
         t
         for t in all_tasks().values()
         if not t.deprecated
-        and (t.track in args.track if args.track else t.track not in PENDING_TRACKS or args.task)
+        and (t.track in args.track if args.track else not pending(t.track, "*") or args.task)
         and (not args.task or t.id in args.task or t.name in args.task)
     ]
     if not args.track and not args.task:
-        for track, why in PENDING_TRACKS.items():
-            print(f"skipping the {track} track (--track {track} to refresh it): {why}")
+        for track, why in PENDING.items():
+            if "*" in why:
+                print(f"skipping the {track} track (--track {track} to refresh it): {why['*']}")
     names = args.predictor or shipped_predictors()
     paths = refresh(args.leaderboard, tasks, names, jobs=args.jobs, max_repeats=args.max_repeats)
     print(f"{len(paths)} records under {args.leaderboard / 'records'}")

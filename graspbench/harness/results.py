@@ -158,6 +158,16 @@ def on_grid(record: dict) -> dict:
     return rescore({**record, "units": units})
 
 
+def is_on_grid(record: dict) -> bool:
+    """Whether every P(stable) of ``record`` already lies on the :data:`P_GRID` grid."""
+    for u in record["units"]:
+        if u["status"] == "ok":
+            for p in [u["p"], *(v["p"] for v in u.get("variants", {}).values())]:
+                if _rounded(p) != list(p):
+                    return False
+    return True
+
+
 def _rounded(p: list) -> list:
     return (np.rint(np.asarray(p, float) * P_GRID) / P_GRID).tolist()
 

@@ -1,6 +1,6 @@
 """The leaderboard shipped as data, rendered: the page built from the committed records in a fresh
 clone shows every current task with every shipped baseline and floor that may read it (those of
-``leaderboard.refresh.PENDING_TRACKS`` aside), checked in headless Chromium. The records
+what ``leaderboard.refresh.PENDING`` names aside), checked in headless Chromium. The records
 themselves: test_shipped_records.py.
 """
 

@@ -2,7 +2,7 @@
 (signature by a committed key, scores and every test-time variant's scores recomputed from the
 stored fold predictions, the task as defined today, the metric version), are stored compactly,
 and every current task has a record of every shipped baseline and floor that may read it (but
-those of the tracks ``leaderboard.refresh.PENDING_TRACKS`` names, with why). The records' total
+those ``leaderboard.refresh.PENDING`` names, with why). The records' total
 size is printed (``-s``) and bounded. The page built from them: test_shipped_board.py.
 """
 
@@ -14,7 +14,7 @@ from graspbench.harness.evaluate import refuse_hidden
 from graspbench.harness.tasks import get_task
 from graspbench.predictors.registry import make_predictor
 from leaderboard.audit import record_files, verify_leaderboard
-from leaderboard.refresh import PENDING_TRACKS, shipped_predictors
+from leaderboard.refresh import PENDING, pending, shipped_predictors
 from leaderboard.site import records_in
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -29,10 +29,12 @@ def _expected() -> dict[str, set[str]]:
     out = {}
     for name in all_tasks():
         task = get_task(name)
-        if task.deprecated or task.track in PENDING_TRACKS:
+        if task.deprecated or pending(task.track, "*"):
             continue
         ok = set()
         for spec in shipped_predictors():
+            if pending(task.track, spec):
+                continue
             try:
                 refuse_hidden(make_predictor(spec), task)
             except Exception:  # noqa: BLE001 - it reads what the task hides: refresh files nothing
@@ -56,19 +58,20 @@ def test_the_committed_records_store_their_predictions_compactly():
     import gzip
     import json
 
-    from graspbench.harness.results import PACKED, load, on_grid
+    from graspbench.harness.results import PACKED, is_on_grid, load
 
     for path in record_files(BOARD):
         assert json.loads(gzip.decompress(path.read_bytes()))["arrays"] == PACKED, path
-        record = load(path)
-        assert on_grid(record)["units"] == record["units"], f"{path}: P(stable) off the grid"
+        assert is_on_grid(load(path)), f"{path}: P(stable) off the grid"
 
 
-def test_a_pending_track_is_a_current_track_and_says_why():
+def test_what_is_pending_names_a_current_track_and_a_shipped_predictor_and_says_why():
     from graspbench.harness.tasks import all_tasks
 
     tracks = {t.track for t in all_tasks().values() if not t.deprecated}
-    assert all(track in tracks and why for track, why in PENDING_TRACKS.items()), PENDING_TRACKS
+    names = set(shipped_predictors()) | {"*"}
+    assert all(track in tracks for track in PENDING), PENDING
+    assert all(name in names and why for per in PENDING.values() for name, why in per.items()), PENDING
 
 
 def test_every_shipped_task_has_every_baseline_and_floor():

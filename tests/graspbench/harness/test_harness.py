@@ -146,7 +146,7 @@ def test_a_record_rescores_from_its_stored_predictions_alone(ds, tmp_path):
 
 def test_a_compact_record_reads_back_exactly_and_its_scores_are_those_of_what_it_stores(ds, tmp_path):
     from graspbench.errors import DatasetError
-    from graspbench.harness.results import P_GRID, on_grid, save
+    from graspbench.harness.results import P_GRID, is_on_grid, on_grid, save
 
     task = task_for("rdcv")
     record = evaluate(Pressure(), task, ds)
@@ -155,6 +155,7 @@ def test_a_compact_record_reads_back_exactly_and_its_scores_are_those_of_what_it
     save(record, tmp_path / "full.json.gz")  # off the grid: every P(stable) kept exact
     assert same(load_record(tmp_path / "full.json.gz"), record)
     gridded = on_grid(record)
+    assert is_on_grid(gridded) and not is_on_grid(record)
     p = np.concatenate([u["p"] for u in gridded["units"][2:]])
     assert np.array_equal(np.rint(p * P_GRID) / P_GRID, p) and not np.array_equal(
         p, np.concatenate([u["p"] for u in record["units"][2:]])

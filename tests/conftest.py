@@ -21,6 +21,7 @@ def pytest_addoption(parser):
 # The longest modules first (seconds measured on the 2-core box, 2026-12-15): `--dist loadscope` hands
 # out modules in collection order, so a long one collected last would run alone at the end.
 LONGEST_FIRST = (
+    "tests/leaderboard/test_shipped_records.py",  # 90-170 (verifies every committed record)
     "tests/leaderboard/test_submit.py",  # 146
     "tests/baselines/test_on_the_rig.py",  # 143
     "tests/leaderboard/test_cheats.py",  # 134
@@ -34,6 +35,7 @@ LONGEST_FIRST = (
     "tests/test_docs_commands.py",  # 57
     "tests/baselines/test_known_answers.py",  # 53
     "tests/recorders/test_teleop_session.py",  # 50
+    "tests/recorders/test_batched_write.py",  # 45
 )
 
 

@@ -123,6 +123,18 @@ def _lift(records: list[dict]) -> str:
     )
 
 
+def _variant_mean(record: dict) -> float | None:
+    """The main score's mean over the record's test-time variants (every other sensor on the
+    sensor-shift track, each withheld modality on partial observation), or None without variants."""
+    main = record["task"]["main_score"]
+    values = [
+        next(iter(tagged.values()))[main]["mean"]
+        for tagged in record.get("variant_summary", {}).values()
+        if main in next(iter(tagged.values()), {})
+    ]
+    return float(np.mean(values)) if values else None
+
+
 def _board(track: str, records: list[dict]) -> str:
     tasks = sorted({r["task"]["id"] for r in records})
     by_entry: dict[str, dict[str, dict]] = defaultdict(dict)
@@ -157,10 +169,13 @@ def _board(track: str, records: list[dict]) -> str:
                 else (" <small>(other splits: not compared)</small>" if mark == "other splits" else "")
             )
             used = f"{r['splits']['repeats']}/{r['splits'].get('repeats_stored', r['splits']['repeats'])}"
+            shifted = _variant_mean(r)
             cells.append(
                 f"<td class='{'best' if mark == 'best' else ''}' data-sort='{s['mean']:.6f}'>"
                 f"<a href='{_entry_file(r)}'>{s['mean']:.3f}</a>{sig}<br>"
-                f"<small>[{s['low']:.3f}, {s['high']:.3f}]</small><br><small>{used} repeats</small></td>"
+                f"<small>[{s['low']:.3f}, {s['high']:.3f}]</small><br><small>{used} repeats</small>"
+                + (f"<br><small class=variants>variants {shifted:.3f}</small>" if shifted is not None else "")
+                + "</td>"
             )
         mods = ", ".join(first["predictor"]["card"]["modalities"]) or "nothing"
         floor = _is_floor(first)
@@ -173,7 +188,14 @@ def _board(track: str, records: list[dict]) -> str:
     intervals = sorted({main_score(r).get("interval", "percentile 95% over repeats") for r in records})
     return (
         f"<h2>{html.escape(track)}</h2><p><small>interval: {html.escape('; '.join(intervals))}; the repeats an "
-        f"entry was scored on, of those the task stores; floors (no touch) are reference rows</small></p>"
+        f"entry was scored on, of those the task stores; floors (no touch) are reference rows"
+        + (
+            "; <i>variants</i>: the mean main score of the same models on the held-out grasps changed at test "
+            "time (through each other sensor, with a modality withheld; each one on the entry's page)"
+            if any(_variant_mean(r) is not None for r in records)
+            else ""
+        )
+        + "</small></p>"
         f"<table class=board><thead><tr><th class=name>predictor</th>{head}"
         f"<th class=name>modalities</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
     )
@@ -207,7 +229,7 @@ def _entry_page(record: dict, out: Path, *, figures: bool = True) -> str:
     )
     variants = (
         f"<h2>Under each test-time variant</h2><p><small>{html.escape(main)} of the same fitted models, the held-out "
-        f"grasps changed at test time (the sensor-shift track: each preset sensor)</small></p><table><tr>"
+        f"grasps changed at test time (another sensor, a modality withheld)</small></p><table><tr>"
         f"<th class=name>variant</th><th>mean</th><th>95% interval</th></tr>{variant_rows}</table>"
         if variant_rows
         else ""

@@ -46,6 +46,7 @@ def test_the_shipped_board_renders_every_task_with_every_baseline_and_floor(tmp_
                 for task, (text, sort) in zip(heads, cells[1:-1]):
                     if sort != "-1":
                         assert "[" in text and "repeats" in text, f"{task} {name}: {text!r}"
+                        assert "variants 0." in text or "sensor-shift" not in task, f"{task} {name}: {text!r}"
                         shown.setdefault(task, set()).add(name)
         for task, names in _expected().items():
             cards = {make_predictor(n).card.name for n in names}

@@ -7,13 +7,15 @@ records of metric version 2, named on the page) and the repeats it used of those
 the best entry of each task in bold, the floors (no touch) as reference rows with the lift of the
 best entry over the best floor, ``*`` where an entry differs from the best significantly (the
 harness's corrected resampled t-test on the same splits), the
-modalities the predictor reads and a link to its card. Every header sorts its table (a few lines
+modalities the predictor reads and a link to its card; where a task has test-time variants, each
+cell also gives their mean. Every header sorts its table (a few lines
 of inline script). Each (predictor, task) has a page with its card, every metric, the chosen
 hyperparameters, the main score under each test-time variant (the sensor-shift track's sensors),
 failed folds, provenance, what the sandbox isolated, and its ROC curve, P(stable)
 distributions and reliability diagram (:mod:`graspbench.harness.plots`). Nothing is fetched from the
 internet and nothing needs a server: the files open from disk. Scores are read from the records'
-summaries; the site computes none (the significance marks are the records' own paired test).
+summaries (the variants' mean is the plain mean of theirs); the significance marks are the records'
+own paired test.
 """
 
 from __future__ import annotations

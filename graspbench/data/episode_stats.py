@@ -5,11 +5,12 @@ histogram (``RunningQuantileStats``): a ``np.histogram``, five ``np.cumsum`` ove
 search, in Python, per dimension — about half of writing a graspbench episode (some 540
 dimensions). For one batch those numbers follow from the sorted column alone: the cumulative
 count at bin ``k`` is the number of values below the bin's upper edge, so the bin holding a
-quantile and the counts around it are two ``searchsorted`` calls. This module computes them so,
-with the same bin edges (the same ``np.linspace`` call) and the same arithmetic in the same
-dtypes; images, videos and episodes of one frame go to lerobot's own function. Written by hand
-because lerobot has no vectorised form; ``tests/graspbench/data/test_batched_writer.py`` holds it
-to ``compute_episode_stats`` bit for bit on recorded episodes.
+quantile is the first whose upper edge lies above the value of that rank, and the counts around
+it are comparisons with the sorted column. This module computes them so for all columns at once,
+with numpy's own ``linspace`` arithmetic evaluated at the edges it reads and lerobot's arithmetic
+in lerobot's dtypes; images, videos and episodes of one frame go to lerobot's own function.
+Written by hand because lerobot has no vectorised form; ``tests/recorders/test_batched_write.py``
+holds it to ``compute_episode_stats`` bit for bit on recorded episodes and awkward columns.
 """
 
 from __future__ import annotations

@@ -180,8 +180,8 @@ def _pack(values: list, how: str):
         if a.dtype.kind != "f" or not np.all(np.isfinite(a)):
             return values
         k = np.rint(a * P_GRID)
-        if not np.array_equal(k / P_GRID, a):
-            return values  # off the grid: kept exact
+        if not np.array_equal(k / P_GRID, a) or (a.size and (k.min() < 0 or k.max() > 2**16 - 1)):
+            return values  # off the grid (or outside [0, 2)): kept exact
         kind, data = "u16", k.astype("<u2")
     elif how == "index" and a.size and a.dtype.kind in "iu" and a[0] >= 0 and np.all(np.diff(a) > 0):
         mask = np.zeros(int(a[-1]) + 1, bool)

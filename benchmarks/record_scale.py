@@ -49,9 +49,13 @@ def main() -> None:
     try:
         t_local = _record(work / "local", args.episodes, workers=2)
         size = _size(work / "local")
-        peak_mb = max(
-            resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-        ) / 1024
+        peak_mb = (
+            max(
+                resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+                resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss,
+            )
+            / 1024
+        )
         t_dask = {}
         for n in (1, 2):
             with LocalCluster(
@@ -66,7 +70,10 @@ def main() -> None:
     t_64 = t_dask[1] / args.dask_episodes * thesis / (64 * efficiency**doublings)
     print(f"{RECIPE}, seed 0, balanced per object x scale x strategy")
     print(f"two local workers, {args.episodes} episodes: {t_local:.0f} s ({per_episode:.2f} s per kept episode)")
-    print(f"  peak memory of one process {peak_mb:.0f} MB, {size / 1e6:.1f} MB on disk ({size / args.episodes / 1e3:.0f} kB/episode)")
+    print(
+        f"  peak memory of one process {peak_mb:.0f} MB, {size / 1e6:.1f} MB on disk "
+        f"({size / args.episodes / 1e3:.0f} kB/episode)"
+    )
     print(f"Dask on loopback, {args.dask_episodes} episodes: 1 worker {t_dask[1]:.0f} s, 2 workers {t_dask[2]:.0f} s")
     print(f"  two-versus-one efficiency {efficiency:.2f}")
     print(

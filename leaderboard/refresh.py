@@ -35,10 +35,10 @@ SHIPPED_KINDS = ("baseline", "floor")
 # committed record.
 PENDING: dict[str, dict[str, str]] = {
     "sensor-shift": {
-        "hmm": "the two-HMM's one repeat takes 8-9 min per fold on these 1,560-grasp tasks on the 2-core box "
-        "(inner model selection, then 8 sensors), about 1.7 h of both cores for the track's 45 folds; the "
-        "records made so far are shipped, the rest by `python -m leaderboard.refresh --track sensor-shift "
-        "--predictor hmm`",
+        "hmm": "the two-HMM's one repeat took 4.5-9 min per fold on these 1,560-grasp tasks on the 2-core box "
+        "(inner model selection, then 8 sensors; 21-48 min per task), about 1.7 h of both cores for the "
+        "track's 45 folds; 4 of the 9 tasks are shipped (thesis, coarse, nonlinear, dead), the rest by "
+        "`python -m leaderboard.refresh --track sensor-shift --predictor hmm`",
     },
 }
 

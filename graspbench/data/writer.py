@@ -222,14 +222,10 @@ class GraspDatasetWriter:
             log.info("batched(): this lerobot's writer lacks a name the batch replaces; saving episode by episode")
             yield self
             return
-        originals = {(owner, name): vars(owner)[name] for owner, name in patched}
-        for (owner, name), value in patched.items():
-            setattr(owner, name, value)
         try:
-            yield self
+            with _swapped(patched):
+                yield self
         finally:
-            for (owner, name), value in originals.items():
-                setattr(owner, name, value)
             meta = self._dataset.meta
             module.write_info(meta.info, meta.root)
             if meta.stats is not None:
@@ -311,12 +307,21 @@ def _no_image_embedding(dataset):
     """
     import lerobot.datasets.lerobot_dataset as module
 
-    original = getattr(module, "embed_images", None)
-    if original is None or dataset.meta.image_keys:
+    if "embed_images" not in vars(module) or dataset.meta.image_keys:
         yield
         return
-    module.embed_images = lambda ds: ds
+    with _swapped({(module, "embed_images"): lambda ds: ds}):
+        yield
+
+
+@contextmanager
+def _swapped(patches: dict):
+    """``{(owner, name): value}`` set for the block, the originals put back after it."""
+    originals = {(owner, name): vars(owner)[name] for owner, name in patches}
+    for (owner, name), value in patches.items():
+        setattr(owner, name, value)
     try:
         yield
     finally:
-        module.embed_images = original
+        for (owner, name), value in originals.items():
+            setattr(owner, name, value)

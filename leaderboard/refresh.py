@@ -9,10 +9,11 @@ repeat without a budget), in process by :func:`graspbench.harness.evaluate.evalu
 the package's own predictors, and the sandbox gives them the very same fold predictions
 (``tests/leaderboard/test_cheats.py`` holds it to that). Each record is signed with the
 maintainers' key and filed compactly as ``<leaderboard>/records/<task>/<name>-<version>.json.gz``:
-P(stable) on a 1/32768 grid with the scores recomputed from it
-(:func:`graspbench.harness.results.on_grid`), the arrays packed, gzipped. A record already filed
-for the same task, predictor version, dataset fingerprint and repeats is kept (moved onto the grid
-and signed again if it was filed at full precision). The datasets are the tasks'
+P(stable) as the float32 of its distance to 0 or 1 with the scores recomputed from it
+(:func:`graspbench.harness.results.compacted`), the arrays packed, gzipped. A record already filed
+for the same task, predictor version, dataset fingerprint and repeats is kept (put in that form
+and signed again if it was filed at full precision); one packed as v1 (P on a 1/32768 grid) is
+scored again unless ``ON_V1_GRID`` keeps it, with why. The datasets are the tasks'
 catalogue copies (``graspbench download NAME --regenerate`` first).
 """
 
@@ -23,7 +24,7 @@ import time
 from pathlib import Path
 
 from graspbench.harness.evaluate import evaluate, refuse_hidden
-from graspbench.harness.results import is_on_grid, load, main_score, on_grid, save
+from graspbench.harness.results import PACKED_V1, compacted, is_compact, load, main_score, packing, save
 from graspbench.harness.tasks import all_tasks, resolve_data
 from graspbench.predictors.registry import available_predictors, make_predictor
 from leaderboard.signing import sign, signing_key
@@ -41,6 +42,22 @@ PENDING: dict[str, dict[str, str]] = {
         "`python -m leaderboard.refresh --track sensor-shift --predictor hmm`",
     },
 }
+
+
+# Records still packed as v1 (P(stable) on a 1/32768 grid, which tied probabilities crowded near 0, 0.5
+# or 1: docs/predictors.md measures what it moved), per track and predictor, and why. Nothing else
+# of v1 is kept: refresh scores such a record again, since the full-precision values are gone.
+ON_V1_GRID: dict[str, dict[str, str]] = {
+    "sensor-shift": {
+        "hmm": "the two-HMM's records on thesis, coarse, nonlinear and dead were filed on the v1 grid only; "
+        "re-filing them is a re-run (21-48 min per task here)",
+    },
+}
+
+
+def on_v1_grid(track: str, predictor: str) -> str | None:
+    """Why the records of ``predictor`` on ``track`` may stay packed as v1 (None: they may not)."""
+    return ON_V1_GRID.get(track, {}).get(predictor)
 
 
 def pending(track: str, predictor: str) -> str | None:
@@ -74,16 +91,17 @@ def refresh(
             path = record_file(folder, task, predictor)
             repeats = _repeats(predictor, task, max_repeats)
             if path.exists():
-                old = load(path)
+                old, v1 = load(path), packing(path) == PACKED_V1
                 if (
-                    old["dataset"]["fingerprint"] == _fingerprint(dataset)
+                    (not v1 or on_v1_grid(task.track, name))
+                    and old["dataset"]["fingerprint"] == _fingerprint(dataset)
                     and old["task"]["id"] == task.id
                     and (repeats is None or old["splits"]["repeats"] == repeats)
                 ):
                     unsigned = {k: v for k, v in old.items() if k != "verification"}
-                    if not is_on_grid(unsigned):  # filed before the grid: the same units on it, signed again
-                        save(sign(on_grid(unsigned), key), path)
-                    else:
+                    if not v1 and not is_compact(unsigned):  # filed at full precision: compacted, signed again
+                        save(sign(compacted(unsigned), key), path)
+                    elif not v1:
                         save(old, path)  # the packed form of the same signed record (the same bytes if it was)
                     written.append(path)
                     continue
@@ -97,7 +115,7 @@ def refresh(
                     "tool": "none needed: a predictor shipped with graspbench, scored in process by graspbench evaluate"
                 },
             }
-            record = on_grid(record)
+            record = compacted(record)
             save(sign(record, key), path)
             written.append(path)
             if progress:

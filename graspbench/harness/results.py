@@ -20,7 +20,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
+from scipy import special, stats
 
 from graspbench.errors import DatasetError
 from graspbench.harness.metrics import METRICS, corrected_ttest, fold_scores, summarise
@@ -36,10 +36,13 @@ FORMATS = ("graspbench/result-v1", FORMAT)  # v1 records read as metric version 
 #   2: the record's metric names, 95 % t-interval with Nadeau and Bengio's corrected variance over
 #      the units (J - 1 degrees of freedom), the standard deviation over repeats beside it
 METRIC_VERSION = 2
-# A shipped record's P(stable) lies on this grid (:func:`on_grid`): 3.1e-5 apart, 0.5 and every k / 2**15 exact
-# in binary, two bytes a value packed.
-P_GRID = 2**15
-PACKED = "graspbench/packed-arrays-v1"
+# A shipped record's P(stable) is stored as the float32 of its logit (:func:`compacted`): the ranks
+# of probabilities crowded near 0, 0.5 or 1 survive (a grid on P tied them), four bytes a value
+# packed. Records packed as v1 (P on a 1/32768 grid, two bytes) still read.
+PACKED = "graspbench/packed-arrays-v2"
+PACKED_V1 = "graspbench/packed-arrays-v1"
+PACKED_READ = (PACKED_V1, PACKED)
+_V1_GRID = 2**15
 
 
 def unit_scores(unit: dict, variant: str | None = None) -> dict[str, float] | None:
@@ -144,32 +147,48 @@ def main_score(record: dict, tag: str | None = None) -> dict:
     return s[tag if tag is not None else next(iter(s))][record["task"]["main_score"]]
 
 
-def on_grid(record: dict) -> dict:
-    """``record`` with every P(stable) rounded to the nearest multiple of 1/:data:`P_GRID` and its
-    summaries recomputed from the rounded values (what the shipped leaderboard files: a score the
-    record states is always the score of the predictions it stores)."""
+def compacted(record: dict) -> dict:
+    """``record`` with every P(stable) in its stored form (:func:`stored_p`) and its summaries
+    recomputed from those values (what the shipped leaderboard files: a score the record states is
+    always the score of the predictions it stores)."""
     units = []
     for u in record["units"]:
         if u["status"] == "ok":
-            u = {**u, "p": _rounded(u["p"])}
+            u = {**u, "p": stored_p(u["p"]).tolist()}
             if "variants" in u:
-                u["variants"] = {k: {**v, "p": _rounded(v["p"])} for k, v in u["variants"].items()}
+                u["variants"] = {k: {**v, "p": stored_p(v["p"]).tolist()} for k, v in u["variants"].items()}
         units.append(u)
     return rescore({**record, "units": units})
 
 
-def is_on_grid(record: dict) -> bool:
-    """Whether every P(stable) of ``record`` already lies on the :data:`P_GRID` grid."""
+def is_compact(record: dict) -> bool:
+    """Whether every P(stable) of ``record`` is already in its stored form (packs without loss)."""
     for u in record["units"]:
         if u["status"] == "ok":
             for p in [u["p"], *(v["p"] for v in u.get("variants", {}).values())]:
-                if _rounded(p) != list(p):
+                if not np.array_equal(stored_p(p), np.asarray(p, float)):
                     return False
     return True
 
 
-def _rounded(p: list) -> list:
-    return (np.rint(np.asarray(p, float) * P_GRID) / P_GRID).tolist()
+def stored_p(p) -> np.ndarray:
+    """P(stable) through its stored form, ``expit(float32(logit(p)))`` (scipy's). The logit's 24 bits
+    keep probabilities apart wherever they crowd: near 0.5 a step of 1.5e-8 x |p - 0.5| (a Platt
+    output of 0.49981 and 0.49982 stay apart, the 1/32768 grid tied them), near 0 or 1 a relative
+    step in p or 1 - p of 6e-8 x |logit| (at most 2.2e-6 above 1e-16); 0 and 1 stay exact.
+    Idempotent on every value tried (tests/graspbench/harness/test_harness.py), so a record in this
+    form packs without loss."""
+    return _from_logit(_to_logit(np.asarray(p, float)))
+
+
+def _to_logit(p: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        return special.logit(p).astype("<f4")
+
+
+def _from_logit(v: np.ndarray) -> np.ndarray:
+    v = v.astype(float)
+    return np.where(v > 0, 1.0 - special.expit(-v), special.expit(v))  # 1/(1 + e^-v) rounds 1 - 1e-16 to 1
 
 
 def _pack(values: list, how: str):
@@ -177,12 +196,12 @@ def _pack(values: list, how: str):
     a few lines over numpy and base64, where a columnar format would split a record in files."""
     a = np.asarray(values)
     if how == "p":
-        if a.dtype.kind != "f" or not np.all(np.isfinite(a)):
+        if a.dtype.kind != "f" or not np.all((a >= 0) & (a <= 1)):
             return values
-        k = np.rint(a * P_GRID)
-        if not np.array_equal(k / P_GRID, a) or (a.size and (k.min() < 0 or k.max() > 2**16 - 1)):
-            return values  # off the grid (or outside [0, 2)): kept exact
-        kind, data = "u16", k.astype("<u2")
+        logit = _to_logit(a)
+        if not np.array_equal(_from_logit(logit), a):
+            return values  # not in its stored form (:func:`compacted`): kept exact
+        kind, data = "logit32", logit
     elif how == "index" and a.size and a.dtype.kind in "iu" and a[0] >= 0 and np.all(np.diff(a) > 0):
         mask = np.zeros(int(a[-1]) + 1, bool)
         mask[a] = True
@@ -200,8 +219,10 @@ def _unpack(value):
     if not (isinstance(value, dict) and "packed" in value):
         return value
     raw, n = base64.b64decode(value["data"]), value["n"]
-    if value["packed"] == "u16":
-        return (np.frombuffer(raw, "<u2").astype(float) / P_GRID).tolist()
+    if value["packed"] == "logit32":
+        return _from_logit(np.frombuffer(raw, "<f4")).tolist()
+    if value["packed"] == "u16":  # packed-arrays-v1
+        return (np.frombuffer(raw, "<u2").astype(float) / _V1_GRID).tolist()
     if value["packed"] == "mask":
         return np.flatnonzero(np.unpackbits(np.frombuffer(raw, np.uint8))).astype(int).tolist()
     if value["packed"] == "bits":
@@ -227,8 +248,9 @@ def _map_arrays(record: dict, fn) -> dict:
 def save(record: dict, path: str | Path) -> Path:
     """Write a record as JSON; a ``.json.gz`` path is compact (what the shipped leaderboard stores):
     no indentation, gzip, and every unit's arrays packed where that loses nothing — labels and
-    classes as bits, a fold's sorted episode indices as a bit mask (else int32), P(stable) on the
-    :data:`P_GRID` grid as uint16 (:func:`on_grid` puts it there). :func:`load` reads either back identically."""
+    classes as bits, a fold's sorted episode indices as a bit mask (else int32), P(stable) as the
+    float32 of its logit (:func:`compacted` puts it there, :func:`stored_p`). :func:`load` reads
+    either back identically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.name.endswith(".gz"):
@@ -241,7 +263,15 @@ def save(record: dict, path: str | Path) -> Path:
     return write_text_atomic(path, json.dumps(record, indent=1, allow_nan=True))
 
 
-def load(path: str | Path) -> dict:
+def packing(path: str | Path) -> str | None:
+    """How a stored record's arrays are packed (:data:`PACKED`, an older one, or None: plain JSON)."""
+    path = Path(path)
+    if not path.name.endswith(".gz"):
+        return None
+    return load(path, keep_packing=True).get("arrays")
+
+
+def load(path: str | Path, *, keep_packing: bool = False) -> dict:
     path = Path(path)
     try:
         text = gzip.decompress(path.read_bytes()).decode() if path.name.endswith(".gz") else path.read_text()
@@ -252,9 +282,9 @@ def load(path: str | Path) -> dict:
         raise DatasetError(f"{path}: unreadable result record ({exc})") from None
     if not isinstance(record, dict) or record.get("format") not in FORMATS:
         raise DatasetError(f"{path}: not a graspbench result record (format {FORMAT!r} expected)")
-    arrays = record.pop("arrays", None)
+    arrays = record.get("arrays") if keep_packing else record.pop("arrays", None)
     if arrays is not None:
-        if arrays != PACKED:
+        if arrays not in PACKED_READ:
             raise DatasetError(f"{path}: arrays packed as {arrays!r}, which this graspbench does not read")
         record = _map_arrays(record, lambda v, how: _unpack(v))
     return record

@@ -14,7 +14,7 @@ from graspbench.harness.evaluate import refuse_hidden
 from graspbench.harness.tasks import get_task
 from graspbench.predictors.registry import make_predictor
 from leaderboard.audit import record_files, verify_leaderboard
-from leaderboard.refresh import PENDING, pending, shipped_predictors
+from leaderboard.refresh import ON_V1_GRID, PENDING, on_v1_grid, pending, shipped_predictors
 from leaderboard.site import records_in
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -54,15 +54,21 @@ def test_the_committed_records_verify_and_are_small():
 
 
 def test_the_committed_records_store_their_predictions_compactly():
-    """Filed by refresh: P(stable) on the grid (the scores recomputed from it), the arrays packed."""
-    import gzip
-    import json
+    """Filed by refresh: P(stable) in its stored form (the scores recomputed from it), the arrays
+    packed; packed as v1 (P on the 1/32768 grid) only where ``ON_V1_GRID`` says why."""
+    from graspbench.harness.results import PACKED, PACKED_V1, is_compact, load, packing
 
-    from graspbench.harness.results import PACKED, is_on_grid, load
-
+    kept = set()
     for path in record_files(BOARD):
-        assert json.loads(gzip.decompress(path.read_bytes()))["arrays"] == PACKED, path
-        assert is_on_grid(load(path)), f"{path}: P(stable) off the grid"
+        record = load(path)
+        track, spec = get_task(record["task"]["id"]).track, record["submission"]["spec"]
+        if packing(path) == PACKED_V1 and on_v1_grid(track, spec):
+            kept.add((track, spec))
+            continue
+        assert packing(path) == PACKED, f"{path}: packed as {packing(path)}"
+        assert is_compact(record), f"{path}: P(stable) not in its stored form"
+    declared = {(track, spec) for track, per in ON_V1_GRID.items() for spec in per}
+    assert kept == declared, f"ON_V1_GRID names {sorted(declared - kept)} with no v1 record left: drop them"
 
 
 def test_what_is_pending_names_a_current_track_and_a_shipped_predictor_and_says_why():

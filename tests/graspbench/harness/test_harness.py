@@ -146,32 +146,61 @@ def test_a_record_rescores_from_its_stored_predictions_alone(ds, tmp_path):
 
 def test_a_compact_record_reads_back_exactly_and_its_scores_are_those_of_what_it_stores(ds, tmp_path):
     from graspbench.errors import DatasetError
-    from graspbench.harness.results import P_GRID, is_on_grid, on_grid, save
+    from graspbench.harness.results import compacted, is_compact, save
 
     task = task_for("rdcv")
     record = evaluate(Pressure(), task, ds)
+    for u in record["units"]:  # float64 P(stable) (this predictor's are float32, already in their stored form)
+        u["p"] = (np.asarray(u["p"], float) * (1 - 1e-3) + 5e-4 / 3).tolist()
+    record = rescore(record)
     record["units"][0]["episode_index"] = record["units"][0]["episode_index"][::-1]  # unsorted: kept as int32
     same = lambda a, b: json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)  # noqa: E731 - NaN-aware (summaries)
-    save(record, tmp_path / "full.json.gz")  # off the grid: every P(stable) kept exact
+    save(record, tmp_path / "full.json.gz")  # not in its stored form: every P(stable) kept exact
     assert same(load_record(tmp_path / "full.json.gz"), record)
-    gridded = on_grid(record)
-    assert is_on_grid(gridded) and not is_on_grid(record)
-    p = np.concatenate([u["p"] for u in gridded["units"][2:]])
-    assert np.array_equal(np.rint(p * P_GRID) / P_GRID, p) and not np.array_equal(
-        p, np.concatenate([u["p"] for u in record["units"][2:]])
-    )
-    assert np.abs(p - np.concatenate([u["p"] for u in record["units"][2:]])).max() <= 0.5 / P_GRID
-    assert same(rescore(gridded)["summary"], gridded["summary"])  # the scores follow from the stored values
-    save(gridded, tmp_path / "grid.json.gz")
-    assert same(load_record(tmp_path / "grid.json.gz"), gridded)
-    assert (tmp_path / "grid.json.gz").stat().st_size < (tmp_path / "full.json.gz").stat().st_size
-    packed = json.loads(gzip.decompress((tmp_path / "grid.json.gz").read_bytes()))
-    assert packed["arrays"] == "graspbench/packed-arrays-v1" and packed["units"][2]["p"]["packed"] == "u16"
+    compact = compacted(record)
+    assert is_compact(compact) and not is_compact(record)
+    p = np.concatenate([u["p"] for u in compact["units"][2:]])
+    full = np.concatenate([u["p"] for u in record["units"][2:]])
+    assert not np.array_equal(p, full)
+    assert np.all(np.abs(p - full) <= 2.5e-6 * np.minimum(full, 1 - full))  # the logit's float32 step
+    assert same(rescore(compact)["summary"], compact["summary"])  # the scores follow from the stored values
+    save(compact, tmp_path / "compact.json.gz")
+    assert same(load_record(tmp_path / "compact.json.gz"), compact)
+    assert (tmp_path / "compact.json.gz").stat().st_size < (tmp_path / "full.json.gz").stat().st_size
+    packed = json.loads(gzip.decompress((tmp_path / "compact.json.gz").read_bytes()))
+    assert packed["arrays"] == "graspbench/packed-arrays-v2" and packed["units"][2]["p"]["packed"] == "logit32"
     assert [packed["units"][i]["episode_index"]["packed"] for i in (0, 2)] == ["i32", "mask"]
     packed["arrays"] = "graspbench/packed-arrays-v9"
     (tmp_path / "future.json.gz").write_bytes(gzip.compress(json.dumps(packed).encode()))
     with pytest.raises(DatasetError, match="future.json.gz: arrays packed as 'graspbench/packed-arrays-v9'"):
         load_record(tmp_path / "future.json.gz")
+
+
+def test_the_stored_form_of_p_keeps_the_ranks_a_grid_on_p_tied_and_is_idempotent():
+    """The defect of the v1 grid (1/32768 on P): 1 - 1e-6 and 1 - 1e-7 were one value, so were two
+    Platt outputs 1e-7 apart near 0.5 — an AUC moved by 0.0125 on a shipped record."""
+    from graspbench.harness.results import stored_p
+
+    crowd = [0.0, 1e-300, 1e-40, 1e-12, 1e-7, 1e-6, 0.3, 0.49981, 0.49981 + 1e-7, 0.5, 0.5 + 1e-12, 0.5 + 1e-6]
+    tails = np.array([*crowd, 1 - 1e-6, 1 - 1e-7, 1 - 1e-12, 1 - 2**-53, 1.0])
+    stored = stored_p(tails)
+    assert np.all(np.diff(stored) > 0), stored  # every rank kept
+    assert stored[0] == 0.0 and stored[-1] == 1.0 and stored[9] == 0.5
+    assert np.sum(np.diff(np.rint(tails * 2**15)) == 0) == 12  # the v1 grid tied 12 of these 16 neighbours
+    rng = np.random.default_rng(0)
+    p = np.concatenate(
+        [
+            rng.random(50_000),
+            0.5 + rng.normal(0, 1e-6, 50_000),
+            1 - 10.0 ** -rng.uniform(0, 16, 50_000),
+            10.0 ** -rng.uniform(0, 300, 50_000),
+        ]
+    )
+    once = stored_p(p)
+    assert np.array_equal(stored_p(once), once)  # what is stored is stored again unchanged
+    order = np.argsort(p, kind="stable")
+    assert np.all(np.diff(once[order]) >= 0)  # no two values swap
+    assert np.all(np.abs(once - p) <= 2.5e-6 * np.minimum(p, 1 - p) + 1e-16)
 
 
 @pytest.mark.parametrize("cls", ["svm", "klr"])

@@ -49,8 +49,10 @@ PENDING: dict[str, dict[str, str]] = {
 # of v1 is kept: refresh scores such a record again, since the full-precision values are gone.
 ON_V1_GRID: dict[str, dict[str, str]] = {
     "sensor-shift": {
-        "hmm": "the two-HMM's records on thesis, coarse, nonlinear and dead were filed on the v1 grid only; "
-        "re-filing them is a re-run (21-48 min per task here)",
+        "hmm": "three of the two-HMM's records (coarse, nonlinear, dead) were filed on the v1 grid only; "
+        "re-filing one is a re-run of 21-48 min here",
+        "gru": "most of the GRU's records were filed on the v1 grid only; re-filing one is a re-run of 10-21 min "
+        "here (`python -m leaderboard.refresh --track sensor-shift --predictor gru` after deleting it)",
     },
 }
 
@@ -82,6 +84,7 @@ def refresh(
     written = []
     for task in tasks:
         dataset = resolve_data(task, None)
+        fingerprint = _fingerprint(dataset)
         for name in names:
             predictor = make_predictor(name)
             try:
@@ -90,21 +93,13 @@ def refresh(
                 continue
             path = record_file(folder, task, predictor)
             repeats = _repeats(predictor, task, max_repeats)
-            if path.exists():
-                old, v1 = load(path), packing(path) == PACKED_V1
-                if (
-                    (not v1 or on_v1_grid(task.track, name))
-                    and old["dataset"]["fingerprint"] == _fingerprint(dataset)
-                    and old["task"]["id"] == task.id
-                    and (repeats is None or old["splits"]["repeats"] == repeats)
-                ):
-                    unsigned = {k: v for k, v in old.items() if k != "verification"}
-                    if not v1 and not is_compact(unsigned):  # filed at full precision: compacted, signed again
-                        save(sign(compacted(unsigned), key), path)
-                    elif not v1:
-                        save(old, path)  # the packed form of the same signed record (the same bytes if it was)
-                    written.append(path)
-                    continue
+            action = filed_action(path, task, name, fingerprint, repeats)
+            if action != "score":
+                if action == "compact":  # filed at full precision: the same units compacted, signed again
+                    old = load(path)
+                    save(sign(compacted({k: v for k, v in old.items() if k != "verification"}), key), path)
+                written.append(path)
+                continue
             start = time.perf_counter()
             record = evaluate(predictor, task, dataset, repeats=repeats, jobs=jobs, progress=progress)
             record["submission"] = {
@@ -126,6 +121,24 @@ def refresh(
     if progress:
         print(f"signed with {where}")
     return written
+
+
+def filed_action(path: Path, task, name: str, fingerprint: str, repeats: int | None) -> str:
+    """What refresh does with the record filed at ``path``: ``"keep"`` it (same task, dataset and
+    repeats, stored compactly, or packed as v1 where ``ON_V1_GRID`` says why), ``"compact"`` it
+    (the same but at full precision) or ``"score"`` the predictor again (none filed, another task
+    version, dataset or repeat count, or packed as v1 undeclared: its full-precision values are gone)."""
+    if not path.exists():
+        return "score"
+    old, v1 = load(path), packing(path) == PACKED_V1
+    if (
+        (v1 and not on_v1_grid(task.track, name))
+        or old["dataset"]["fingerprint"] != fingerprint
+        or old["task"]["id"] != task.id
+        or (repeats is not None and old["splits"]["repeats"] != repeats)
+    ):
+        return "score"
+    return "keep" if v1 or is_compact(old) else "compact"
 
 
 def _repeats(predictor, task, cap: int | None) -> int | None:

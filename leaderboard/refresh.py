@@ -34,14 +34,7 @@ SHIPPED_KINDS = ("baseline", "floor")
 # pending ("*": the whole track, which refresh then skips unless named). tests/leaderboard/
 # test_shipped_records.py holds every other (current task, shipped predictor that may read it) to a
 # committed record.
-PENDING: dict[str, dict[str, str]] = {
-    "sensor-shift": {
-        "hmm": "the two-HMM's one repeat took 4.5-9 min per fold on these 1,560-grasp tasks on the 2-core box "
-        "(inner model selection, then 8 sensors; 21-48 min per task), about 1.7 h of both cores for the "
-        "track's 45 folds; 4 of the 9 tasks are shipped (thesis, coarse, nonlinear, dead), the rest by "
-        "`python -m leaderboard.refresh --track sensor-shift --predictor hmm`",
-    },
-}
+PENDING: dict[str, dict[str, str]] = {}
 
 
 # Records still packed as v1 (P(stable) on a 1/32768 grid, which tied probabilities crowded near 0, 0.5
@@ -49,10 +42,11 @@ PENDING: dict[str, dict[str, str]] = {
 # of v1 is kept: refresh scores such a record again, since the full-precision values are gone.
 ON_V1_GRID: dict[str, dict[str, str]] = {
     "sensor-shift": {
-        "hmm": "three of the two-HMM's records (coarse, nonlinear, dead) were filed on the v1 grid only; "
-        "re-filing one is a re-run of 21-48 min here",
-        "gru": "most of the GRU's records were filed on the v1 grid only; re-filing one is a re-run of 10-21 min "
-        "here (`python -m leaderboard.refresh --track sensor-shift --predictor gru` after deleting it)",
+        "hmm": "the two-HMM's records on coarse, nonlinear and dead were filed on the v1 grid only; re-filing "
+        "one is a re-run, 34-44 min here (delete it, then `python -m leaderboard.refresh --track sensor-shift "
+        "--predictor hmm --task T`)",
+        "gru": "the GRU's records on nonlinear, dead, misaligned and randomised were filed on the v1 grid only; "
+        "re-filing one is a re-run, 4-20 min here (as the two-HMM's)",
     },
 }
 

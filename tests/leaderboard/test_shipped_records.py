@@ -19,7 +19,10 @@ from leaderboard.site import records_in
 
 ROOT = Path(__file__).resolve().parents[2]
 BOARD = ROOT / "leaderboard"
-SIZE_BUDGET = 10_000_000  # bytes: the folder must stay small enough to live in the repository
+# bytes: the folder must stay small enough to live in the repository. P(stable) takes 4 bytes a value
+# (its logit as float32; 2 on the v1 grid, which tied values) and hardly compresses (115,050 distinct
+# values in a sensor-shift record's 124,800): the sensor-shift track, 8 sensors x 10 repeats, is most of it.
+SIZE_BUDGET = 15_000_000
 
 
 def _expected() -> dict[str, set[str]]:

@@ -9,7 +9,7 @@ repeat without a budget), in process by :func:`graspbench.harness.evaluate.evalu
 the package's own predictors, and the sandbox gives them the very same fold predictions
 (``tests/leaderboard/test_cheats.py`` holds it to that). Each record is signed with the
 maintainers' key and filed compactly as ``<leaderboard>/records/<task>/<name>-<version>.json.gz``:
-P(stable) as the float32 of its distance to 0 or 1 with the scores recomputed from it
+P(stable) as the float32 of its logit, the scores recomputed from the stored values
 (:func:`graspbench.harness.results.compacted`), the arrays packed, gzipped. A record already filed
 for the same task, predictor version, dataset fingerprint and repeats is kept (put in that form
 and signed again if it was filed at full precision); one packed as v1 (P on a 1/32768 grid) is

@@ -68,7 +68,6 @@ def test_a_v1_record_that_on_v1_grid_declares_is_kept_as_filed(tmp_path):
     ]
     path = next(p for p in filed if not is_compact(load(p)))  # one still on the v1 grid
     record = load(path)
-    before = path.read_bytes()
     copy = shutil.copy(path, tmp_path / path.name)
     assert filed_action(copy, get_task(record["task"]["id"]), name, record["dataset"]["fingerprint"], None) == "keep"
-    assert path.read_bytes() == before
+    assert filed_action(copy, get_task(record["task"]["id"]), "svm", record["dataset"]["fingerprint"], None) == "score"

@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 
 from graspbench.harness.evaluate import evaluate, refuse_hidden
-from graspbench.harness.results import PACKED_V1, compacted, is_compact, load, main_score, packing, save
+from graspbench.harness.results import PACKED_V1, compacted, is_compact, load, load_with_packing, main_score, save
 from graspbench.harness.tasks import all_tasks, resolve_data
 from graspbench.predictors.registry import available_predictors, make_predictor
 from leaderboard.signing import sign, signing_key
@@ -124,7 +124,8 @@ def filed_action(path: Path, task, name: str, fingerprint: str, repeats: int | N
     version, dataset or repeat count, or packed as v1 undeclared: its full-precision values are gone)."""
     if not path.exists():
         return "score"
-    old, v1 = load(path), packing(path) == PACKED_V1
+    old, packing = load_with_packing(path)
+    v1 = packing == PACKED_V1
     if (
         (v1 and not on_v1_grid(task.track, name))
         or old["dataset"]["fingerprint"] != fingerprint

@@ -263,15 +263,12 @@ def save(record: dict, path: str | Path) -> Path:
     return write_text_atomic(path, json.dumps(record, indent=1, allow_nan=True))
 
 
-def packing(path: str | Path) -> str | None:
-    """How a stored record's arrays are packed (:data:`PACKED`, an older one, or None: plain JSON)."""
-    path = Path(path)
-    if not path.name.endswith(".gz"):
-        return None
-    return load(path, keep_packing=True).get("arrays")
+def load(path: str | Path) -> dict:
+    return load_with_packing(path)[0]
 
 
-def load(path: str | Path, *, keep_packing: bool = False) -> dict:
+def load_with_packing(path: str | Path) -> tuple[dict, str | None]:
+    """A stored record and how its arrays were packed (:data:`PACKED`, an older one, or None: unpacked)."""
     path = Path(path)
     try:
         text = gzip.decompress(path.read_bytes()).decode() if path.name.endswith(".gz") else path.read_text()
@@ -282,12 +279,12 @@ def load(path: str | Path, *, keep_packing: bool = False) -> dict:
         raise DatasetError(f"{path}: unreadable result record ({exc})") from None
     if not isinstance(record, dict) or record.get("format") not in FORMATS:
         raise DatasetError(f"{path}: not a graspbench result record (format {FORMAT!r} expected)")
-    arrays = record.get("arrays") if keep_packing else record.pop("arrays", None)
+    arrays = record.pop("arrays", None)
     if arrays is not None:
         if arrays not in PACKED_READ:
             raise DatasetError(f"{path}: arrays packed as {arrays!r}, which this graspbench does not read")
         record = _map_arrays(record, lambda v, how: _unpack(v))
-    return record
+    return record, arrays
 
 
 def paired(a: dict, b: dict, metric: str | None = None) -> dict:

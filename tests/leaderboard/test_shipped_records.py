@@ -59,16 +59,16 @@ def test_the_committed_records_verify_and_are_small():
 def test_the_committed_records_store_their_predictions_compactly():
     """Filed by refresh: P(stable) in its stored form (the scores recomputed from it), the arrays
     packed; packed as v1 (P on the 1/32768 grid) only where ``ON_V1_GRID`` says why."""
-    from graspbench.harness.results import PACKED, PACKED_V1, is_compact, load, packing
+    from graspbench.harness.results import PACKED, PACKED_V1, is_compact, load_with_packing
 
     kept = set()
     for path in record_files(BOARD):
-        record = load(path)
+        record, packing = load_with_packing(path)
         track, spec = get_task(record["task"]["id"]).track, record["submission"]["spec"]
-        if packing(path) == PACKED_V1 and on_v1_grid(track, spec):
+        if packing == PACKED_V1 and on_v1_grid(track, spec):
             kept.add((track, spec))
             continue
-        assert packing(path) == PACKED, f"{path}: packed as {packing(path)}"
+        assert packing == PACKED, f"{path}: packed as {packing}"
         assert is_compact(record), f"{path}: P(stable) not in its stored form"
     declared = {(track, spec) for track, per in ON_V1_GRID.items() for spec in per}
     assert kept == declared, f"ON_V1_GRID names {sorted(declared - kept)} with no v1 record left: drop them"

@@ -52,6 +52,7 @@ class NetRig(Rig):
         self.address, self.token, self.hz, self.timeout = parse_address(address), token, hz, timeout
         self.connect_wait_s = connect_wait_s  # how long a refused connection is retried
         self.sock: socket.socket | None = None
+        self._receiver: threading.Thread | None = None
         self._frames: collections.deque = collections.deque(maxlen=queue)
         self._arrived = threading.Condition()
         self._acks: dict[int, dict] = {}
@@ -98,7 +99,8 @@ class NetRig(Rig):
         self._limits = Limits.from_dict(welcome["limits"])
         self.rig_name = welcome.get("rig", "?")
         self.sock.settimeout(None)
-        self._receiver = threading.Thread(target=self._receive, name="netrig", daemon=True)
+        # The receiver holds its own reference: disconnect() clears self.sock while it may be mid-read.
+        self._receiver = threading.Thread(target=self._receive, args=(self.sock,), name="netrig", daemon=True)
         self._receiver.start()
         wire.send(self.sock, {"op": "stream", "hz": self.hz})
 
@@ -108,8 +110,15 @@ class NetRig(Rig):
                 wire.send(self.sock, {"op": "bye"})
             except OSError:
                 pass
+            try:
+                self.sock.shutdown(socket.SHUT_RDWR)  # wakes the receiver's blocking recv
+            except OSError:
+                pass
             self.sock.close()
             self.sock = None
+        if self._receiver is not None and self._receiver is not threading.current_thread():
+            self._receiver.join(timeout=5.0)
+            self._receiver = None
 
     def describe(self) -> HandDescription:
         return self.hand
@@ -161,10 +170,10 @@ class NetRig(Rig):
         return answer.get("result", {})
 
     # --- the receiver ----------------------------------------------------------------------------
-    def _receive(self) -> None:
+    def _receive(self, sock: socket.socket) -> None:
         try:
             while True:
-                message = wire.receive(self.sock)
+                message = wire.receive(sock)
                 op = message.get("op")
                 with self._arrived:
                     if op == "frame":

@@ -389,10 +389,9 @@ class GraspDataset:
     @property
     def lerobot(self):
         """The same data as a ``lerobot`` ``LeRobotDataset`` (all episodes, for torch users)."""
-        from lerobot.datasets.lerobot_dataset import LeRobotDataset
+        from graspbench.data.lerobot_api import dataset_class
 
-        repo_id = f"local/{self.root.name}"
-        return LeRobotDataset(repo_id, root=self.root)
+        return dataset_class()(f"local/{self.root.name}", root=self.root)
 
 
 def open_dataset(path: str | Path, *, modalities: Iterable[str] | None = None) -> GraspDataset:

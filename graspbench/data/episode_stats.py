@@ -22,9 +22,9 @@ BINS = 5000  # RunningQuantileStats' default num_quantile_bins
 
 def episode_stats(episode: dict, features: dict, quantile_list: list[float] | None = None) -> dict:
     """What ``lerobot.datasets.compute_stats.compute_episode_stats(episode, features)`` returns."""
-    from lerobot.datasets.compute_stats import DEFAULT_QUANTILES, compute_episode_stats
+    from graspbench.data.lerobot_api import compute_episode_stats, default_quantiles
 
-    quantiles = DEFAULT_QUANTILES if quantile_list is None else quantile_list
+    quantiles = default_quantiles() if quantile_list is None else quantile_list
     out = {}
     for key, data in episode.items():
         dtype = features[key]["dtype"]

@@ -93,12 +93,12 @@ class GraspDatasetWriter:
 
         ``recorded`` (rig, recipe, seed, ...) goes into the dataset card :meth:`finalize` writes.
         """
-        from lerobot.datasets.lerobot_dataset import LeRobotDataset
+        from graspbench.data.lerobot_api import dataset_class
 
         root = Path(root)
         if root.exists():
             raise FileExistsError(f"{root}: already exists; graspbench never writes into an existing dataset")
-        dataset = LeRobotDataset.create(
+        dataset = dataset_class().create(
             repo_id=repo_id,
             fps=fps,
             root=root,
@@ -167,12 +167,12 @@ class GraspDatasetWriter:
             if finding:
                 raise SchemaError(f"episode {self._dataset.meta.total_episodes}: field {f.key}: {finding[1]}")
             columns[f.key] = value
-        from lerobot.utils.utils import SuppressProgressBars
+        from graspbench.data.lerobot_api import suppress_progress_bars
 
         task = f"grasp the {meta.object_class}"
         for frame in self._frames:
             self._dataset.add_frame({**frame, **columns, "task": task})
-        with SuppressProgressBars(), warnings.catch_warnings():
+        with suppress_progress_bars(), warnings.catch_warnings():
             # datasets' per-episode "Map" bars drown a recorder's own bar; and datasets encodes the
             # (1,)-shaped arrays lerobot requires for scalar features with float(array), which
             # numpy >= 1.25 deprecates (harmless: exactly one element).
@@ -197,12 +197,15 @@ class GraspDatasetWriter:
         built by :func:`arrow_table` (the same table, schema and metadata included); and
         ``meta/info.json`` and ``meta/stats.json``, which lerobot rewrites whole after every episode,
         are written once, on leaving the block. Sequential within a process, like every write here.
+        On lerobot 0.7, whose writer keeps these names in two modules, the block saves episode by
+        episode (:mod:`graspbench.data.lerobot_api`).
         """
         import datasets
-        import lerobot.datasets.lerobot_dataset as module
 
         from graspbench.data.episode_stats import episode_stats
+        from graspbench.data.lerobot_api import save_episode_module
 
+        module = save_episode_module()
         if self._dataset.meta.image_keys or self._dataset.meta.video_keys:
             raise SchemaError("batched(): a dataset with images or videos is saved episode by episode")
         original_from_dict = vars(datasets.Dataset)["from_dict"]
@@ -305,8 +308,9 @@ def _no_image_embedding(dataset):
     own ``dataset_tools`` and ``aggregate`` skip it in that case; ``save_episode`` does not.
     Writes are sequential within a process, so swapping the module attribute is safe here.
     """
-    import lerobot.datasets.lerobot_dataset as module
+    from graspbench.data.lerobot_api import save_episode_module
 
+    module = save_episode_module()
     if "embed_images" not in vars(module) or dataset.meta.image_keys:
         yield
         return

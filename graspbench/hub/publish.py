@@ -44,7 +44,7 @@ def publish(
         )
     if not (path / "README.md").is_file():
         write_card(path, name=repo_id)
-    from lerobot.datasets.lerobot_dataset import CODEBASE_VERSION
+    from graspbench.data.lerobot_api import codebase_version
 
     api = HfApi(token=token)
     endpoint = os.environ.get("HF_ENDPOINT", constants.ENDPOINT)
@@ -53,7 +53,7 @@ def publish(
         commit = api.upload_folder(
             folder_path=path, repo_id=repo_id, repo_type="dataset", commit_message=message, ignore_patterns=IGNORE
         )
-        api.create_tag(repo_id, tag=CODEBASE_VERSION, repo_type="dataset", exist_ok=True)
+        api.create_tag(repo_id, tag=codebase_version(), repo_type="dataset", exist_ok=True)
     except OfflineModeIsEnabled:
         raise GraspbenchError(f"cannot publish {path} to {repo_id}: HF_HUB_OFFLINE is set") from None
     except HfHubHTTPError as exc:

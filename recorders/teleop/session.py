@@ -420,12 +420,12 @@ def _action(frame) -> np.ndarray:
 
 
 def _merged(out: Path, new: Path) -> Path:
-    from lerobot.datasets.dataset_tools import merge_datasets
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+    from graspbench.data.lerobot_api import dataset_class, dataset_tools
 
     merged = Path(str(out) + ".merged")
     shutil.rmtree(merged, ignore_errors=True)
-    merge_datasets(
+    LeRobotDataset = dataset_class()
+    dataset_tools().merge_datasets(
         [LeRobotDataset(f"local/{out.name}", root=out), LeRobotDataset(f"local/{new.name}", root=new)],
         output_repo_id=f"local/{out.name}",
         output_dir=merged,

@@ -203,10 +203,12 @@ def test_load_errors_name_the_path(tmp_path):
 
 def test_skipping_lerobots_image_embedding_writes_the_same_parquet(tmp_path, seed):
     """The writer skips ``embed_images`` (nothing to embed without image features): same files as lerobot's own path."""
-    import lerobot.datasets.lerobot_dataset as lerobot_module
     import pyarrow.parquet as pq
 
     from graspbench.data import writer as writer_module
+    from graspbench.data.lerobot_api import save_episode_module
+
+    lerobot_module = save_episode_module()  # where this lerobot's save_episode finds embed_images
 
     hand = graspbench.sdh_hand()
     episodes = list(synthetic_episodes(4, seed, hand))

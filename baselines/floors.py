@@ -127,7 +127,7 @@ _MODALITIES = {
 
 def _learner(name: str, random_state: int):
     if name == "logistic":
-        return make_pipeline(StandardScaler(), LogisticRegression(C=1.0, max_iter=2000))
+        return make_pipeline(StandardScaler(), LogisticRegression(max_iter=2000))
     if name == "svm":
         return make_pipeline(StandardScaler(), SVC(C=1.0, gamma="scale", random_state=random_state))
     if name == "forest":

@@ -24,15 +24,17 @@ class TotalPressure(ClassifierMixin, BaseEstimator):
         description="Logistic regression on the final frame's total pressure per pad and joint angles.",
     )
 
-    def __init__(self, C=1.0):
-        self.C = C
+    def __init__(self, class_weight=None):
+        self.class_weight = class_weight  # "balanced" weighs the rarer outcome up
 
     def _features(self, X):
         pressure = [v.sum(axis=(1, 2)) for v in X.tactile(final=True).values()]
         return np.column_stack(pressure + [X.final_frame("observation.state")])
 
     def fit(self, X, y):
-        self.model_ = make_pipeline(StandardScaler(), LogisticRegression(C=self.C)).fit(self._features(X), y)
+        self.model_ = make_pipeline(StandardScaler(), LogisticRegression(class_weight=self.class_weight)).fit(
+            self._features(X), y
+        )
         self.classes_ = self.model_.classes_
         return self
 

@@ -33,6 +33,7 @@ import base64
 import datetime as _dt
 import hashlib
 import json
+import math
 import os
 from pathlib import Path
 
@@ -190,6 +191,24 @@ def _as_today(task: dict) -> dict:
         return dict(task)
 
 
+# How far a score recomputed from the stored predictions may sit from the one filed: another numpy
+# or scikit-learn computes a log loss's last bits differently (1-2 float64 steps between the 3.11 and
+# 3.12 environments, on 3 of 220 shipped records). The summary itself is a signed part, so an edited
+# score is caught there whatever this tolerance.
+RESCORE_RTOL = 1e-12
+
+
+def _same_scores(a, b) -> bool:
+    """``a`` and ``b`` have the same keys and items, and floats equal to :data:`RESCORE_RTOL` (NaN equals NaN)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same_scores(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same_scores(x, y) for x, y in zip(a, b))
+    if isinstance(a, float) and isinstance(b, float):
+        return (math.isnan(a) and math.isnan(b)) or math.isclose(a, b, rel_tol=RESCORE_RTOL, abs_tol=RESCORE_RTOL)
+    return type(a) is type(b) and a == b
+
+
 def verify_record(
     record: dict, *, tasks: dict | None = None, fingerprint: str | None = None, keys: list[dict] | None = None
 ) -> list[str]:
@@ -218,9 +237,9 @@ def verify_record(
         if problem:
             problems.append(problem)
     again = rescore(record)
-    if part_digest(again["summary"]) != part_digest(record["summary"]):
+    if not _same_scores(again["summary"], record["summary"]):
         problems.append("summary does not follow from the stored predictions (with the record's metric version)")
-    if part_digest(again["variant_summary"]) != part_digest(record.get("variant_summary") or {}):
+    if not _same_scores(again["variant_summary"], record.get("variant_summary") or {}):
         # not a signed part (records signed before it was checked stay valid); its units are
         problems.append("variant_summary does not follow from the stored predictions (a test-time variant's scores)")
     task_id = record["task"]["id"]

@@ -18,12 +18,12 @@ Examples
 >>> from sklearn.linear_model import LogisticRegression
 >>> class TotalPressure(ClassifierMixin, BaseEstimator):
 ...     card = PredictorCard(name="total-pressure", version="1", modalities=("tactile",))
-...     def __init__(self, C=1.0):
-...         self.C = C
+...     def __init__(self, class_weight=None):
+...         self.class_weight = class_weight
 ...     def _features(self, X):
 ...         return np.stack([v.sum(axis=(1, 2)) for v in X.tactile().values()], axis=1)
 ...     def fit(self, X, y):
-...         self.model_ = LogisticRegression(C=self.C).fit(self._features(X), y)
+...         self.model_ = LogisticRegression(class_weight=self.class_weight).fit(self._features(X), y)
 ...         self.classes_ = self.model_.classes_
 ...         return self
 ...     def predict_proba(self, X):

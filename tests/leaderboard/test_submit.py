@@ -292,3 +292,23 @@ def test_a_changed_metric_version_is_caught_and_a_later_metric_breaks_no_record(
     key, _ = signing_key()
     assert verify_record(sign(older, key)) == []
     assert "brier" in rescore(older, upgrade=True)["summary"][""]
+
+
+def test_a_rescore_differing_in_the_last_bits_verifies_and_one_differing_in_a_score_does_not(board):
+    """Another numpy or scikit-learn may compute a log loss 1-2 float64 steps off (the 3.12 environment
+    does on 3 shipped records): that verifies; a score off by 1e-9 of itself does not."""
+    import math
+
+    from leaderboard.signing import RESCORE_RTOL, signing_key, verify_record
+
+    _, path = board
+    key, _ = signing_key()
+    record = {k: v for k, v in load(path).items() if k != "verification"}
+    stats = record["summary"][""]["log_loss"]
+    mean = stats["mean"]
+    stats["mean"] = math.nextafter(math.nextafter(mean, math.inf), math.inf)  # two steps up
+    assert verify_record(sign(record, key)) == []
+    stats["mean"] = mean * (1 + 1000 * RESCORE_RTOL)
+    assert verify_record(sign(record, key)) == [
+        "summary does not follow from the stored predictions (with the record's metric version)"
+    ]

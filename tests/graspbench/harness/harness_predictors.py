@@ -5,9 +5,9 @@ import time
 
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin
-from sklearn.linear_model import LogisticRegression
 
 from graspbench import PredictorCard
+from tests.sklearn_compat import logistic
 
 
 class Pressure(ClassifierMixin, BaseEstimator):
@@ -23,7 +23,7 @@ class Pressure(ClassifierMixin, BaseEstimator):
         return np.column_stack([v.sum(axis=(1, 2)) for v in X.tactile().values()])
 
     def fit(self, X, y):
-        self.model_ = LogisticRegression(C=self.C, max_iter=2000).fit(self._x(X), y)
+        self.model_ = logistic(self.C, max_iter=2000).fit(self._x(X), y)
         self.classes_ = self.model_.classes_
         return self
 
@@ -143,7 +143,7 @@ class PartiallyObserving(Pressure):
 
     def fit(self, X, y):
         super().fit(X, y)
-        self.joints_only_ = LogisticRegression(max_iter=2000).fit(X.final_frame("observation.state"), y)
+        self.joints_only_ = logistic(max_iter=2000).fit(X.final_frame("observation.state"), y)
         return self
 
     def predict_proba_partial(self, X):

@@ -2,10 +2,10 @@
 
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin
-from sklearn.linear_model import LogisticRegression
 from sklearn.utils.validation import check_is_fitted
 
 from graspbench import PredictorCard
+from tests.sklearn_compat import logistic
 
 
 class Good(ClassifierMixin, BaseEstimator):
@@ -19,7 +19,7 @@ class Good(ClassifierMixin, BaseEstimator):
         return np.column_stack(pressure + [X.final_frame("observation.state")])
 
     def fit(self, X, y):
-        self.model_ = LogisticRegression(C=self.C, max_iter=1000).fit(self._x(X), y)
+        self.model_ = logistic(self.C, max_iter=1000).fit(self._x(X), y)
         self.classes_ = self.model_.classes_
         return self
 

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 import graspbench
+from tests import NO_PYBULLET
 
 SEED = int(os.environ.get("GRASPBENCH_TEST_SEED", "0"))
 
@@ -116,5 +117,5 @@ def record_rig(tmp_path_factory, name, **kw) -> graspbench.GraspDataset:
 @pytest.fixture(scope="session")
 def mixed(tmp_path_factory):
     """80 balanced episodes over all five objects, three scales and three strategies (several rooms' tests)."""
-    pytest.importorskip("pybullet")
+    pytest.importorskip("pybullet", reason=NO_PYBULLET)
     return record_rig(tmp_path_factory, "mixed-80", episodes=80, seed=11)

@@ -230,6 +230,13 @@ def _rig(name: str, hz: float, recipe: str | None = None) -> Rig:
         raise SystemExit(f"--rig {name}: this bridge ships only the PyBullet rig; write yours (see docs/bridge.md)")
     from dataclasses import replace
 
+    from graspbench.errors import GraspbenchError
+    from recorders.pybullet_rig import require_pybullet
+
+    try:
+        require_pybullet()
+    except GraspbenchError as exc:
+        raise SystemExit(f"--rig pybullet: {exc}") from None
     from recorders.pybullet_rig.live import LivePyBulletRig
     from recorders.pybullet_rig.trial import TrialSettings
 

@@ -35,6 +35,9 @@ class PyBulletRigConfig(RigConfig):
     )
 
     def record(self, request: RecordRequest) -> Path | None:
+        from recorders.pybullet_rig import require_pybullet
+
+        require_pybullet()
         if self.fidelity:
             from recorders.pybullet_rig.fidelity import fidelity_report, format_report
             from recorders.pybullet_rig.recorder import effective_recipe

@@ -56,8 +56,9 @@ class LivePyBulletRig(Rig):
 
     # --- Rig -------------------------------------------------------------------------------------
     def connect(self) -> None:
-        import pybullet as p
+        from recorders.pybullet_rig import require_pybullet
 
+        p = require_pybullet()
         if self.client is None:
             self.p = p
             self.client = p.connect(p.DIRECT)

@@ -7,9 +7,10 @@ import pytest
 from sklearn.model_selection import StratifiedKFold, cross_val_score
 
 from graspbench.predictors.registry import available_predictors, resolve_predictor
+from tests import NO_PYBULLET
 from tests.conftest import record_rig
 
-pytest.importorskip("pybullet")
+pytest.importorskip("pybullet", reason=NO_PYBULLET)
 BASELINES = [n for n in available_predictors() if n in ("adaboost", "svm", "hmm", "klr", "gru")]
 
 

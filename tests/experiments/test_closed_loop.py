@@ -7,8 +7,9 @@ import json
 import pytest
 
 from experiments import closed_loop
+from tests import NO_PYBULLET
 
-pytest.importorskip("pybullet")
+pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
 
 def test_the_replay_counts_what_each_policy_does():

@@ -19,8 +19,9 @@ from graspbench.harness.evaluate import evaluate
 from graspbench.harness.statistics import HELD, INCONCLUSIVE, NOT_HELD, wilson
 from graspbench.harness.tasks import Task
 from graspbench.predictors.registry import make_predictor
+from tests import NO_PYBULLET
 
-pytest.importorskip("pybullet")
+pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,9 @@ import json
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
+from tests import NO_PYBULLET
+
+pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
 import graspbench  # noqa: E402
 from experiments.sensor_shift import drops, run, shift_tasks  # noqa: E402

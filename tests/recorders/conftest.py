@@ -2,12 +2,13 @@
 
 import pytest
 
-pybullet = pytest.importorskip("pybullet")
+from tests import NO_PYBULLET
 
 
 @pytest.fixture
 def client():
     """A headless PyBullet physics server of the test's own, disconnected afterwards."""
+    pybullet = pytest.importorskip("pybullet", reason=NO_PYBULLET)
     c = pybullet.connect(pybullet.DIRECT)
     yield c
     pybullet.disconnect(c)

@@ -14,7 +14,9 @@ import textwrap
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
+from tests import NO_PYBULLET
+
+pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
 import graspbench  # noqa: E402
 from graspbench.data.episode_stats import episode_stats  # noqa: E402

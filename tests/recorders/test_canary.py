@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import pytest
 
-pytest.importorskip("pybullet")
+from tests import NO_PYBULLET
+
+pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
 from graspbench.data.fingerprint import fingerprint  # noqa: E402
 from graspbench.rigs import record  # noqa: E402

@@ -7,7 +7,9 @@ import socket
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
+from tests import NO_PYBULLET
+
+pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
 from recorders.net import wire  # noqa: E402
 from recorders.net.bridge import Bridge, _rig  # noqa: E402

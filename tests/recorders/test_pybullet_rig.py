@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pybullet = pytest.importorskip("pybullet")
+from tests import NO_PYBULLET
+
+pybullet = pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
 from graspbench.data.hand import sdh_hand  # noqa: E402
 from graspbench.sensing.tactile_model import TactileModel  # noqa: E402

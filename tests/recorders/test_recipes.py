@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 import trimesh
 
-pybullet = pytest.importorskip("pybullet")
+from tests import NO_PYBULLET
+
+pybullet = pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
 from scipy.spatial.transform import Rotation  # noqa: E402
 

@@ -12,7 +12,9 @@ import time
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
+from tests import NO_PYBULLET
+
+pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
 import graspbench  # noqa: E402
 from graspbench.data.validate import validate  # noqa: E402

@@ -17,7 +17,9 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("pybullet")
+from tests import NO_PYBULLET
+
+pytest.importorskip("pybullet", reason=NO_PYBULLET)
 if shutil.which("tmux") is None:
     pytest.skip("tmux is not installed", allow_module_level=True)
 

@@ -51,8 +51,13 @@ def test_the_canonical_archive_is_the_same_bytes_every_time_and_downloads_checke
 
 
 def test_the_environment_is_recorded_and_its_differences_are_named():
+    import importlib.util
+
     env = recording_environment()
-    assert {"pybullet", "numpy", "scipy", "trimesh", "yourdfpy", "lerobot"} <= set(env["packages"])
+    recording = {"numpy", "scipy", "trimesh", "yourdfpy", "lerobot"}
+    if importlib.util.find_spec("pybullet") is not None:  # not installed on Python 3.12 (README)
+        recording.add("pybullet")
+    assert recording <= set(env["packages"])
     assert env["python"] and env["cpu"]["arch"] and env["blas"]
     other = json.loads(json.dumps(env))
     other["packages"]["trimesh"] = "0.0.1"

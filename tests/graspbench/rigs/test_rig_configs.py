@@ -73,3 +73,22 @@ def test_every_installed_rigs_config_builds_without_its_heavy_dependencies():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == ""
     assert RecordRequest(out=None).seed == 0
+
+
+def test_the_pybullet_rig_without_pybullet_is_a_one_line_error_naming_the_311_environment(
+    tmp_path, capsys, monkeypatch
+):
+    """What ``--rig pybullet`` does in the Python 3.12 environment, where graspbench installs no pybullet
+    (here pybullet is hidden, so the test runs in both environments)."""
+    import sys
+
+    from recorders.net.bridge import main as bridge_main
+
+    monkeypatch.setitem(sys.modules, "pybullet", None)  # `import pybullet` raises ImportError
+    assert main(["record", "--rig", "pybullet", "--episodes", "2", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Python 3.11 only" in err and "./dev builds it as .venv" in err
+    assert not (tmp_path / "out").exists()
+    monkeypatch.setenv("GRASPBENCH_BRIDGE_TOKEN", "t")
+    with pytest.raises(SystemExit, match=r"--rig pybullet: the PyBullet rig needs pybullet"):
+        bridge_main(["--rig", "pybullet", "--port", "0"])

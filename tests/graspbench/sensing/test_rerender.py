@@ -8,7 +8,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-pybullet = pytest.importorskip("pybullet")
+from tests import NO_PYBULLET
+
+pybullet = pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
 import graspbench  # noqa: E402
 from graspbench.data import contacts, schema  # noqa: E402

@@ -1,12 +1,11 @@
 """A dataset written under one supported environment is read identically under the other.
 
 The two environments (README, "Two environments") are Python 3.11 with lerobot 0.4.4 and Python 3.12
-with lerobot 0.7. ``./dev test`` builds both and names the other one's interpreter in
-``GRASPBENCH_PEER_PYTHON``; each environment's suite then writes a dataset with its lerobot, has the
-other write one with its own, and compares what both environments read of both (frame values,
-per-episode columns, the hand description, the statistics, lerobot's reader and ``delete_episodes``)
-through ``lerobot_probe.py``.
-"""
+with lerobot 0.7. ``./dev test`` builds both and names the 3.11 interpreter in
+``GRASPBENCH_PEER_PYTHON`` to the 3.12 suite (one run covers both directions). The test writes a
+dataset with this environment's lerobot, has the other write one with its own, and compares what
+both environments read of both (frame values, per-episode columns, the hand description, the
+statistics, lerobot's reader and ``delete_episodes``) through ``lerobot_probe.py``."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""``graspbench reproduce thesis [--scale small|full] [--out DIR]``: the thesis' experiments, with verdicts."""
+"""``graspbench reproduce thesis [--scale small|medium|full] [--out DIR]``: the thesis' experiments, with verdicts."""
 
 from __future__ import annotations
 
@@ -13,8 +13,9 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--scale",
         default="small",
-        choices=("small", "full"),
-        help="small: default recordings, few repeats (< 1 h on 2 cores); full: the thesis' sizes",
+        choices=("small", "medium", "full"),
+        help="small: few repeats (<= 45 min on 2 cores); medium: the thesis' repeats where they fit "
+        "(<= 100 min); full: every stored repeat at the thesis' dataset sizes, on Dask",
     )
     parser.add_argument(
         "--out",
@@ -23,14 +24,28 @@ def add_arguments(parser) -> None:
         help="folder for the records, the data it records and the report (rerun to resume)",
     )
     parser.add_argument("--jobs", type=int, default=2, help="parallel folds and simulation workers (default 2)")
-    parser.add_argument("--backend", choices=("loky", "dask"), help="default: loky (small), dask (full)")
+    parser.add_argument("--backend", choices=("loky", "dask"), help="default: loky (small, medium), dask (full)")
     parser.add_argument("--scheduler", help="dask scheduler address (default: a local cluster of --jobs workers)")
     parser.add_argument("--quiet", action="store_true", help="no progress")
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="run nothing: rebuild the page in --out from its committed records and say whether it is the same",
+    )
 
 
 def run(args) -> int:
-    from experiments.reproduce import reproduce
+    from experiments.reproduce import check, reproduce
 
+    if args.check:
+        differ = check(args.out)
+        if differ:
+            print(
+                f"{args.out}: {', '.join(differ)} differ from what its records give; rerun the command to rewrite them"
+            )
+            return 1
+        print(f"{args.out}: the page is what its records give, byte for byte")
+        return 0
     path = reproduce(
         args.name,
         scale=args.scale,

@@ -12,6 +12,7 @@ Modules: :mod:`.plan` (the runs of each scale), :mod:`.runner` (running them, th
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from graspbench.errors import DatasetError, TaskError
@@ -37,8 +38,8 @@ def reproduce(
     from experiments.reproduce import figures, report
     from experiments.reproduce.findings import all_findings
     from experiments.reproduce.plan import thesis_runs
-    from experiments.reproduce.runner import Timings, planner_trials, run_all
-    from graspbench.utils.provenance import provenance
+    from experiments.reproduce.runner import Timings, episode_facts, run_all
+    from graspbench.utils.provenance import cpu_info, provenance
 
     if name not in REPRODUCTIONS:
         raise TaskError(f"unknown reproduction {name!r}; expected one of {', '.join(REPRODUCTIONS)}")
@@ -49,26 +50,63 @@ def reproduce(
     prov = provenance()  # before anything is written: the report names the code as it was when it started
     runs = thesis_runs(scale)
     timings = Timings(out / "timings.json")
+    before = dict(timings.seconds)
     records = run_all(runs, scale, out, timings, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress)
-    with timings.step("data:sim-planner-unselected"):
-        planner = planner_trials(scale, out, jobs=jobs, progress=progress)
-    with timings.step("findings and figures"):
-        findings = all_findings(records, planner)
-        figures.all_figures(records, out)
+    episodes = episode_facts(scale, out, jobs=jobs, progress=progress, timings=timings)
     m = prov["machine"]
     datasets = sorted({f"{r['task']['dataset']} ({r['dataset']['fingerprint']})" for r in records.values()})
     meta = {
         "scale": scale,
         "command": f"graspbench reproduce {name} --scale {scale} --out {out} --jobs {jobs}",
-        "date": prov["date"],
+        "date": prov["date"][:10],
         "version": prov["packages"]["graspbench"],
         "git": _short_hash(prov["git"]),
-        "machine": f"{m['cpus']} CPUs, {m['platform']}, Python {m['python']}",
+        "machine": f"{m['cpus']} CPUs ({cpu_info()['model']}), {m['platform']}, Python {m['python']}",
         "datasets": datasets,
         "wall_min": timings.total() / 60,
-        "rig": f"{planner.root.name}: {len(planner)} grasps",
+        "rig": f"{episodes['planner']['dataset']}: {len(episodes['planner']['held'])} grasps",
     }
+    meta_path = out / "records" / "meta.json"
+    if timings.seconds == before and meta_path.exists():  # nothing re-run: the page is rebuilt as it was made
+        meta = json.loads(meta_path.read_text())
+    else:
+        meta_path.write_text(json.dumps(meta, indent=1) + "\n")
+    findings = all_findings(records, episodes)
+    figures.all_figures(records, out)
     return report.write(findings, runs, records, meta, out)
+
+
+PAGE = ("README.md", "findings.json")  # what a rebuild from the committed records must reproduce byte for byte
+
+
+def check(out: str | Path) -> list[str]:
+    """Rebuild the report in ``out`` from its committed records alone (nothing is run: a missing record
+    is an error) in a scratch folder; returns the files of :data:`PAGE` whose bytes differ."""
+    import shutil
+    import tempfile
+
+    from experiments.reproduce.plan import thesis_runs
+
+    out = Path(out)
+    meta_path = out / "records" / "meta.json"
+    if not meta_path.exists():
+        raise DatasetError(f"{meta_path}: no such file; {out} holds no committed reproduction")
+    scale = json.loads(meta_path.read_text())["scale"]
+    from experiments.reproduce.runner import matches
+    from graspbench.harness.results import load as load_record
+
+    missing = [r.key for r in thesis_runs(scale) if not (out / "records" / f"{r.key}.json.gz").exists()]
+    if missing:
+        raise DatasetError(f"{out / 'records'}: no record {missing[0]}.json.gz ({len(missing)} missing)")
+    for r in thesis_runs(scale):
+        if not matches(load_record(out / "records" / f"{r.key}.json.gz"), r):
+            raise DatasetError(f"{out / 'records' / r.key}.json.gz: not the record of `{r.command()}`")
+    with tempfile.TemporaryDirectory() as tmp:
+        scratch = Path(tmp) / out.name
+        shutil.copytree(out / "records", scratch / "records")
+        shutil.copy2(out / "timings.json", scratch / "timings.json")
+        reproduce(scale=scale, out=scratch, progress=False)
+        return [f for f in PAGE if (scratch / f).read_bytes() != (out / f).read_bytes()]
 
 
 def _short_hash(git: str | None) -> str:

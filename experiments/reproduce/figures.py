@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from experiments.reproduce import thesis
-from experiments.reproduce.findings import ONE_SHOT, _short, estimate, noise_variant, pooled
-from experiments.reproduce.plan import CHAPTER5_TASKS, OBJECTS, POSE_NOISE, hierarchy_tasks
+from experiments.reproduce.findings import ONE_SHOT, by_tag, estimate, matched_l1, noise_variant, pooled
+from experiments.reproduce.plan import CHAPTER5_TASKS, OBJECTS, POSE_NOISE, hierarchy_tasks, short
 from graspbench.harness.evaluate import PARTIAL
 from graspbench.utils.plotting import pyplot
 
@@ -44,14 +44,19 @@ def hierarchy(records: dict, out: Path) -> Path:
     plt = pyplot()
     levels = hierarchy_tasks()
     series = {
-        p: [pooled([estimate(records[f"{_short(t)}-{p}"]) for t in levels[lv]]) for lv in levels] for p in ONE_SHOT
+        p: [matched_l1(records, p)]
+        + [pooled([estimate(records[f"{short(t)}-{p}"]) for t in levels[lv]]) for lv in ("L2", "L3")]
+        for p in ONE_SHOT
     }
+    series["floor-joints"] = [estimate(records["sim-sample-size-floor-joints"])] + [
+        pooled([estimate(records[f"{short(t)}-floor-joints"]) for t in levels[lv]]) for lv in ("L2", "L3")
+    ]
     fig, ax = plt.subplots(figsize=(5, 3.2))
     _bars(
         ax,
-        ["level 1", "level 2", "level 3"],
+        ["level 1 (matched size)", "level 2", "level 3"],
         series,
-        "accuracy (mean of nodes)",
+        "balanced accuracy (mean of nodes)",
         [float(np.mean(list(thesis.HIERARCHY_ADABOOST[lv].values()))) for lv in levels],
     )
     ax.set_title("Information hierarchy (table 3.4)", fontsize=9)
@@ -60,14 +65,12 @@ def hierarchy(records: dict, out: Path) -> Path:
 
 def pose_touch(records: dict, out: Path) -> Path:
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.2))
+    fig, ax = plt.subplots(figsize=(7, 3.2))
     runs = {v: [records[f"sim-pose-touch-{o}-klr-{v}"] for o in OBJECTS] for v in VARIANTS}
-    _bars(axes[0], list(OBJECTS), {v: [estimate(r) for r in rs] for v, rs in runs.items()}, "accuracy")
-    fpr = {v: [_fpr(r) for r in rs] for v, rs in runs.items()}
-    _bars(axes[1], list(OBJECTS), fpr, "false-positive rate")
-    axes[1].set_ylim(0, 0.7)
-    axes[0].set_title("Touch, pose, both (figure 4.11)", fontsize=9)
-    axes[1].set_title("Unstable grasps accepted (figure 4.12's FPR)", fontsize=9)
+    series = {v: [estimate(r) for r in rs] for v, rs in runs.items()}
+    series["floor-joints"] = [estimate(records[f"sim-pose-touch-{o}-floor-joints"]) for o in OBJECTS]
+    _bars(ax, list(OBJECTS), series, "balanced accuracy")
+    ax.set_title("Touch, pose, both (figure 4.11)", fontsize=9)
     return _save(fig, out / "pose_touch.png")
 
 
@@ -90,7 +93,7 @@ def roc(records: dict, out: Path) -> Path:
     )
 
 
-def _per_object(draw, xlabel: str, ylabel: str, title: str, path: Path) -> Path:
+def _per_object(draw, xlabel: str, ylabel: str, title: str, path: Path, legend: bool = True) -> Path:
     """One panel per object in a row, ``draw(ax, object)`` filling each."""
     plt = pyplot()
     fig, axes = plt.subplots(1, len(OBJECTS), figsize=(12, 2.8), sharey=True)
@@ -99,16 +102,53 @@ def _per_object(draw, xlabel: str, ylabel: str, title: str, path: Path) -> Path:
         ax.set_title(o, fontsize=9)
         ax.set_xlabel(xlabel)
     axes[0].set_ylabel(ylabel)
-    axes[0].legend(fontsize=7)
+    if legend:
+        axes[0].legend(fontsize=7)
     fig.suptitle(title, fontsize=9)
     return _save(fig, path)
 
 
-def _fpr(record: dict):
-    from graspbench.harness.statistics import Estimate
+def confidence(records: dict, out: Path) -> Path:
+    """Figure 4.13's counterpart: P(stable) of the stable and the unstable test grasps, per variant."""
 
-    tnr = estimate(record, "tnr")
-    return Estimate(1 - tnr.mean, tnr.se, tnr.n)
+    def draw(ax, o):
+        for i, v in enumerate(VARIANTS):
+            units = [u for u in records[f"sim-pose-touch-{o}-klr-{v}"]["units"] if u["status"] == "ok"]
+            y = np.concatenate([u["y"] for u in units])
+            p = np.concatenate([u["p"] for u in units]).astype(float)
+            parts = ax.violinplot(
+                [p[y == 1], p[y == 0]], positions=[i - 0.18, i + 0.18], widths=0.32, showextrema=False
+            )
+            for body, colour in zip(parts["bodies"], ("tab:green", "tab:red")):
+                body.set_facecolor(colour)
+        ax.set_xticks(range(len(VARIANTS)), VARIANTS, rotation=20)
+        ax.set_ylim(0, 1)
+
+    return _per_object(
+        draw,
+        "green: stable, red: unstable",
+        "P(stable)",
+        "Probability scores of the test grasps (figure 4.13)",
+        out / "confidence.png",
+        legend=False,
+    )
+
+
+def sample_size(records: dict, out: Path) -> Path:
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5, 3.2))
+    for p in (*ONE_SHOT, "hmm", "floor-joints"):
+        curve = by_tag(records[f"sim-sample-size-{p}"])
+        sizes = sorted(curve, key=int)
+        means = [np.nanmean(list(curve[s].values())) for s in sizes]
+        ax.plot([int(s) for s in sizes], means, marker="o", label=p, ls=":" if p.startswith("floor") else "-")
+    ax.set_xscale("log")
+    ax.set_xlabel("training grasps per class")
+    ax.set_ylabel("balanced accuracy")
+    ax.axhline(0.5, color="grey", lw=0.5, ls=":")
+    ax.legend(fontsize=7)
+    ax.set_title("Sample size (tables 3.1, 3.6)", fontsize=9)
+    return _save(fig, out / "sample_size.png")
 
 
 def pose_noise(records: dict, out: Path) -> Path:
@@ -123,20 +163,23 @@ def pose_noise(records: dict, out: Path) -> Path:
             ax.fill_between(levels, lo, hi, alpha=0.2)
         ax.axhline(0.5, color="grey", lw=0.5, ls=":")
 
-    return _per_object(draw, "noise (mm = °)", "accuracy", "Noisy pose estimates (figure 4.14)", out / "pose_noise.png")
+    return _per_object(
+        draw, "noise (mm = °)", "balanced accuracy", "Noisy pose estimates (figure 4.14)", out / "pose_noise.png"
+    )
 
 
 def partial(records: dict, out: Path) -> Path:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 3.2))
     targets = [records[f"{n}-bn"]["task"]["target"] for n in CHAPTER5_TASKS]
+    marks = [[m for m, _ in thesis.TABLE_5_2[t]] if t in thesis.TABLE_5_2 else [np.nan] * 4 for t in targets]
     series = {
         "KLR full": [estimate(records[f"{n}-klr-full"]) for n in CHAPTER5_TASKS],
         "KLR partial": [estimate(records[f"{n}-klr-partial"]) for n in CHAPTER5_TASKS],
         "BN full": [estimate(records[f"{n}-bn"]) for n in CHAPTER5_TASKS],
         "BN partial": [estimate(records[f"{n}-bn"], variant=PARTIAL) for n in CHAPTER5_TASKS],
     }
-    _bars(ax, targets, series, "AUC", [[m for m, _ in thesis.TABLE_5_2[t]] for t in targets])
+    _bars(ax, targets, series, "AUC", marks)
     ax.set_title("Full and partial observation (table 5.2)", fontsize=9)
     return _save(fig, out / "partial.png")
 
@@ -156,4 +199,6 @@ def all_figures(records: dict, out: Path) -> list[Path]:
         roc(records, out),
         pose_noise(records, out),
         partial(records, out),
+        confidence(records, out),
+        sample_size(records, out),
     ]

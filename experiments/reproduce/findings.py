@@ -1,11 +1,18 @@
 """The thesis' findings, each tested on a reproduction's result records: a verdict and its statistic.
 
 Each ``finding_*`` function reads the records of :func:`experiments.reproduce.plan.thesis_runs`
-(by run key) and returns a :class:`Finding`: the claim, the verdict (:mod:`graspbench.harness.statistics`:
-held / not held / inconclusive, one-sided at 95 %), the statistic behind it, and a table that puts
-the thesis' number next to graspbench's (mean and 95 % interval over the units, with the
-corrected resampled variance). Records on the same task share splits, so comparisons between
-them are paired per unit; comparisons across tasks are not.
+(by run key) and returns a :class:`Finding`: the thesis' sentence it tests (quoted), the claim as
+tested, the verdict (:mod:`graspbench.harness.statistics`: held / not held / inconclusive, one-sided
+at 95 %, sub-claims combined by intersection-union for held and Holm for not held), the statistic
+with each sub-claim's minimal detectable difference at 80 % power, and a table that puts the
+thesis' number and the task's floors next to graspbench's (mean and 95 % interval over the units,
+with the corrected resampled variance). Records on the same task share splits, so comparisons
+between them are paired per unit (on the units both have: a floor may run fewer repeats); across
+tasks they are not, and the corrected variances add.
+
+``episodes`` is what the findings need to know of the datasets beyond the records: the object class
+of every episode of ``sim-hierarchy-v3`` (to pair known with unknown objects per object) and the
+planner trials of table 3.11 (:func:`planner_table`), so that a report rebuilds from committed files.
 """
 
 from __future__ import annotations
@@ -13,18 +20,33 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from sklearn.metrics import roc_auc_score
 
 from experiments.reproduce import thesis
-from experiments.reproduce.plan import CHAPTER5_TASKS, HMM_TOPOLOGIES, OBJECTS, POSE_NOISE, hierarchy_tasks
-from graspbench.data.analytic import analytic_labels
+from experiments.reproduce.plan import (
+    CHAPTER5_TASKS,
+    FLOORS,
+    HMM_NODES,
+    HMM_TOPOLOGIES,
+    MATCHED_L1_SIZE,
+    OBJECTS,
+    POSE_NOISE,
+    SIZES_PER_CLASS,
+    hierarchy_tasks,
+    short,
+)
 from graspbench.harness import statistics
 from graspbench.harness.evaluate import PARTIAL
 from graspbench.harness.results import unit_values
-from graspbench.harness.statistics import Estimate, at_least, combine, greater, margin_test
+from graspbench.harness.statistics import Comparison, Estimate, at_least, combine, greater, margin_test
 
 ONE_SHOT = ("adaboost", "svm")
 NON_INFERIORITY = 0.02  # "at least as good": not worse by more than 2 points at one-sided 95 %
-NEAR_CHANCE = 0.10  # figure 4.14's "around 50 %": within 10 points of the fold's own chance (chance_scores)
+MINOR = 0.05  # table 3.2's "only to a minor effect": the joints add less than 5 points
+NEAR_CHANCE = 0.10  # figure 4.14's "around 50 %": within 10 points of the measured chance (floor-majority)
+MAX_FPR = 0.2  # figure 4.12's low false-positive region: the ROC up to FPR 0.2 (standardised partial AUC)
+CONFIDENT_OBJECTS = ("box", "cylindrical_bottle")  # figure 4.13's two objects where vision adds confidence
+ANALYTIC_FAILED = 0.20  # table 3.11: 22.2-38.4 % of analytically stable grasps failed on every bottle
 
 
 @dataclass
@@ -32,6 +54,7 @@ class Finding:
     id: str
     title: str
     thesis: str  # the tables and figures it comes from
+    quote: str  # the thesis' sentence, as it states the finding
     claim: str
     verdict: str
     statistic: str
@@ -60,17 +83,43 @@ def estimate(record: dict, metric: str | None = None, variant: str | None = None
     return Estimate.of(v, test_fraction=record["splits"]["test_fraction"])
 
 
-def chance_scores(record: dict) -> np.ndarray:
-    """Per unit, the main score of the best constant prediction on that unit's test episodes: 0.5 for
-    balanced accuracy, the majority share for accuracy. Chance is measured on the data, not assumed
-    (on a node where a quarter hold, a constant already scores 0.75); the best constant of the test
-    fold bounds what a majority predictor trained on the training fold can score there."""
-    if record["task"]["main_score"] == "balanced_accuracy":
-        return np.full(len(record["units"]), 0.5)
-    if record["task"]["main_score"] != "accuracy":
-        raise ValueError(f"{record['task']['id']}: no chance level defined for {record['task']['main_score']}")
-    share = np.array([np.mean(np.asarray(u["y"]) == 1) for u in record["units"]])
-    return np.maximum(share, 1 - share)
+def common(*records: dict) -> list[int]:
+    """The unit numbers every record has, on the same splits (a floor may run fewer repeats than the
+    model it is compared with; its units are then the first of the model's)."""
+    digest = records[0]["splits"]["digest"]
+    for r in records[1:]:
+        if r["splits"]["digest"] != digest:
+            raise ValueError(
+                f"{records[0]['task']['id']} {records[0]['predictor']['name']} and {r['task']['id']} "
+                f"{r['predictor']['name']}: not on the same splits"
+            )
+    units = set.intersection(*({u["unit"] for u in r["units"]} for r in records))
+    return sorted(units)
+
+
+def on(record: dict, units: list[int], metric: str | None = None, variant: str | None = None) -> np.ndarray:
+    """``metric`` of ``record``'s units ``units``, in that order."""
+    v = dict(zip((u["unit"] for u in record["units"]), scores(record, metric, variant)))
+    return np.array([v[k] for k in units])
+
+
+def compare(a: dict, b: dict, *, metric=None, va=None, vb=None, delta=None, claim: str) -> Comparison:
+    """A against B (records on the same task), paired per common unit: ``a > b``, or ``a >= b - delta``."""
+    units = common(a, b)
+    x, y = on(a, units, metric, va), on(b, units, metric, vb)
+    ok = np.isfinite(x) & np.isfinite(y)
+    tf = a["splits"]["test_fraction"]
+    if delta is None:
+        return greater(x[ok], y[ok], test_fraction=tf, claim=claim)
+    return at_least(x[ok], y[ok], delta=delta, test_fraction=tf, claim=claim)
+
+
+def by_tag(record: dict, metric: str | None = None) -> dict[str, dict[int, float]]:
+    """``{tag: {repeat: score}}``: a learning curve's units by training size, a logo's by group."""
+    out: dict[str, dict[int, float]] = {}
+    for u, s in zip(record["units"], scores(record, metric)):
+        out.setdefault(str(u["tag"]), {})[u["repeat"]] = s
+    return out
 
 
 def pooled(estimates: list[Estimate]) -> Estimate:
@@ -82,219 +131,517 @@ def pooled(estimates: list[Estimate]) -> Estimate:
     )
 
 
-def _pair(a: dict, b: dict) -> float:
-    """The test fraction of two records on the same splits (an error otherwise: they are not paired)."""
-    if a["splits"]["digest"] != b["splits"]["digest"] or len(a["units"]) != len(b["units"]):
-        raise ValueError(
-            f"{a['task']['id']} {a['predictor']['name']} and {b['task']['id']} {b['predictor']['name']}: "
-            "not on the same splits"
-        )
-    return a["splits"]["test_fraction"]
+def floors(records: dict, name: str, metric: str | None = None) -> str:
+    """The task's floors as a table cell: majority (measured chance) and joints only."""
+    cells = []
+    for f in FLOORS:
+        r = records.get(f"{name}-{f}")
+        cells.append("—" if r is None else f"{estimate(r, metric).mean:.3f}")
+    return " / ".join(cells)
+
+
+FLOOR_COLUMN = "floors: majority / joints"
 
 
 def _pct(x: float | None) -> str:
     return "—" if x is None else f"{100 * x:.1f}"
 
 
-def _short(task_id: str) -> str:
-    return task_id.removeprefix("graspbench/").removesuffix("-v1")
+def _stat(claims: list[Comparison]) -> str:
+    return "; ".join(c.text() for c in claims)
 
 
-# --- the findings -------------------------------------------------------------------------------
+# --- chapter 3 -------------------------------------------------------------------------------------
+def thesis_node(node: str) -> str:
+    """Table 3.4's name of a v2 hierarchy node (the box's and the sphere's level-3 grasp is the thesis' side grasp)."""
+    return {"box-box": "box-side", "sphere-sphere": "sphere-side"}.get(node, node)
+
+
+def matched_l1(records: dict, predictor: str) -> Estimate:
+    """Level 1 (every object, every strategy) trained on as many grasps as a level-2 node's training
+    folds: the learning curve's point at MATCHED_L1_SIZE per class."""
+    r = records[f"sim-sample-size-{predictor}"]
+    v = np.array(list(by_tag(r).get(str(MATCHED_L1_SIZE), {}).values()), float)
+    return Estimate.of(v[np.isfinite(v)], test_fraction=r["splits"]["test_fraction"])
+
+
 def finding_hierarchy(records: dict) -> Finding:
     levels = hierarchy_tasks()
     rows, claims, keys = [], [], []
-    level_est = {}
+    est = {
+        p: {lv: pooled([estimate(records[f"{short(t)}-{p}"]) for t in ts]) for lv, ts in levels.items()}
+        for p in ONE_SHOT
+    }
     for p in ONE_SHOT:
-        level_est[p] = {
-            lv: pooled([estimate(records[f"{_short(t)}-{p}"]) for t in tids]) for lv, tids in levels.items()
-        }
+        l1 = matched_l1(records, p)
         claims += [
-            greater(level_est[p]["L2"], level_est[p]["L1"], claim=f"{p}: level 2 > level 1"),
-            greater(level_est[p]["L3"], level_est[p]["L2"], claim=f"{p}: level 3 > level 2"),
+            greater(est[p]["L2"], l1, claim=f"{p}: level 2 > level 1 at {MATCHED_L1_SIZE} training grasps per class"),
+            greater(est[p]["L3"], est[p]["L2"], claim=f"{p}: level 3 > level 2"),
         ]
-    for lv, tids in levels.items():
-        for t in tids:
-            node = _short(t).removeprefix(f"sim-hierarchy-{lv}").lstrip("-") or "root"
-            keys += [f"{_short(t)}-{p}" for p in ONE_SHOT]
+        keys.append(f"sim-sample-size-{p}")
+    for lv, ts in levels.items():
+        for t in ts:
+            name = short(t)
+            node = name.removeprefix(f"sim-hierarchy-{lv}").lstrip("-") or "root"
+            keys += [f"{name}-{p}" for p in ONE_SHOT] + [f"{name}-{f}" for f in FLOORS]
             rows.append(
                 [
                     lv,
                     node,
-                    str(records[f"{_short(t)}-svm"]["dataset"]["episodes"]),
-                    _pct(thesis.HIERARCHY_ADABOOST[lv].get(node)),
+                    str(records[f"{name}-svm"]["dataset"]["episodes"]),
+                    _pct(thesis.HIERARCHY_ADABOOST[lv].get(thesis_node(node))),
                 ]
-                + [estimate(records[f"{_short(t)}-{p}"]).text() for p in ONE_SHOT]
+                + [estimate(records[f"{name}-{p}"]).text() for p in ONE_SHOT]
+                + [floors(records, name)]
             )
         rows.append(
             [f"**{lv} mean**", "", "", f"**{_pct(np.mean(list(thesis.HIERARCHY_ADABOOST[lv].values())))}**"]
-            + [f"**{level_est[p][lv].text()}**" for p in ONE_SHOT]
+            + [f"**{est[p][lv].text()}**" for p in ONE_SHOT]
+            + [""]
         )
+    rows.append(
+        [f"L1 at {MATCHED_L1_SIZE}/class", "all", str(2 * MATCHED_L1_SIZE) + " (training)", ""]
+        + [matched_l1(records, p).text() for p in ONE_SHOT]
+        + [floors(records, "sim-sample-size")]
+    )
     return Finding(
         "hierarchy",
-        "More information raises accuracy",
-        "tables 3.4, 3.9",
-        "level 1 < level 2 < level 3 (accuracy; each level the mean of its nodes)",
+        "More information raises the classification rate",
+        "table 3.4 (simulation)",
+        "A trend that increasing knowledge increases classification rate appears, similar to the experiments "
+        "with real data. However, the trend is significantly weaker compared to the real data. (3.3.2)",
+        f"level 1 < level 2 < level 3 (balanced accuracy, each level the mean of its nodes); level 1 is scored "
+        f"at a level-2 node's training size ({MATCHED_L1_SIZE} grasps per class, the learning curve's point), "
+        "so the comparison is of information, not of training-set size",
         combine(claims),
-        "; ".join(c.text() for c in claims),
-        ["level", "node", "grasps", "thesis AdaBoost % (sim.)", "AdaBoost", "SVM"],
+        _stat(claims),
+        ["level", "node", "grasps", "thesis AdaBoost %", "AdaBoost", "SVM", FLOOR_COLUMN],
         rows,
         keys,
         "hierarchy.png",
-        "The thesis' table 3.4 has the three primitives only; graspbench's levels also "
-        "hold the two bottles. A node is scored on its own grasps only, so a level-2 or level-3 model "
-        "trains on a fifth (or less) of what the root's does (the grasps column); the thesis' nodes "
-        "differed in size the same way.",
+        "Every level-2 and level-3 node of sim-hierarchy-v3 holds 120 grasps (96 in a training fold); the level-1 "
+        "task holds 600 (480), so its own row is shown but not compared. Level-2 and level-3 nodes are on "
+        "different grasps: the comparison is unpaired (the corrected variances add).",
     )
 
 
-def finding_known_unknown(records: dict) -> Finding:
+def finding_floors(records: dict) -> Finding:
+    """Not a thesis finding but the condition for reading the others: touch beats the model without it."""
     claims, rows, keys = [], [], []
+    names = [short(t) for t in sum(hierarchy_tasks().values(), [])] + ["sim-known-object", "sim-natural-object"]
+    pairs = [(n, p) for n in names for p in ONE_SHOT] + [(f"sim-pose-touch-{o}", "klr-tactile+pose") for o in OBJECTS]
+    for name, p in pairs:
+        m, f = records[f"{name}-{p}"], records[f"{name}-floor-joints"]
+        c = compare(m, f, claim=f"{name.removeprefix('sim-')}: {p} > floor-joints")
+        claims.append(c)
+        keys += [f"{name}-{p}", f"{name}-floor-joints"]
+        rows.append(
+            [
+                name.removeprefix("sim-"),
+                p,
+                estimate(m).text(),
+                estimate(f).text(),
+                f"{estimate(records[f'{name}-floor-majority']).mean:.3f}",
+                f"{c.diff:+.3f} (≥ {c.low:+.3f})",
+                c.verdict,
+            ]
+        )
+    return Finding(
+        "floors",
+        "Touch decides these tasks: every model beats the joints-only floor",
+        "— (the benchmark's floors)",
+        "— (a task a model without touch wins measures nothing about touch)",
+        "per task: score(model) > score(floor-joints), paired per common unit",
+        combine(claims),
+        _stat(claims),
+        ["task", "model", "model score", "floor-joints", "floor-majority", "Δ (lower bound)", "verdict"],
+        rows,
+        keys,
+        note="floor-joints reads only the final joint angles (the hand's closure), through the best of logistic "
+        "regression, an RBF SVM and a random forest per fold; floor-majority is the measured chance.",
+    )
+
+
+def finding_joints(records: dict) -> Finding:
+    claims, rows, keys = [], [], []
+    names = [short(t) for t in hierarchy_tasks()["L2"]] + ["sim-known-object", "sim-unknown-object"]
+    for name in names:
+        cells = []
+        for p in ONE_SHOT:
+            w, wo = records[f"{name}-{p}"], records[f"{name}-{p}-nojoints"]
+            tag = name.removeprefix("sim-")
+            benefit = compare(w, wo, delta=NON_INFERIORITY, claim=f"{tag} {p}: with joints >= without")
+            minor = compare(wo, w, delta=MINOR, claim=f"{tag} {p}: with joints - without < {MINOR:.2f}")
+            claims += [benefit, minor]
+            keys += [f"{name}-{p}", f"{name}-{p}-nojoints"]
+            cells += [estimate(w).text(), estimate(wo).text(), f"{benefit.diff:+.3f}"]
+        rows.append([name.removeprefix("sim-")] + cells + [floors(records, name)])
+    rows.insert(
+        0, ["thesis (AdaBoost, real): known / unknown", "82.5 / 73.8", "81.4 / 72.7", "+1.1 / +1.1", "", "", "", ""]
+    )
+    return Finding(
+        "joints",
+        "Joint data helps, but only a little",
+        "tables 3.2, 3.7",
+        "The average classification rate for known objects is 82.5% including joint data and 81.4% excluding it "
+        "from the measurements. Thus, the inclusion of joint data seems to benefit the recognition but only to a "
+        "minor effect. (3.3.2)",
+        f"per object (level 2), for one classifier over all objects and for unknown objects: score(with joints) >= "
+        f"score(without) - {NON_INFERIORITY}, and score(with) - score(without) < {MINOR} (paired per unit)",
+        combine(claims),
+        _stat(claims),
+        ["task", "AdaBoost w/j", "AdaBoost wo/j", "Δ", "SVM w/j", "SVM wo/j", "Δ", FLOOR_COLUMN],
+        rows,
+        keys,
+        note="The unknown-object rows are paired per left-out object class (4 units, df 3).",
+    )
+
+
+def per_class_scores(record: dict, classes: np.ndarray, metric: str | None = None) -> dict[str, float]:
+    """Per object class, the mean over units of ``metric`` on that class's test episodes."""
+    from graspbench.harness.metrics import METRICS
+
+    m = METRICS[metric or record["task"]["main_score"]]
+    out: dict[str, list[float]] = {}
+    for u in record["units"]:
+        if u["status"] != "ok":
+            continue
+        idx, y = np.asarray(u["episode_index"]), np.asarray(u["y"])
+        x = np.asarray(u["pred"]) if m.needs == "label" else np.asarray(u["p"], float)
+        for c in np.unique(classes[idx]):
+            mine = classes[idx] == c
+            if len(np.unique(y[mine])) == 2:
+                out.setdefault(str(c), []).append(m.fn(y[mine], x[mine]))
+    return {c: float(np.mean(v)) for c, v in sorted(out.items())}
+
+
+def finding_known_unknown(records: dict, episodes: dict) -> Finding:
+    classes = np.asarray(episodes["sim-hierarchy-v3"]["object_class"])
+    claims, rows, keys = [], [], []
+    per = {}
     for p in ONE_SHOT:
-        known, unknown = estimate(records[f"sim-known-object-{p}"]), estimate(records[f"sim-unknown-object-{p}"])
+        known, unknown = records[f"sim-known-object-{p}"], records[f"sim-unknown-object-{p}"]
+        k = per_class_scores(known, classes)
+        u = {tag: next(iter(v.values())) for tag, v in by_tag(unknown).items()}
+        groups = sorted(set(k) & set(u))
+        per[p] = (k, u)
+        claims.append(
+            greater(
+                np.array([k[g] for g in groups]),
+                np.array([u[g] for g in groups]),
+                test_fraction=0.0,
+                claim=f"{p}: known > unknown (paired per object class)",
+            )
+        )
         natural, primitive = (
             estimate(records[f"sim-natural-object-{p}"]),
             estimate(records[f"sim-primitive-to-natural-{p}"]),
         )
-        claims += [
-            greater(known, unknown, claim=f"{p}: known > unknown"),
-            greater(natural, primitive, claim=f"{p}: natural object's own model > primitives' model"),
-        ]
+        claims.append(greater(natural, primitive, claim=f"{p}: the bottles' own model > the primitives' model"))
         keys += [
             f"{t}-{p}"
             for t in ("sim-known-object", "sim-unknown-object", "sim-natural-object", "sim-primitive-to-natural")
         ]
     t = thesis.KNOWN_UNKNOWN["adaboost"]
+    for g in sorted(per["svm"][0]):
+        rows.append(
+            [f"{g}: known / unknown", ""]
+            + [f"{per[p][0].get(g, np.nan):.3f} / {per[p][1].get(g, np.nan):.3f}" for p in ONE_SHOT]
+            + [""]
+        )
     prim_t = np.mean([np.mean(v[0][:7]) for v in thesis.PRIMITIVE_TO_NATURAL.values()])
     own_t = np.mean([np.mean(v[1][:7]) for v in thesis.PRIMITIVE_TO_NATURAL.values()])
     for label, run, ref in (
         ("known (one classifier, all objects)", "sim-known-object", _pct(t["all objects in one classifier"])),
-        ("unknown (leave the object out)", "sim-unknown-object", _pct(t["unknown"])),
+        ("unknown (leave the object class out)", "sim-unknown-object", _pct(t["unknown"])),
         ("bottles, their own model", "sim-natural-object", _pct(own_t) + " (sim.)"),
         ("bottles, model of the primitives", "sim-primitive-to-natural", _pct(prim_t) + " (sim.)"),
     ):
-        rows.append([label, ref] + [estimate(records[f"{run}-{p}"]).text() for p in ONE_SHOT])
-    for tag in sorted({u["tag"] for u in records["sim-unknown-object-adaboost"]["units"] if u["tag"]}):
-        cells = []
-        for p in ONE_SHOT:
-            u = next(u for u in records[f"sim-unknown-object-{p}"]["units"] if u["tag"] == tag)
-            cells.append(f"{np.mean(np.asarray(u['pred']) == np.asarray(u['y'])):.3f} (n = {len(u['y'])})")
-        rows.append([f"unknown: {tag} left out", ""] + cells)
+        rows.append([label, ref] + [estimate(records[f"{run}-{p}"]).text() for p in ONE_SHOT] + [floors(records, run)])
     return Finding(
         "known-unknown",
         "Known objects score higher; a primitive's model transfers worse",
-        "tables 3.2, 3.3, 3.5, 3.7, 3.8, 3.10",
-        "known > unknown objects; the natural object's own model > a model trained on the primitives",
+        "tables 3.2, 3.5, 3.7, 3.10",
+        "The results show that while the classification rate is lower than with known objects it is still possible "
+        "to make predictions of the grasp stability on unknown objects to some extent. (3.3.2)",
+        "per object class, known (its grasps in training) > unknown (left out), paired per class; the natural "
+        "objects' own model > a model trained on the primitives",
         combine(claims),
-        "; ".join(c.text() for c in claims),
-        ["", "thesis % (real unless marked)", "AdaBoost", "SVM"],
+        _stat(claims),
+        ["", "thesis % (real unless marked)", "AdaBoost", "SVM", FLOOR_COLUMN],
         rows,
         keys,
-        note="Thesis 'known' here is its single classifier over all real objects (78.6 %); its per-object "
-        "classifiers averaged 82.5 %. The primitives' model is trained on box, cylinder and sphere "
-        "together (the thesis trained one primitive and strategy at a time, mean of its 7 columns "
-        "shown); the transfer is one test, so its interval is binomial over the test grasps.",
+        note="The known score of a class is the known-object classifier's balanced accuracy on that class's test "
+        "grasps (mean over folds); the unknown score is the fold that leaves the class out. Four classes: df 3, "
+        "so only a consistent difference can come out held (the detectable difference is in the statistic). "
+        "The primitives' model is one test, so its interval is binomial over the test grasps.",
+    )
+
+
+def finding_sample_size(records: dict) -> Finding:
+    small, large = (str(s) for s in SIZES_PER_CLASS)
+    claims, rows, keys = [], [], []
+    curves = {}
+    for p in (*ONE_SHOT, "hmm"):
+        r = records[f"sim-sample-size-{p}"]
+        curves[p] = by_tag(r)
+        reps = sorted(set(curves[p][small]) & set(curves[p][large]))
+        a, b = (np.array([curves[p][s][k] for k in reps]) for s in (large, small))
+        claims.append(
+            greater(
+                a,
+                b,
+                test_fraction=r["splits"]["test_fraction"],
+                claim=f"{p}: {large} > {small} training grasps per class (paired per hold-out)",
+            )
+        )
+        keys.append(f"sim-sample-size-{p}")
+        tf = r["splits"]["test_fraction"]
+        rows.append(
+            [p]
+            + [Estimate.of(list(curves[p][s].values()), test_fraction=tf).text() for s in sorted(curves[p], key=int)]
+        )
+    f = curves.get("svm", {})
+    rows.append(
+        ["floors: majority / joints"]
+        + [
+            " / ".join(f"{np.nanmean(list(by_tag(records[f'sim-sample-size-{fl}'])[s].values())):.3f}" for fl in FLOORS)
+            if all(s in by_tag(records[f"sim-sample-size-{fl}"]) for fl in FLOORS)
+            else "—"
+            for s in sorted(f, key=int)
+        ]
+    )
+    hmm_claims = []
+    h = curves["hmm"]
+    for p in ONE_SHOT:
+        o = curves[p]
+        reps = sorted(set(h[small]) & set(h[large]) & set(o[small]) & set(o[large]))
+        drop_o = np.array([o[large][k] - o[small][k] for k in reps])
+        drop_h = np.array([h[large][k] - h[small][k] for k in reps])
+        hmm_claims.append(
+            greater(
+                drop_o,
+                drop_h,
+                test_fraction=records["sim-sample-size-hmm"]["splits"]["test_fraction"],
+                claim=f"{p}'s loss from {large} to {small} per class > the HMM's",
+            )
+        )
+    return Finding(
+        "sample-size",
+        "More training grasps raise the rate; the HMM loses less on small sets",
+        "tables 3.1, 3.6",
+        "In the case of the white bottle data set, where the classification rate is lower, the results show that "
+        "more than 200 samples could be useful in increasing the classification performance. (3.3.2) ... Compared "
+        "to the one-shot model, the temporal model seems to have better generalization capability in that the "
+        "classification rate does not decrease significantly with smaller data sets. (3.3.3)",
+        f"per predictor: score at {large} per class > at {small} per class (the thesis' 200 and 50 samples), paired "
+        f"per hold-out; and the one-shot models' loss from {large} to {small} > the HMM's (paired per hold-out)",
+        combine(claims + hmm_claims),
+        _stat(claims + hmm_claims),
+        ["predictor"] + [f"{s} per class" for s in sorted(f, key=int)],
+        rows,
+        keys + [f"sim-sample-size-{fl}" for fl in FLOORS],
+        "sample_size.png",
+        "sim-sample-size-v2: every object and strategy of sim-hierarchy-v3, fixed 20 % hold-outs, training sets "
+        "of 10-200 grasps per class drawn from the rest. The HMM runs fewer hold-outs than the one-shot models; "
+        "the loss comparison uses the hold-outs both have.",
     )
 
 
 def finding_hmm_topology(records: dict) -> Finding:
     lr, erg = HMM_TOPOLOGIES["left-right"], HMM_TOPOLOGIES["ergodic"]
-    tasks = sorted({k.removesuffix(f"-{lr}") for k in records if k.endswith(f"-{lr}")})
     claims, rows = [], []
-    for t in tasks:
+    for t in HMM_NODES:
         a, b = records[f"{t}-{lr}"], records[f"{t}-{erg}"]
-        c = at_least(
-            scores(a),
-            scores(b),
-            delta=NON_INFERIORITY,
-            test_fraction=_pair(a, b),
-            claim=f"{t}: left-to-right >= ergodic",
-        )
+        c = compare(a, b, delta=NON_INFERIORITY, claim=f"{t.removeprefix('sim-')}: left-to-right >= ergodic")
         claims.append(c)
-        ref = _hmm_thesis(t)
+        level, _, node = t.removeprefix("sim-hierarchy-").partition("-")
+        ref = thesis.HIERARCHY_HMM[level].get(thesis_node(node), (None, None))
         rows.append(
             [
-                t,
+                t.removeprefix("sim-"),
                 _pct(ref[0]),
                 _pct(ref[1]),
                 estimate(a).text(),
                 estimate(b).text(),
                 f"{c.diff:+.3f} (≥ {c.low:+.3f})",
                 c.verdict,
+                floors(records, t),
             ]
         )
     return Finding(
         "hmm-topology",
         "Left-to-right HMMs do at least as well as ergodic ones",
         "tables 3.7, 3.9",
-        f"accuracy(left-to-right) >= accuracy(ergodic) - {NON_INFERIORITY} (paired per fold)",
+        "LR seems to outperform ERG slightly in both cases but the difference is not significant. (3.3.3)",
+        f"score(left-to-right) >= score(ergodic) - {NON_INFERIORITY}, per level-3 node (paired per fold)",
         combine(claims),
-        "; ".join(c.text() for c in claims),
-        ["task", "thesis LR %", "thesis ERG %", "left-to-right", "ergodic", "Δ (lower bound)", "verdict"],
+        _stat(claims),
+        ["task", "thesis LR %", "thesis ERG %", "left-to-right", "ergodic", "Δ (lower bound)", "verdict", FLOOR_COLUMN],
         rows,
-        [f"{t}-{s}" for t in tasks for s in (lr, erg)],
+        [f"{t}-{s}" for t in HMM_NODES for s in (lr, erg)],
     )
 
 
-def _hmm_thesis(task: str) -> tuple:
-    """Table 3.9's (left-to-right, ergodic) rates of a hierarchy node; table 3.7's (real) otherwise."""
-    if task.startswith("sim-hierarchy-"):
-        level, _, node = task.removeprefix("sim-hierarchy-").partition("-")
-        return thesis.HIERARCHY_HMM[level].get(node or "root", (None, None))
-    column = {"sim-unknown-object": "unknown", "sim-known-object": "all objects in one classifier"}.get(task)
-    if column is None:
-        return None, None
-    return thesis.KNOWN_UNKNOWN["hmm left-right"][column], thesis.KNOWN_UNKNOWN["hmm ergodic"][column]
-
-
-def _pose_touch(records: dict, o: str, variant: str) -> dict:
+# --- chapter 4 -------------------------------------------------------------------------------------
+def _pt(records: dict, o: str, variant: str) -> dict:
     return records[f"sim-pose-touch-{o}-klr-{variant}"]
 
 
 def finding_pose_touch(records: dict) -> Finding:
-    claims, rows, verdicts = [], [], []
+    claims, rows = [], []
     for o in OBJECTS:
-        t, p, tp = (_pose_touch(records, o, v) for v in ("tactile", "pose", "tactile+pose"))
-        _pair(tp, t)
-        tf = _pair(tp, p)
-        best = max((t, p), key=lambda r: estimate(r).mean)
-        acc = at_least(
-            scores(tp),
-            scores(best),
-            delta=NON_INFERIORITY,
-            test_fraction=tf,
-            claim=f"{o}: accuracy(touch+pose) >= accuracy({best['predictor']['params']['variant']})",
-        )
-        fpr = {k: 1 - scores(r, "tnr") for k, r in (("t", t), ("p", p), ("tp", tp))}
-        lower = min(("t", "p"), key=lambda k: np.nanmean(fpr[k]))
-        few = at_least(
-            -fpr["tp"],
-            -fpr[lower],
-            delta=NON_INFERIORITY,
-            test_fraction=tf,
-            claim=f"{o}: FPR({'touch' if lower == 't' else 'pose'}) - FPR(touch+pose) >= 0",
-        )
-        claims += [acc, few]
-        verdicts.append(combine([acc, few]))
+        t, p, tp = (_pt(records, o, v) for v in ("tactile", "pose", "tactile+pose"))
+        parts = [
+            compare(tp, x, delta=NON_INFERIORITY, claim=f"{o}: touch+pose >= {name}")
+            for x, name in ((t, "touch"), (p, "pose"))
+        ]
+        claims += parts
         rows.append(
             [o]
             + [estimate(r).text() for r in (t, p, tp)]
-            + [f"{np.nanmean(fpr[k]):.3f}" for k in ("t", "p", "tp")]
-            + [acc.verdict, few.verdict]
+            + [c.verdict for c in parts]
+            + [floors(records, f"sim-pose-touch-{o}")]
         )
     return Finding(
         "pose-touch",
-        "Touch + pose is at least as good as either alone, with fewer false positives",
-        "figures 4.11-4.13",
-        "per object: accuracy(touch+pose) >= the better single modality - "
-        f"{NON_INFERIORITY}; FPR(touch+pose) <= the lower single-modality FPR + {NON_INFERIORITY}",
-        combine(claims),  # every object's sub-claims, Holm-corrected together
-        "; ".join(c.text() for c in claims),
-        ["object", "touch", "pose", "touch + pose", "FPR touch", "FPR pose", "FPR touch + pose", "accuracy ≥", "FPR ≤"],
+        "Touch + pose is at least as good as either alone",
+        "figure 4.11",
+        "In summary, visual and tactile data together led to at least as good classification rates as visual or "
+        "tactile data alone. (4.3.3)",
+        f"per object: score(touch+pose) >= score(touch) - {NON_INFERIORITY} and >= score(pose) - {NON_INFERIORITY} "
+        "(paired per fold)",
+        combine(claims),
+        _stat(claims),
+        ["object", "touch", "pose", "touch + pose", "≥ touch", "≥ pose", FLOOR_COLUMN],
         rows,
         [f"sim-pose-touch-{o}-klr-{v}" for o in OBJECTS for v in ("tactile", "pose", "tactile+pose")],
-        ["pose_touch.png", "pose_touch_roc.png"],
-        "Thesis (no numbers in the text): " + thesis.POSE_TOUCH_STATED + ".",
+        "pose_touch.png",
+    )
+
+
+def per_repeat(record: dict, fn) -> dict[int, float]:
+    """``fn(y, p)`` on each repeat's test predictions pooled over its folds (every episode once)."""
+    ys: dict[int, list] = {}
+    ps: dict[int, list] = {}
+    for u in record["units"]:
+        if u["status"] == "ok":
+            ys.setdefault(u["repeat"], []).extend(u["y"])
+            ps.setdefault(u["repeat"], []).extend(u["p"])
+    return {k: float(fn(np.asarray(ys[k]), np.asarray(ps[k], float))) for k in sorted(ys)}
+
+
+def partial_auc(y: np.ndarray, p: np.ndarray) -> float:
+    """McClish's standardised partial AUC up to FPR MAX_FPR (scikit-learn's ``max_fpr``): 0.5 is chance."""
+    return roc_auc_score(y, p, max_fpr=MAX_FPR)
+
+
+def _per_repeat_claim(a: dict, b: dict, fn, claim: str) -> Comparison:
+    x, y = per_repeat(a, fn), per_repeat(b, fn)
+    reps = sorted(set(x) & set(y))
+    return greater(
+        np.array([x[k] for k in reps]),
+        np.array([y[k] for k in reps]),
+        test_fraction=a["splits"]["test_fraction"],
+        claim=claim,
+    )
+
+
+def finding_pose_touch_roc(records: dict) -> Finding:
+    claims, rows = [], []
+    for o in OBJECTS:
+        t, p, tp = (_pt(records, o, v) for v in ("tactile", "pose", "tactile+pose"))
+        parts = [
+            _per_repeat_claim(tp, x, partial_auc, f"{o}: pAUC(touch+pose) > pAUC({name})")
+            for x, name in ((t, "touch"), (p, "pose"))
+        ]
+        claims += parts
+        pa = [
+            Estimate.of(list(per_repeat(r, partial_auc).values()), test_fraction=r["splits"]["test_fraction"])
+            for r in (t, p, tp)
+        ]
+        tpr = [np.mean(list(per_repeat(r, lambda y, q: _tpr_at(y, q, 0.05)).values())) for r in (t, p, tp)]
+        rows.append([o] + [e.text() for e in pa] + [" / ".join(f"{x:.2f}" for x in tpr)] + [c.verdict for c in parts])
+    return Finding(
+        "pose-touch-roc",
+        "Touch + pose accepts fewer unstable grasps",
+        "figure 4.12",
+        "Furthermore, as seen from the ROC curves, visual and tactile data together provided low false positive rates "
+        "compared to using only visual or tactile data for all the objects. (4.3.3)",
+        f"per object: the ROC of touch + pose lies above each single modality's where false positives are few: "
+        f"standardised partial AUC up to FPR {MAX_FPR} of touch+pose > that of touch and > that of pose (each "
+        "repeat's predictions pooled over its folds, paired per repeat)",
+        combine(claims),
+        _stat(claims),
+        [
+            "object",
+            "pAUC touch",
+            "pAUC pose",
+            "pAUC touch + pose",
+            "TPR at FPR ≤ 5 %: touch / pose / both",
+            "> touch",
+            "> pose",
+        ],
+        rows,
+        [f"sim-pose-touch-{o}-klr-{v}" for o in OBJECTS for v in ("tactile", "pose", "tactile+pose")],
+        "pose_touch_roc.png",
+        "A fold holds 8 of an object's 40 grasps, too few for a ROC at low FPR, so each repeat's five folds are "
+        "pooled (every grasp once); the paired repeats' spread carries Nadeau & Bengio's correction. pAUC 0.5 is "
+        "chance, 1 a perfect ranking in the region.",
+    )
+
+
+def _tpr_at(y: np.ndarray, p: np.ndarray, max_fpr: float) -> float:
+    from graspbench.harness.metrics import tpr_at_fpr
+
+    return tpr_at_fpr(y, p, max_fpr)
+
+
+def separation(y, p) -> float:
+    """Mean P(stable) of the stable test grasps minus that of the unstable ones (how far apart figure 4.13's
+    two distributions sit)."""
+    y, p = np.asarray(y), np.asarray(p, float)
+    return float(p[y == 1].mean() - p[y == 0].mean()) if len(np.unique(y)) == 2 else float("nan")
+
+
+def finding_confidence(records: dict) -> Finding:
+    claims, rows = [], []
+    for o in OBJECTS:
+        t, tp, p = (_pt(records, o, v) for v in ("tactile", "tactile+pose", "pose"))
+        sep = {
+            k: {u["unit"]: separation(u["y"], u["p"]) for u in r["units"] if u["status"] == "ok"}
+            for k, r in (("t", t), ("p", p), ("tp", tp))
+        }
+        units = sorted(set(sep["t"]) & set(sep["tp"]))
+        c = greater(
+            np.array([sep["tp"][k] for k in units]),
+            np.array([sep["t"][k] for k in units]),
+            test_fraction=t["splits"]["test_fraction"],
+            claim=f"{o}: separation(touch+pose) > separation(touch)",
+        )
+        if o in CONFIDENT_OBJECTS:
+            claims.append(c)
+        tf = t["splits"]["test_fraction"]
+        rows.append(
+            [o]
+            + [Estimate.of(list(sep[k].values()), test_fraction=tf).text() for k in ("t", "p", "tp")]
+            + [c.verdict if o in CONFIDENT_OBJECTS else f"({c.verdict}; not claimed)"]
+        )
+    return Finding(
+        "confidence",
+        "Vision separates stable from unstable with more confidence on the regular objects",
+        "figure 4.13",
+        "As supported by these distributions, for the box and the cylindrical bottle, stable and unstable cases were "
+        "separated with higher confidence by including visual data rather than only using tactile data. (4.3.3)",
+        "for the box and the cylindrical bottle: mean P(stable | stable) - mean P(stable | unstable) of touch + pose "
+        "> that of touch alone (paired per fold)",
+        combine(claims),
+        _stat(claims),
+        ["object", "separation touch", "separation pose", "separation touch + pose", "touch + pose > touch"],
+        rows,
+        [f"sim-pose-touch-{o}-klr-{v}" for o in OBJECTS for v in ("tactile", "pose", "tactile+pose")],
+        "confidence.png",
+        "The thesis claims no difference for the other two objects; theirs are shown, not tested.",
     )
 
 
@@ -304,133 +651,207 @@ def noise_variant(level: float) -> str:
 
 def finding_pose_noise(records: dict) -> Finding:
     top = noise_variant(POSE_NOISE[-1])
-    claims, rows, verdicts = [], [], []
+    claims, rows = [], []
     for o in OBJECTS:
-        p, tp = _pose_touch(records, o, "pose"), _pose_touch(records, o, "tactile+pose")
-        tf = _pair(p, tp)
-        fell = greater(scores(p), scores(p, variant=top), test_fraction=tf, claim=f"{o}: pose-only falls with noise")
-        helps = greater(
-            scores(tp, variant=top),
-            scores(p, variant=top),
-            test_fraction=tf,
-            claim=f"{o}: touch+pose > pose at {POSE_NOISE[-1]:g} mm/deg",
-        )
-        tp_top, p_top = estimate(tp, variant=top), estimate(p, variant=top)
-        floor = chance_scores(p)
-        chance = greater(
-            floor + NEAR_CHANCE,
-            scores(p, variant=top),
-            test_fraction=tf,
-            claim=f"{o}: pose-only < chance ({floor.mean():.2f}) + {NEAR_CHANCE:.2f} at {POSE_NOISE[-1]:g} mm/deg",
-        )
-        above = greater(
-            scores(tp, variant=top),
-            chance_scores(tp),
-            test_fraction=tf,
-            claim=f"{o}: touch+pose > chance ({chance_scores(tp).mean():.2f}) at {POSE_NOISE[-1]:g} mm/deg",
-        )
-        parts = [fell, chance, helps, above]
+        p, tp = _pt(records, o, "pose"), _pt(records, o, "tactile+pose")
+        chance = records[f"sim-pose-touch-{o}-floor-majority"]
+        units = common(p, tp, chance)
+        floor = on(chance, units)
+        tf = p["splits"]["test_fraction"]
+        pose_top, tp_top = on(p, units, variant=top), on(tp, units, variant=top)
+        parts = [
+            greater(on(p, units), pose_top, test_fraction=tf, claim=f"{o}: pose-only falls with noise"),
+            greater(
+                floor + NEAR_CHANCE,
+                pose_top,
+                test_fraction=tf,
+                claim=f"{o}: pose-only < chance ({floor.mean():.2f}, floor-majority) + {NEAR_CHANCE:.2f} at "
+                f"{POSE_NOISE[-1]:g} mm/deg",
+            ),
+            greater(tp_top, pose_top, test_fraction=tf, claim=f"{o}: touch+pose > pose at {POSE_NOISE[-1]:g} mm/deg"),
+            greater(tp_top, floor, test_fraction=tf, claim=f"{o}: touch+pose > chance at {POSE_NOISE[-1]:g} mm/deg"),
+        ]
         claims += parts
-        verdicts.append(combine(parts))
-        curve = lambda r: " / ".join(
-            f"{estimate(r, variant=v).mean:.2f}"
-            for v in [None] + [noise_variant(x) for x in POSE_NOISE]  # noqa: E731
+        curve = lambda r: " / ".join(  # noqa: E731
+            f"{estimate(r, variant=v).mean:.2f}" for v in [None] + [noise_variant(x) for x in POSE_NOISE]
         )
-        rows.append([o, curve(p), curve(tp), p_top.text(), tp_top.text(), chance.verdict, verdicts[-1]])
+        rows.append(
+            [
+                o,
+                curve(p),
+                curve(tp),
+                estimate(p, variant=top).text(),
+                estimate(tp, variant=top).text(),
+                f"{floor.mean():.3f}",
+                parts[1].verdict,
+                combine(parts),
+            ]
+        )
     levels = "0 / " + " / ".join(f"{x:g}" for x in POSE_NOISE)
     return Finding(
         "pose-noise",
-        "Pose noise drives pose-only accuracy towards chance; touch keeps it up",
+        "Pose noise drives pose-only towards chance; touch keeps it up",
         "figure 4.14",
-        f"per object, at {POSE_NOISE[-1]:g} mm / {POSE_NOISE[-1]:g}°: pose-only accuracy has fallen (paired "
-        f"per fold) to near chance (within {NEAR_CHANCE:.2f} of each fold's best constant prediction, paired), "
-        "touch + pose beats pose-only (paired) and "
-        "stays above 50 %",
-        combine(claims),  # every object's sub-claims, Holm-corrected together
-        "; ".join(c.text() for c in claims),
+        "For large deviations around 30 mm and 30°, visual data become useless as confirmed by the classification "
+        "rates around 50%. For all objects, adding tactile data helped to achieve a better discrimination as "
+        "vision-and-tactile-based classifier yielded better classification rates than the vision-based classifier. "
+        "(4.3.4)",
+        f"per object, at {POSE_NOISE[-1]:g} mm / {POSE_NOISE[-1]:g}°: pose-only has fallen, to within "
+        f"{NEAR_CHANCE:.2f} of chance (floor-majority's measured score), touch + pose beats pose-only and "
+        "stays above chance (all paired per fold)",
+        combine(claims),
+        _stat(claims),
         [
             "object",
             f"pose-only at {levels} mm (= °)",
             f"touch + pose at {levels}",
             f"pose at {POSE_NOISE[-1]:g}",
             f"touch + pose at {POSE_NOISE[-1]:g}",
+            "chance (floor-majority)",
             f"pose < chance + {NEAR_CHANCE:.2f}",
             "verdict",
         ],
         rows,
-        [f"sim-pose-touch-{o}-klr-{v}" for o in OBJECTS for v in ("pose", "tactile+pose")],
+        [f"sim-pose-touch-{o}-{v}" for o in OBJECTS for v in ("klr-pose", "klr-tactile+pose", "floor-majority")],
         "pose_noise.png",
-        "Thesis: " + thesis.POSE_NOISE_STATED + ". Noise here moves the estimated object pose by exactly "
-        "d mm and turns it by d° (graspbench.sensing.pose_noise); the thesis drew deviations up to 30 mm / 30°. KLR's "
-        "pose kernel also reads the hand's approach angle to gravity (K_a, eq. 4.4), which a wrong object "
-        "pose does not move; that may be what keeps pose-only above chance under noise (not separated here).",
+        "Noise moves the tracked object pose by exactly d mm and turns it by d° (graspbench.sensing.pose_noise); the "
+        "object-relative hand pose derived from it moves with it, as in the thesis. The approach angle to gravity "
+        "(K_a, eq. 4.4) comes from the arm's kinematics ('Gripper poses are simply obtained from the kinematics of "
+        "the robot', 4.2), so it is not perturbed, in the thesis nor here.",
     )
+
+
+# --- chapter 5 -------------------------------------------------------------------------------------
+def _ch5(records: dict, name: str) -> dict[str, np.ndarray]:
+    bn, kf, kp = records[f"{name}-bn"], records[f"{name}-klr-full"], records[f"{name}-klr-partial"]
+    units = common(bn, kf, kp)
+    return {
+        "KLR full": on(kf, units),
+        "KLR partial": on(kp, units),
+        "BN full": on(bn, units),
+        "BN partial": on(bn, units, variant=PARTIAL),
+    }
 
 
 def finding_partial(records: dict) -> Finding:
     claims, rows, keys = [], [], []
     for name in CHAPTER5_TASKS:
-        bn, kf, kp = records[f"{name}-bn"], records[f"{name}-klr-full"], records[f"{name}-klr-partial"]
-        _pair(bn, kf)
-        tf = _pair(bn, kp)
-        auc = {
-            "KLR full": scores(kf),
-            "KLR partial": scores(kp),
-            "BN full": scores(bn),
-            "BN partial": scores(bn, variant=PARTIAL),
-        }
+        bn = records[f"{name}-bn"]
+        auc = _ch5(records, name)
+        tf = bn["splits"]["test_fraction"]
         c = greater(
             auc["KLR full"] - auc["KLR partial"],
             auc["BN full"] - auc["BN partial"],
             test_fraction=tf,
-            claim=f"{name}: KLR's loss > BN's loss",
+            claim=f"{name.removeprefix('sim-')}: KLR's loss > BN's loss",
         )
         claims.append(c)
-        target = bn["task"]["target"]
-        ref = thesis.TABLE_5_2[target]
-        cells = [f"{r[0]:.2f} / {np.nanmean(v):.3f} ({np.nanstd(v, ddof=1):.3f})" for r, v in zip(ref, auc.values())]
+        ref = thesis.TABLE_5_2.get(bn["task"]["target"])
+        cells = [
+            (f"{r[0]:.2f} / " if ref else "— / ") + f"{np.nanmean(v):.3f} ({np.nanstd(v, ddof=1):.3f})"
+            for r, v in zip(ref or [None] * 4, auc.values())
+        ]
         fin = {k: v[np.isfinite(v)] for k, v in auc.items()}
         tests = [
             margin_test(fin["KLR full"], fin["KLR partial"])["accepted"],
             margin_test(fin["BN full"], fin["BN partial"])["accepted"],
         ]
         rows.append(
-            [name]
+            [name.removeprefix("sim-"), bn["task"]["target"]]
             + cells
-            + [f"{c.diff:+.3f} (≥ {c.low:+.3f})", " / ".join("accepted" if x else "rejected" for x in tests), c.verdict]
+            + [
+                f"{c.diff:+.3f} (≥ {c.low:+.3f})",
+                " / ".join("accepted" if x else "rejected" for x in tests),
+                c.verdict,
+                floors(records, name),
+            ]
         )
         keys += [f"{name}-bn", f"{name}-klr-full", f"{name}-klr-partial"]
     return Finding(
         "partial-observation",
         "The Bayesian network loses less than KLR from full to partial observation",
         "table 5.2",
-        "per task: AUC(KLR full) - AUC(KLR partial) > AUC(BN full) - AUC(BN partial) "
-        "(paired per hold-out); the thesis' one-sided t-test 'full - 0.07 > partial' is shown per family",
+        "However under partial observation their performance drop was larger compared to the BNs. (5.5)",
+        "per task: AUC(KLR full) - AUC(KLR partial) > AUC(BN full) - AUC(BN partial) (paired per hold-out); the "
+        "thesis' one-sided t-test 'full - 0.07 > partial' is shown per family",
         combine(claims),
-        "; ".join(c.text() for c in claims),
+        _stat(claims),
         [
             "task",
-            "KLR full (thesis / ours)",
+            "label",
+            "KLR full (thesis / ours, sd)",
             "KLR partial",
             "BN full",
             "BN partial",
             "KLR loss − BN loss",
             "'full − 0.07 > partial': KLR / BN (thesis: accepted / rejected)",
             "verdict",
+            FLOOR_COLUMN,
         ],
         rows,
         keys,
         "partial.png",
-        "AUC cells: thesis mean / graspbench mean (sd over hold-outs). KLR partial is a "
-        "second KLR trained on object pose only (a discriminative model cannot marginalise).",
+        "The inputs are not equal, and the thesis' were not either: the BN reads the object class (obcl), the "
+        "object and action variables and the hand's (touch and joints) through its discretised network; KLR full "
+        "reads touch and the object-relative pose, and KLR partial (a second KLR, a discriminative model cannot "
+        "marginalise) the pose only. sim-partial-observation-v2 is the stability label on the balanced hierarchy. "
+        "Where BN full and BN partial score alike, touch carries nothing the BN uses on that task, and both losses "
+        "sit near 0.",
     )
 
 
-def finding_analytic(planner) -> Finding:
-    """Table 3.11 from planner grasps recorded without selection: analytically stable, and did they hold?"""
-    analytic = analytic_labels(planner.episode_field("quality"))
-    held = planner.labels == 1
-    objects = np.asarray(planner.episode_field("object_id")).astype(str)
+def finding_klr_vs_bn(records: dict) -> Finding:
+    claims, rows = [], []
+    for name in CHAPTER5_TASKS:
+        auc = _ch5(records, name)
+        tf = records[f"{name}-bn"]["splits"]["test_fraction"]
+        c = greater(
+            auc["KLR full"],
+            auc["BN full"],
+            test_fraction=tf,
+            claim=f"{name.removeprefix('sim-')}: AUC(KLR full) > AUC(BN full)",
+        )
+        claims.append(c)
+        ref = thesis.TABLE_5_2.get(records[f"{name}-bn"]["task"]["target"])
+        rows.append(
+            [
+                name.removeprefix("sim-"),
+                f"{ref[0][0]:.2f} / {ref[2][0]:.2f}" if ref else "—",
+                f"{np.nanmean(auc['KLR full']):.3f} / {np.nanmean(auc['BN full']):.3f}",
+                f"{c.diff:+.3f} (≥ {c.low:+.3f})",
+                c.verdict,
+            ]
+        )
+    return Finding(
+        "klr-vs-bn",
+        "Under full observation KLR beats the Bayesian network",
+        "table 5.2",
+        "Under full observations, KLR models performed better than BNs. (5.4)",
+        "per task: AUC(KLR full) > AUC(BN full), paired per hold-out",
+        combine(claims),
+        _stat(claims),
+        ["task", "thesis KLR / BN", "ours KLR / BN", "Δ (lower bound)", "verdict"],
+        rows,
+        [f"{n}-{k}" for n in CHAPTER5_TASKS for k in ("bn", "klr-full")],
+    )
+
+
+# --- table 3.11 ------------------------------------------------------------------------------------
+def planner_table(planner) -> dict:
+    """What table 3.11 needs of the unselected planner trials: per grasp, object, analytic label, outcome."""
+    from graspbench.data.analytic import analytic_labels
+
+    return {
+        "dataset": planner.root.name,
+        "object_id": [str(x) for x in planner.episode_field("object_id")],
+        "analytic": [int(x) for x in analytic_labels(planner.episode_field("quality"))],
+        "held": [int(x) for x in planner.labels],
+    }
+
+
+def finding_analytic(table: dict) -> Finding:
+    analytic, held = np.asarray(table["analytic"]), np.asarray(table["held"]) == 1
+    objects = np.asarray(table["object_id"]).astype(str)
     rows = []
     for name in [*sorted(set(objects)), "all"]:
         mine = (objects == name) if name != "all" else np.ones(len(objects), bool)
@@ -448,13 +869,18 @@ def finding_analytic(planner) -> Finding:
         )
     k, n = int((~held[analytic == 1]).sum()), int((analytic == 1).sum())
     lo, hi = statistics.wilson(k, n)
-    verdict = statistics.HELD if lo > 0.05 else statistics.NOT_HELD if hi < 0.05 else statistics.INCONCLUSIVE
+    a = ANALYTIC_FAILED
+    verdict = statistics.HELD if lo > a else statistics.NOT_HELD if hi < a else statistics.INCONCLUSIVE
     return Finding(
         "analytic",
-        "Analytically stable grasps fail physically at a measurable rate",
+        "A fifth or more of analytically stable grasps fail when lifted",
         "table 3.11",
-        "of the analytically stable grasps (thesis 3.2.1's thresholds), more than 5 % fail when lifted "
-        "(Wilson 95 % interval above 5 %)",
+        "For the salt bottle, which was relatively small but heavier than the cups, 22.2% of the stable grasp "
+        "hypotheses were labeled as unstable in the real experiments. This rate was 38.4% for the pink bottle ... "
+        "and 30.0% for the spray bottle (3.4)",
+        f"of the analytically stable grasps (thesis 3.2.1's thresholds), more than {a:.0%} fail when lifted (the "
+        f"least of the thesis' three bottles; held when the Wilson 95 % interval lies above {a:.0%}, not held when "
+        "below)",
         verdict,
         f"{k} of {n} analytically stable grasps failed: {k / max(n, 1):.1%}, Wilson 95 % [{lo:.1%}, {hi:.1%}]",
         [
@@ -465,7 +891,7 @@ def finding_analytic(planner) -> Finding:
             "thesis % failed (real robot)",
         ],
         rows,
-        note=f"{len(objects)} planner grasps of sim-planner-v1 recorded as they came (no balance), seed 0.",
+        note=f"{len(objects)} planner grasps of {table['dataset']} recorded as they came (no balance), seed 0.",
     )
 
 
@@ -476,13 +902,19 @@ def _thesis_failed(object_id: str) -> float | None:
     return None
 
 
-def all_findings(records: dict, planner) -> list[Finding]:
+def all_findings(records: dict, episodes: dict) -> list[Finding]:
     return [
+        finding_floors(records),
         finding_hierarchy(records),
-        finding_known_unknown(records),
+        finding_joints(records),
+        finding_known_unknown(records, episodes),
+        finding_sample_size(records),
         finding_hmm_topology(records),
         finding_pose_touch(records),
+        finding_pose_touch_roc(records),
+        finding_confidence(records),
         finding_pose_noise(records),
         finding_partial(records),
-        finding_analytic(planner),
+        finding_klr_vs_bn(records),
+        finding_analytic(episodes["planner"]),
     ]

@@ -2,21 +2,27 @@
 
 Every run is exactly ``graspbench evaluate PREDICTOR --task TASK --repeats R [--set ...]
 [--pose-noise ...]`` (:meth:`Run.command`); the report lists the commands next to its numbers.
-The two scales differ in data and repeats only, never in protocol: the splits are the tasks'
-stored ones, so a small-scale run's units are the first R repeats of the full run's.
+The scales differ in repeats only, never in data or protocol: the splits are the tasks' stored
+ones, so a smaller scale's units are the first R repeats of a larger one's.
 
-- ``small``: ``sim-hierarchy-v1`` recorded with 1,500 grasps (the catalogue's 300 leave some level-2
-  and level-3 nodes with 2 stable grasps), the catalogue's ``sim-tasks-v1`` (300), a few repeats
-  per predictor, the HMMs on two level-3 nodes, 120 unselected planner trials for table 3.11;
-  within an hour on two cores.
-- ``full``: the recipes recorded at the thesis' sizes (``--thesis-size``), every stored repeat,
-  the HMMs over the whole hierarchy (table 3.9), 1,000 planner trials, on the Dask backend.
+The data is the balanced one, where touch decides (the v2 tasks): chapter 3 on ``sim-hierarchy-v3``
+(every node balanced per object x scale x strategy), chapter 4 on ``sim-pose-v1`` (its own four
+objects, exploration around one initial grasp), chapter 5 on ``sim-tasks-v1`` (its three task labels;
+no v2 of those tasks exists) and on ``sim-partial-observation-v2`` (the stability label on the balanced
+hierarchy). Beside every model run, the floors of its task: ``floor-majority`` (chance, measured) and
+``floor-joints`` (the strongest model without touch).
+
+- ``small``: a few repeats of everything (within 45 minutes on two cores once the datasets are here).
+- ``medium``: the thesis' 100 repeats for chapter 4's KLR and its 50 hold-outs for chapter 5's three
+  tasks; fewer where a fit is slow (one-shot 20, floors 5, HMMs 2 on the nodes and 6 on the learning
+  curve, the BN on the 1,560-grasp stability task 5); within 100 minutes on two cores.
+- ``full``: every stored repeat, on the Dask backend.
 
 Examples
 --------
 >>> runs = thesis_runs("small")
 >>> next(r for r in runs if r.key == "sim-pose-touch-box-klr-pose").command()  # doctest: +NORMALIZE_WHITESPACE
-'graspbench evaluate klr --task graspbench/sim-pose-touch-box-v1 --repeats 20 --set variant=pose
+'graspbench evaluate klr --task graspbench/sim-pose-touch-box-v2 --repeats 20 --set variant=pose
  --pose-noise 5,10,20,30'
 """
 
@@ -29,18 +35,39 @@ from dataclasses import dataclass, field
 from graspbench.errors import TaskError
 from graspbench.harness.tasks import TASKS
 
-SCALES = ("small", "full")
+SCALES = ("small", "medium", "full")
 POSE_NOISE = (5.0, 10.0, 20.0, 30.0)  # mm (= degrees) of figure 4.14's axis, up to 30 mm / 30 deg
-OBJECTS = ("box", "cylinder", "sphere", "bottle", "sauce_bottle")
-CHAPTER5_TASKS = ("sim-tasks-hand-over", "sim-tasks-pouring", "sim-tasks-dishwashing")
+OBJECTS = ("box", "oval_bottle", "cylindrical_bottle", "spray_bottle")  # figure 4.1's four objects
+CHAPTER5_TASKS = ("sim-tasks-hand-over", "sim-tasks-pouring", "sim-tasks-dishwashing", "sim-partial-observation")
 HMM_TOPOLOGIES = {"left-right": "hmm-lr", "ergodic": "hmm-erg"}
-# Repeats of the small scale per predictor (measured on 2 cores: AdaBoost ~1.3 s per unit on
-# 113 grasps, the SVM 0.2 s, KLR 0.15 s, an HMM ~20 s, so the HMMs get one repeat of 5 folds).
-_SMALL_REPEATS = {"adaboost": 5, "svm": 20, "klr": 20, "hmm": 1, "bn": 10}
+HMM_NODES = (
+    "sim-hierarchy-L3-box-box",
+    "sim-hierarchy-L3-cylinder-side",
+    "sim-hierarchy-L3-sphere-sphere",
+    "sim-hierarchy-L3-bottle-side",
+)  # table 3.9's level-3 nodes (an HMM fit is ~15 s per fold)
+FLOORS = ("floor-majority", "floor-joints")  # beside every model: chance (measured) and the best model without touch
+# Repeats per kind of run and scale (None: every stored repeat). Measured per unit (fold) on 2 cores:
+# SVM 0.1-1.7 s, AdaBoost 0.3-1.2 s, floor-joints 0.6-1.7 s, KLR 0.06 s on chapter 4's 40 grasps,
+# an HMM 15 s on a 120-grasp node and 23 s on a learning-curve point, the BN 4-14 s per hold-out.
+REPEATS = {
+    "small": {"oneshot": 5, "floor": 3, "klr": 20, "hmm": 1, "bn": 10, "bn-stability": 2, "curve": 10, "curve-hmm": 2},
+    "medium": {
+        "oneshot": 20,
+        "floor": 5,
+        "klr": 100,
+        "hmm": 2,
+        "bn": 50,
+        "bn-stability": 5,
+        "curve": 20,
+        "curve-hmm": 6,
+    },
+    "full": {},
+}
 # Planner trials simulated without selection for table 3.11 (analytic vs physical outcome).
-PLANNER_TRIALS = {"small": 120, "full": 1000}
-# Recordings the small scale makes larger than the catalogue's default (episodes).
-SMALL_SIZES = {"sim-hierarchy-v1": 1500}
+PLANNER_TRIALS = {"small": 120, "medium": 300, "full": 1000}
+SIZES_PER_CLASS = (25, 100)  # the learning curve's points nearest the thesis' 50 and 200 samples (tables 3.1, 3.6)
+MATCHED_L1_SIZE = 50  # per class: what a level-2 or level-3 node's training folds hold (96 of its 120 grasps)
 
 
 @dataclass(frozen=True)
@@ -65,27 +92,31 @@ class Run:
         return " ".join(shlex.quote(p) for p in parts)
 
 
-def _repeats(scale: str, predictor: str, task: str) -> int | None:
-    total = TASKS[task].protocol.repeats_total
-    if total is None:  # logo, transfer: one pass over fixed groups, no repeats to choose
-        return None
-    if scale == "full":
-        return int(total)
-    return min(_SMALL_REPEATS[predictor], int(total))
+def tid(name: str) -> str:
+    """The task id of a short name: the v2 task where one exists (the balanced data), else v1."""
+    return f"graspbench/{name}-v2" if f"graspbench/{name}-v2" in TASKS else f"graspbench/{name}-v1"
 
 
-def _tid(name: str) -> str:
-    return f"graspbench/{name}-v1"
+def short(task_id: str) -> str:
+    return task_id.removeprefix("graspbench/").rsplit("-v", 1)[0]
 
 
 def hierarchy_tasks() -> dict[str, list[str]]:
-    """The task ids of each level of table 3.4's information hierarchy."""
-    levels = {"L1": [_tid("sim-hierarchy-L1")], "L2": [], "L3": []}
-    for tid in TASKS:  # the plan runs the version-1 tasks its committed report was made on (docs/thesis)
+    """The task ids of each level of table 3.4's information hierarchy (on the balanced data)."""
+    levels: dict[str, list[str]] = {"L1": [tid("sim-hierarchy-L1")], "L2": [], "L3": []}
+    for t in TASKS:
         for level in ("L2", "L3"):
-            if tid.startswith(f"graspbench/sim-hierarchy-{level}-") and tid.endswith("-v1"):
-                levels[level].append(tid)
+            if t.startswith(f"graspbench/sim-hierarchy-{level}-") and t.endswith("-v2"):
+                levels[level].append(t)
     return levels
+
+
+def _repeats(scale: str, kind: str, task: str) -> int | None:
+    total = TASKS[task].protocol.repeats_total
+    if total is None:  # logo, transfer: one pass over fixed groups, no repeats to choose
+        return None
+    cap = REPEATS[scale].get(kind)
+    return int(total) if cap is None else min(cap, int(total))
 
 
 def thesis_runs(scale: str) -> list[Run]:
@@ -94,47 +125,41 @@ def thesis_runs(scale: str) -> list[Run]:
         raise TaskError(f"--scale {scale!r}: expected one of {', '.join(SCALES)}")
     runs: list[Run] = []
 
-    def add(task_name: str, predictor: str, key: str | None = None, paced_by: str | None = None, **kw) -> None:
-        task = _tid(task_name)  # runs compared fold by fold share the repeats of the slower one (paced_by)
-        runs.append(
-            Run(
-                key or f"{task_name}-{predictor}",
-                task,
-                predictor,
-                repeats=_repeats(scale, paced_by or predictor, task),
-                **kw,
-            )
-        )
+    def add(name: str, predictor: str, kind: str, suffix: str | None = None, **kw) -> None:
+        task = tid(name)
+        key = f"{name}-{suffix or predictor}"
+        runs.append(Run(key, task, predictor, repeats=_repeats(scale, kind, task), **kw))
 
-    one_shot = ("svm", "adaboost")
-    for predictor in one_shot:  # tables 3.4 (levels), 3.2 (known/unknown), 3.5 (primitive -> natural)
-        for tid in sum(hierarchy_tasks().values(), []):
-            add(tid.removeprefix("graspbench/").removesuffix("-v1"), predictor)
-        for name in ("sim-known-object", "sim-unknown-object", "sim-natural-object", "sim-primitive-to-natural"):
-            add(name, predictor)
+    def floors(name: str, model: str) -> None:  # the majority floor costs nothing: it runs the model's repeats
+        add(name, "floor-majority", model)
+        add(name, "floor-joints", "floor")
+
+    nodes = [short(t) for t in sum(hierarchy_tasks().values(), [])]
+    objects3 = ("sim-known-object", "sim-unknown-object", "sim-natural-object", "sim-primitive-to-natural")
+    for name in [*nodes, *objects3]:  # tables 3.4 (levels), 3.2 (known/unknown), 3.5 (primitive -> natural)
+        for p in ("svm", "adaboost"):
+            add(name, p, "oneshot")
+        floors(name, "oneshot")
+    for name in [*(n for n in nodes if "-L2-" in n), "sim-known-object", "sim-unknown-object"]:
+        for p in ("svm", "adaboost"):  # tables 3.2 and 3.7: the same models without the joints
+            add(name, p, "oneshot", f"{p}-nojoints", params={"joints": False})
+    for p in ("svm", "adaboost"):  # tables 3.1 and 3.6, and level 1 at a level-2 node's training size
+        add("sim-sample-size", p, "curve")
+    add("sim-sample-size", "hmm", "curve-hmm", params={"topology": "left-right"})
+    floors("sim-sample-size", "curve")
     for o in OBJECTS:  # figures 4.11-4.14: KLR on touch, pose and both, per object, pose noise at test time
+        name = f"sim-pose-touch-{o}"
         for variant in ("tactile", "pose", "tactile+pose"):
             noise = POSE_NOISE if variant != "tactile" else ()
-            add(
-                f"sim-pose-touch-{o}",
-                "klr",
-                f"sim-pose-touch-{o}-klr-{variant}",
-                params={"variant": variant},
-                pose_noise=noise,
-            )
+            add(name, "klr", "klr", f"klr-{variant}", params={"variant": variant}, pose_noise=noise)
+        floors(name, "klr")
     for name in CHAPTER5_TASKS:  # table 5.2: BN full and partial from one network; KLR full and a pose-only KLR
-        add(name, "bn")
-        add(name, "klr", f"{name}-klr-full", paced_by="bn")
-        add(name, "klr", f"{name}-klr-partial", paced_by="bn", params={"variant": "pose"})
-    # Table 3.9's left-to-right vs ergodic on two level-3 nodes (an HMM fit takes ~40 s per fold on
-    # 100 grasps, so the root and table 3.7's leave-one-object-out wait for the full scale).
-    hmm_tasks = ["sim-hierarchy-L3-cylinder-side", "sim-hierarchy-L3-sphere-side"]
-    if scale == "full":
-        hmm_tasks = [t.removeprefix("graspbench/").removesuffix("-v1") for t in sum(hierarchy_tasks().values(), [])] + [
-            "sim-unknown-object",
-            "sim-known-object",
-        ]
-    for topology, short in HMM_TOPOLOGIES.items():
-        for name in hmm_tasks:
-            add(name, "hmm", f"{name}-{short}", params={"topology": topology})
+        kind = "bn-stability" if name == "sim-partial-observation" else "bn"
+        add(name, "bn", kind)
+        add(name, "klr", kind, "klr-full")
+        add(name, "klr", kind, "klr-partial", params={"variant": "pose"})
+        floors(name, kind)
+    for topology, tag in HMM_TOPOLOGIES.items():  # table 3.9: left-to-right vs ergodic
+        for name in HMM_NODES:
+            add(name, "hmm", "hmm", tag, params={"topology": topology})
     return runs

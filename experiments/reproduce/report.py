@@ -25,7 +25,8 @@ def markdown(findings: list[Finding], runs: list[Run], records: dict, meta: dict
         "",
         f"Produced by `{meta['command']}` — {meta['date']}, graspbench {meta['version']} "
         f"(git {meta['git']}), {meta['machine']}; {len(runs)} harness runs, "
-        f"{meta['wall_min']:.1f} min of work in all (recordings included; per step in `timings.json`).",
+        f"{meta['wall_min']:.1f} min of work in all (per step in `timings.json`; the datasets were already "
+        "recorded, except the planner trials of table 3.11).",
         "",
         "Every number below comes from a result record in the output folder's `records/`, written by the "
         "evaluation harness (`graspbench evaluate`; each run's command is listed at the end, and rerunning "
@@ -34,7 +35,12 @@ def markdown(findings: list[Finding], runs: list[Run], records: dict, meta: dict
         "one-sided 95 % lower bound of A − B is above 0, **not held** when the upper bound is below 0, else "
         "**inconclusive**; *A ≥ B* is a non-inferiority test with a 0.02 margin (not held only when the upper "
         "bound is below −0.02). A finding of several sub-claims holds when every one holds and fails when "
-        "Holm's correction across them still rejects one (family-wise 5 %). The thesis measured real "
+        "Holm's correction across them still rejects one (family-wise 5 %). Each sub-claim states its minimal "
+        "detectable difference at 80 % power: a true difference that large beyond the claim's threshold "
+        "would come out held four times in five. Every table shows the task's floors: `floor-majority` (chance, "
+        "measured; 0.5 under balanced accuracy) and `floor-joints` (the best learner on the joint angles alone, "
+        "no touch). The records under `records/` are committed; `graspbench reproduce thesis --out docs/thesis` "
+        "rebuilds this page from them byte for byte without running anything. The thesis measured real "
         "robots and its own simulation; graspbench's data is the PyBullet rig's recipes "
         f"({', '.join(meta['datasets'])}): the comparison is of findings, not of numbers.",
         "",
@@ -51,7 +57,9 @@ def markdown(findings: list[Finding], runs: list[Run], records: dict, meta: dict
             f'<a id="{f.id}"></a>',
             f"## {f.title} — {MARK[f.verdict]}",
             "",
-            f"*Thesis: {f.thesis}.* Claim: {f.claim}.",
+            f"*Thesis ({f.thesis}):* “{f.quote}”",
+            "",
+            f"*Claim tested:* {f.claim}.",
             "",
             *_table(f.columns, f.rows),
             "",

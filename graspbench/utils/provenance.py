@@ -90,7 +90,8 @@ RECORDING_PACKAGES = (
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NPY_DISABLE_CPU_FEATURES")
 
 
-def _cpu() -> dict:
+def cpu_info() -> dict:
+    """The CPU model, architecture, numpy's SIMD features in use and the CPU count."""
     model = ""
     try:
         with open("/proc/cpuinfo") as f:
@@ -127,7 +128,7 @@ def recording_environment() -> dict:
     return {
         "packages": versions(RECORDING_PACKAGES),
         "python": platform.python_version(),
-        "cpu": _cpu(),
+        "cpu": cpu_info(),
         "blas": _blas(),
         "threads": {k: os.environ[k] for k in THREAD_VARIABLES if k in os.environ},
     }

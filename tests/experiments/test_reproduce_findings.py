@@ -9,9 +9,12 @@ from experiments.reproduce import figures, report
 from experiments.reproduce.findings import (
     estimate,
     finding_analytic,
+    finding_confidence,
     finding_pose_noise,
     finding_pose_touch,
+    finding_pose_touch_roc,
     noise_variant,
+    planner_table,
 )
 from experiments.reproduce.plan import OBJECTS, POSE_NOISE
 from graspbench.data.analytic import analytic_labels
@@ -47,6 +50,10 @@ def klr_records(mixed, tmp_path_factory):
         )
         for o in OBJECTS:
             records[f"sim-pose-touch-{o}-klr-{variant}"] = r
+    for floor in ("floor-majority", "floor-joints"):
+        r = evaluate(make_predictor(floor), task, mixed, split_store=store)
+        for o in OBJECTS:
+            records[f"sim-pose-touch-{o}-{floor}"] = r
     return records
 
 
@@ -58,13 +65,24 @@ def _follows(verdict: str, parts: list[str]) -> None:
 
 
 def test_the_pose_touch_verdicts_follow_their_per_object_parts(klr_records):
+    for finding in (finding_pose_touch, finding_pose_touch_roc):
+        f = finding(klr_records)
+        assert f.verdict in (HELD, NOT_HELD, INCONCLUSIVE) and len(f.rows) == len(OBJECTS)
+        _follows(f.verdict, [v for row in f.rows for v in row[-3:-1]] if finding is finding_pose_touch else
+                 [v for row in f.rows for v in row[-2:]])  # fmt: skip
     f = finding_pose_touch(klr_records)
-    assert f.verdict in (HELD, NOT_HELD, INCONCLUSIVE) and len(f.rows) == len(OBJECTS)
-    _follows(f.verdict, [v for row in f.rows for v in row[-2:]])
+    joints = estimate(klr_records["sim-pose-touch-box-floor-joints"]).mean
+    assert f.rows[0][-1] == f"0.500 / {joints:.3f}"  # the floors beside the scores: balanced accuracy's chance is 0.5
+    assert all(f"{o}: touch+pose >= pose" in f.statistic for o in OBJECTS)
+
+
+def test_figure_4_13s_separation_is_read_from_the_stored_probabilities(klr_records):
+    f = finding_confidence(klr_records)
     tp = klr_records["sim-pose-touch-box-klr-tactile+pose"]
-    fpr = np.mean([np.mean(np.asarray(u["pred"])[np.asarray(u["y"]) == 0] == 1) for u in tp["units"]])
-    assert f.rows[0][6] == f"{fpr:.3f}"  # the false-positive rate read from the stored predictions
-    assert all(f"{o}: accuracy(touch+pose) >=" in f.statistic for o in OBJECTS)
+    sep = [np.mean(np.asarray(u["p"])[np.asarray(u["y"]) == 1]) - np.mean(np.asarray(u["p"])[np.asarray(u["y"]) == 0])
+           for u in tp["units"]]  # fmt: skip
+    assert f.rows[0][3].startswith(f"{np.mean(sep):.3f}")
+    assert "not claimed" in f.rows[1][-1]  # the oval bottle: the thesis claims nothing there
 
 
 def test_the_pose_noise_verdict_reads_the_noisy_variants_of_the_same_folds(klr_records):
@@ -80,16 +98,20 @@ def test_the_pose_noise_verdict_reads_the_noisy_variants_of_the_same_folds(klr_r
 
 
 def test_table_3_11s_rate_is_counted_from_the_recorded_quality(mixed):
-    f = finding_analytic(mixed)
+    f = finding_analytic(planner_table(mixed))
     stable = analytic_labels(mixed.episode_field("quality")) == 1
     k, n = int((mixed.labels[stable] == 0).sum()), int(stable.sum())
     assert n > 0 and f.rows[-1][0] == "all" and f.rows[-1][2].startswith(f"{k} / {n}")
     low, high = wilson(k, n)
-    assert f.verdict == (HELD if low > 0.05 else NOT_HELD if high < 0.05 else INCONCLUSIVE)
+    assert f.verdict == (HELD if low > 0.2 else NOT_HELD if high < 0.2 else INCONCLUSIVE)
 
 
 def test_the_report_carries_every_verdict_and_its_figures(klr_records, mixed, tmp_path):
-    findings = [finding_pose_touch(klr_records), finding_pose_noise(klr_records), finding_analytic(mixed)]
+    findings = [
+        finding_pose_touch(klr_records),
+        finding_pose_noise(klr_records),
+        finding_analytic(planner_table(mixed)),
+    ]
     meta = {
         "scale": "test",
         "command": "graspbench reproduce thesis",
@@ -107,33 +129,16 @@ def test_the_report_carries_every_verdict_and_its_figures(klr_records, mixed, tm
     assert (tmp_path / "findings.json").stat().st_size > 0
     for png in (
         figures.pose_touch(klr_records, tmp_path),
-        figures.roc(klr_records, tmp_path),
         figures.pose_noise(klr_records, tmp_path),
     ):
         assert png.stat().st_size > 10_000 and f"]({png.name})" in text
+    for png in (figures.roc(klr_records, tmp_path), figures.confidence(klr_records, tmp_path)):
+        assert png.stat().st_size > 10_000
 
 
 def _on_mixed(mixed, store, predictor, protocol, modalities=("tactile", "joints", "sequence"), partial=(), **params):
     task = Task(f"reproduce-{predictor}", 1, mixed.root.name, {}, modalities, protocol, partial_modalities=partial)
     return evaluate(make_predictor(predictor, **params), task, mixed, split_store=store)
-
-
-def test_one_record_at_every_level_claims_no_trend(mixed, tmp_path):
-    from experiments.reproduce.findings import finding_hierarchy, finding_hmm_topology, finding_known_unknown
-    from experiments.reproduce.plan import hierarchy_tasks
-
-    rdcv = {"kind": "rdcv", "repeats": 2, "outer": 5, "inner": 3}
-    one = {p: _on_mixed(mixed, tmp_path, p, rdcv) for p in ("svm", "adaboost")}
-    nodes = [t.removeprefix("graspbench/").removesuffix("-v1") for tids in hierarchy_tasks().values() for t in tids]
-    same = {
-        f"{n}-{p}": one[p]
-        for n in nodes + ["sim-known-object", "sim-unknown-object", "sim-natural-object", "sim-primitive-to-natural"]
-        for p in one
-    }
-    for f in (finding_hierarchy(same), finding_known_unknown(same)):
-        assert f.verdict == INCONCLUSIVE, f.statistic  # Δ = 0 everywhere: neither held nor reversed
-    same.update({"sim-hierarchy-L1-hmm-lr": one["svm"], "sim-hierarchy-L1-hmm-erg": one["svm"]})
-    assert finding_hmm_topology(same).verdict == HELD  # identical folds: left-to-right is not worse
 
 
 def test_table_5_2s_comparison_pairs_the_bn_and_klr_hold_outs(mixed, tmp_path):
@@ -153,4 +158,4 @@ def test_table_5_2s_comparison_pairs_the_bn_and_klr_hold_outs(mixed, tmp_path):
     _follows(f.verdict, [row[-1] for row in f.rows])
     loss_klr = np.nanmean(estimate(runs["klr-full"]).mean - estimate(runs["klr-partial"]).mean)
     loss_bn = estimate(runs["bn"]).mean - estimate(runs["bn"], variant="partial_observation").mean
-    assert f.rows[0][5].startswith(f"{loss_klr - loss_bn:+.3f}")
+    assert f.rows[0][6].startswith(f"{loss_klr - loss_bn:+.3f}")

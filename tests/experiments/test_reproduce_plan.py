@@ -4,7 +4,7 @@ import shlex
 
 import pytest
 
-from experiments.reproduce.plan import SCALES, hierarchy_tasks, thesis_runs
+from experiments.reproduce.plan import HMM_NODES, SCALES, hierarchy_tasks, short, thesis_runs
 from graspbench.cli.main import build_parser, main
 from graspbench.errors import TaskError
 from graspbench.harness.tasks import TASKS
@@ -24,10 +24,11 @@ def test_every_run_is_an_evaluate_command_the_cli_accepts(scale):
             assert r.repeats <= TASKS[r.task].protocol.repeats_total
 
 
-def test_the_small_scale_runs_a_prefix_of_the_full_scales_repeats():
-    small = {r.key: r for r in thesis_runs("small")}
-    full = {r.key: r for r in thesis_runs("full")}
-    assert set(small) <= set(full)
+@pytest.mark.parametrize(("smaller", "larger"), [("small", "medium"), ("medium", "full")])
+def test_a_smaller_scale_runs_a_prefix_of_a_larger_ones_repeats(smaller, larger):
+    small = {r.key: r for r in thesis_runs(smaller)}
+    full = {r.key: r for r in thesis_runs(larger)}
+    assert set(small) == set(full)
     for key, r in small.items():
         assert (r.repeats is None) == (full[key].repeats is None)
         assert r.repeats is None or r.repeats <= full[key].repeats
@@ -37,9 +38,21 @@ def test_the_small_scale_runs_a_prefix_of_the_full_scales_repeats():
             full[key].params,
             full[key].pose_noise,
         )
+
+
+def test_the_plan_runs_on_the_balanced_data_with_the_floors_beside_every_model():
+    runs = thesis_runs("medium")
     every_node = [t for tids in hierarchy_tasks().values() for t in tids]
-    assert len(every_node) == 14
-    assert {r.task for r in full.values() if r.predictor == "hmm"} >= set(every_node)  # table 3.9 at full scale
+    assert len(every_node) == 14 and all(t.endswith("-v2") for t in every_node)
+    datasets = {TASKS[r.task].dataset for r in runs}
+    assert datasets == {"sim-hierarchy-v3", "sim-pose-v1", "sim-tasks-v1"}  # no run on sim-hierarchy-v1
+    keys = {r.key for r in runs}
+    for r in runs:
+        if not r.predictor.startswith("floor-") and r.predictor != "hmm":
+            assert {f"{short(r.task)}-floor-majority", f"{short(r.task)}-floor-joints"} <= keys, r.key
+    assert {short(r.task) for r in runs if r.predictor == "hmm" and "topology" in r.params} >= set(HMM_NODES)
+    medium = {r.key: r.repeats for r in runs}
+    assert medium["sim-pose-touch-box-klr-pose"] == 100 and medium["sim-tasks-pouring-bn"] == 50  # the thesis' counts
 
 
 def test_an_unknown_scale_or_reproduction_is_a_one_line_error(capsys):
@@ -55,7 +68,7 @@ def test_runs_compared_fold_by_fold_have_the_same_repeats(scale):
     runs = {r.key: r for r in thesis_runs(scale)}
     for name in ("sim-tasks-hand-over", "sim-tasks-pouring", "sim-tasks-dishwashing"):
         assert runs[f"{name}-bn"].repeats == runs[f"{name}-klr-full"].repeats == runs[f"{name}-klr-partial"].repeats
-    for o in ("box", "bottle"):
+    for o in ("box", "spray_bottle"):
         assert len({runs[f"sim-pose-touch-{o}-klr-{v}"].repeats for v in ("tactile", "pose", "tactile+pose")}) == 1
     assert (
         runs["sim-hierarchy-L3-cylinder-side-hmm-lr"].repeats == runs["sim-hierarchy-L3-cylinder-side-hmm-erg"].repeats

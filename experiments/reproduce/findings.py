@@ -147,6 +147,12 @@ def _pct(x: float | None) -> str:
     return "—" if x is None else f"{100 * x:.1f}"
 
 
+def _signed(e: Estimate) -> str:
+    """``mean [low, high]`` of a quantity that may be negative (not clipped to [0, 1] as a score is)."""
+    low, high = e.interval()
+    return f"{e.mean:+.3f} [{low:+.3f}, {high:+.3f}]"
+
+
 def _stat(claims: list[Comparison]) -> str:
     return "; ".join(c.text() for c in claims)
 
@@ -624,7 +630,7 @@ def finding_confidence(records: dict) -> Finding:
         tf = t["splits"]["test_fraction"]
         rows.append(
             [o]
-            + [Estimate.of(list(sep[k].values()), test_fraction=tf).text() for k in ("t", "p", "tp")]
+            + [_signed(Estimate.of(list(sep[k].values()), test_fraction=tf)) for k in ("t", "p", "tp")]
             + [c.verdict if o in CONFIDENT_OBJECTS else f"({c.verdict}; not claimed)"]
         )
     return Finding(

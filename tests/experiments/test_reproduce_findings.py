@@ -81,7 +81,7 @@ def test_figure_4_13s_separation_is_read_from_the_stored_probabilities(klr_recor
     tp = klr_records["sim-pose-touch-box-klr-tactile+pose"]
     sep = [np.mean(np.asarray(u["p"])[np.asarray(u["y"]) == 1]) - np.mean(np.asarray(u["p"])[np.asarray(u["y"]) == 0])
            for u in tp["units"]]  # fmt: skip
-    assert f.rows[0][3].startswith(f"{np.mean(sep):.3f}")
+    assert f.rows[0][3].startswith(f"{np.mean(sep):+.3f}")  # signed: a separation may be negative
     assert "not claimed" in f.rows[1][-1]  # the oval bottle: the thesis claims nothing there
 
 

@@ -153,7 +153,8 @@ def run_all(
 def matches(record: dict, run: Run) -> bool:
     """Whether a stored record is the one ``run`` makes (its repeats and the parameters it set)."""
     params = record["predictor"]["params"]
-    return record["splits"].get("repeats") == run.repeats and all(params.get(k) == v for k, v in run.params.items())
+    repeats = run.repeats is None or record["splits"].get("repeats") == run.repeats  # None: the task's one pass
+    return repeats and all(params.get(k) == v for k, v in run.params.items())
 
 
 EPISODES = "episodes.json"

@@ -86,14 +86,15 @@ def check(out: str | Path) -> list[str]:
     import tempfile
 
     from experiments.reproduce.plan import thesis_runs
+    from experiments.reproduce.runner import matches
+    from graspbench.harness.results import load as load_record
 
     out = Path(out)
     meta_path = out / "records" / "meta.json"
-    if not meta_path.exists():
-        raise DatasetError(f"{meta_path}: no such file; {out} holds no committed reproduction")
+    for needed in (meta_path, out / "timings.json"):
+        if not needed.exists():
+            raise DatasetError(f"{needed}: no such file; {out} holds no committed reproduction")
     scale = json.loads(meta_path.read_text())["scale"]
-    from experiments.reproduce.runner import matches
-    from graspbench.harness.results import load as load_record
 
     missing = [r.key for r in thesis_runs(scale) if not (out / "records" / f"{r.key}.json.gz").exists()]
     if missing:

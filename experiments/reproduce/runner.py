@@ -111,8 +111,8 @@ def run_all(
     scheduler: str | None = None,
     progress: bool = True,
 ) -> dict[str, dict]:
-    """Every run's record by key (a record already in ``<out>/records`` is reused), and what the findings
-    need of the datasets (``episodes.json``, kept beside the records)."""
+    """Every run's record by key (a record already in ``<out>/records`` is reused when it is the one the
+    run makes, :func:`matches`; else the run is made again)."""
     datasets: dict[str, GraspDataset] = {}
     records = {}
     for i, run in enumerate(runs, 1):

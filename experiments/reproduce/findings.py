@@ -858,9 +858,10 @@ def planner_table(planner) -> dict:
 def finding_analytic(table: dict) -> Finding:
     analytic, held = np.asarray(table["analytic"]), np.asarray(table["held"]) == 1
     objects = np.asarray(table["object_id"]).astype(str)
+    bottles = np.char.find(objects, "bottle") >= 0  # the thesis' rates are its bottles'; its cups matched simulation
     rows = []
-    for name in [*sorted(set(objects)), "all"]:
-        mine = (objects == name) if name != "all" else np.ones(len(objects), bool)
+    groups = [(name, objects == name) for name in sorted(set(objects))]
+    for name, mine in [*groups, ("bottles (tested)", bottles), ("all", np.ones(len(objects), bool))]:
         s, u = mine & (analytic == 1), mine & (analytic == 0)
         k, n = int((~held[s]).sum()), int(s.sum())
         lo, hi = statistics.wilson(k, n)
@@ -873,22 +874,27 @@ def finding_analytic(table: dict) -> Finding:
                 _pct(_thesis_failed(name)),
             ]
         )
-    k, n = int((~held[analytic == 1]).sum()), int((analytic == 1).sum())
+    stable = bottles & (analytic == 1)
+    k, n = int((~held[stable]).sum()), int(stable.sum())
     lo, hi = statistics.wilson(k, n)
     a = ANALYTIC_FAILED
     verdict = statistics.HELD if lo > a else statistics.NOT_HELD if hi < a else statistics.INCONCLUSIVE
     return Finding(
         "analytic",
-        "A fifth or more of analytically stable grasps fail when lifted",
+        "A fifth or more of the bottles' analytically stable grasps fail when lifted",
         "table 3.11",
-        "For the salt bottle, which was relatively small but heavier than the cups, 22.2% of the stable grasp "
-        "hypotheses were labeled as unstable in the real experiments. This rate was 38.4% for the pink bottle ... "
-        "and 30.0% for the spray bottle (3.4)",
-        f"of the analytically stable grasps (thesis 3.2.1's thresholds), more than {a:.0%} fail when lifted (the "
-        f"least of the thesis' three bottles; held when the Wilson 95 % interval lies above {a:.0%}, not held when "
-        "below)",
+        "For small and light objects such as the white cup and the green cup, labels in simulation were in general "
+        "similar to the labels obtained in the real experiments. For the salt bottle, which was relatively small but "
+        "heavier than the cups, 22.2% of the stable grasp hypotheses were labeled as unstable in the real "
+        "experiments. This rate was 38.4% for the pink bottle ... and 30.0% for the spray bottle (3.4)",
+        f"of the bottles' analytically stable grasps (thesis 3.2.1's thresholds), more than {a:.0%} fail when lifted "
+        f"(the least of the thesis' three bottles; held when the Wilson 95 % interval lies above {a:.0%}, not held "
+        "when below); the cups are shown, not tested",
         verdict,
-        f"{k} of {n} analytically stable grasps failed: {k / max(n, 1):.1%}, Wilson 95 % [{lo:.1%}, {hi:.1%}]",
+        f"{k} of the bottles' {n} analytically stable grasps failed: {k / max(n, 1):.1%}, Wilson 95 % "
+        f"[{lo:.1%}, {hi:.1%}]"
+        if n
+        else "no analytically stable grasp of a bottle: nothing to test",
         [
             "object",
             "grasps",

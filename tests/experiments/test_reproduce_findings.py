@@ -100,8 +100,11 @@ def test_the_pose_noise_verdict_reads_the_noisy_variants_of_the_same_folds(klr_r
 def test_table_3_11s_rate_is_counted_from_the_recorded_quality(mixed):
     f = finding_analytic(planner_table(mixed))
     stable = analytic_labels(mixed.episode_field("quality")) == 1
+    bottle = np.char.find(np.asarray(mixed.episode_field("object_id")).astype(str), "bottle") >= 0
     k, n = int((mixed.labels[stable] == 0).sum()), int(stable.sum())
     assert n > 0 and f.rows[-1][0] == "all" and f.rows[-1][2].startswith(f"{k} / {n}")
+    k, n = int((mixed.labels[stable & bottle] == 0).sum()), int((stable & bottle).sum())
+    assert f.rows[-2][0] == "bottles (tested)" and f.rows[-2][2].startswith(f"{k} / {n}")
     low, high = wilson(k, n)
     assert f.verdict == (HELD if low > 0.2 else NOT_HELD if high < 0.2 else INCONCLUSIVE)
 

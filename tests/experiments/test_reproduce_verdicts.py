@@ -279,18 +279,22 @@ def test_a_finding_is_inconclusive_where_the_data_cannot_tell(name):
 
 
 def _planner(rate: float, n: int) -> dict:
-    stable = np.arange(2 * n) < n  # n analytically stable, n not
+    """n analytically stable bottle grasps (a share ``rate`` of them dropped), n unstable, and cups whose
+    stable grasps all fail: the cups are shown, not tested."""
+    stable = np.arange(2 * n) < n
     held = stable.copy()
     held[: int(round(rate * n))] = False
-    return {"dataset": "synthetic", "object_id": ["bottle@1.00"] * (2 * n), "analytic": stable.astype(int).tolist(),
-            "held": held.astype(int).tolist()}  # fmt: skip
+    objects = ["bottle@1.00"] * (2 * n) + ["white_cup@1.00"] * 20
+    return {"dataset": "synthetic", "object_id": objects, "analytic": stable.astype(int).tolist() + [1] * 20,
+            "held": held.astype(int).tolist() + [0] * 20}  # fmt: skip
 
 
 @pytest.mark.parametrize(("rate", "n", "verdict"), [(0.4, 300, HELD), (0.05, 300, NOT_HELD), (0.2, 50, INCONCLUSIVE)])
 def test_table_3_11s_verdict_reads_the_wilson_interval_against_a_fifth(rate, n, verdict):
     f = F.finding_analytic(_planner(rate, n))
     assert f.verdict == verdict, f.statistic
-    assert f.rows[-1][0] == "all" and f.rows[-1][2].startswith(f"{int(round(rate * n))} / {n}")
+    assert f.rows[-2][0] == "bottles (tested)" and f.rows[-2][2].startswith(f"{int(round(rate * n))} / {n}")
+    assert f.rows[-1][0] == "all" and f.rows[-1][2].startswith(f"{int(round(rate * n)) + 20} / {n + 20}")
 
 
 def test_level_1_is_compared_at_a_level_2_nodes_training_size():

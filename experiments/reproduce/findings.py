@@ -131,12 +131,13 @@ def pooled(estimates: list[Estimate]) -> Estimate:
     )
 
 
-def floors(records: dict, name: str, metric: str | None = None) -> str:
-    """The task's floors as a table cell: majority (measured chance) and joints only."""
+def floors(records: dict, name: str, metric: str | None = None, of=None) -> str:
+    """The task's floors as a table cell: majority (measured chance) and joints only; ``of(record)`` a
+    statistic other than the mean of ``metric`` over the units (a partial AUC, a separation)."""
     cells = []
     for f in FLOORS:
         r = records.get(f"{name}-{f}")
-        cells.append("—" if r is None else f"{estimate(r, metric).mean:.3f}")
+        cells.append("—" if r is None else f"{(of(r) if of else estimate(r, metric).mean):.3f}")
     return " / ".join(cells)
 
 
@@ -567,7 +568,14 @@ def finding_pose_touch_roc(records: dict) -> Finding:
             for r in (t, p, tp)
         ]
         tpr = [np.mean(list(per_repeat(r, lambda y, q: _tpr_at(y, q, 0.05)).values())) for r in (t, p, tp)]
-        rows.append([o] + [e.text() for e in pa] + [" / ".join(f"{x:.2f}" for x in tpr)] + [c.verdict for c in parts])
+        pauc = lambda r: float(np.mean(list(per_repeat(r, partial_auc).values())))  # noqa: E731
+        rows.append(
+            [o]
+            + [e.text() for e in pa]
+            + [" / ".join(f"{x:.2f}" for x in tpr)]
+            + [c.verdict for c in parts]
+            + [floors(records, f"sim-pose-touch-{o}", of=pauc)]
+        )
     return Finding(
         "pose-touch-roc",
         "Touch + pose accepts fewer unstable grasps",
@@ -587,6 +595,7 @@ def finding_pose_touch_roc(records: dict) -> Finding:
             "TPR at FPR ≤ 5 %: touch / pose / both",
             "> touch",
             "> pose",
+            "pAUC floors: majority / joints",
         ],
         rows,
         [f"sim-pose-touch-{o}-klr-{v}" for o in OBJECTS for v in ("tactile", "pose", "tactile+pose")],
@@ -608,6 +617,10 @@ def separation(y, p) -> float:
     two distributions sit)."""
     y, p = np.asarray(y), np.asarray(p, float)
     return float(p[y == 1].mean() - p[y == 0].mean()) if len(np.unique(y)) == 2 else float("nan")
+
+
+def mean_separation(record: dict) -> float:
+    return float(np.nanmean([separation(u["y"], u["p"]) for u in record["units"] if u["status"] == "ok"]))
 
 
 def finding_confidence(records: dict) -> Finding:
@@ -632,6 +645,7 @@ def finding_confidence(records: dict) -> Finding:
             [o]
             + [_signed(Estimate.of(list(sep[k].values()), test_fraction=tf)) for k in ("t", "p", "tp")]
             + [c.verdict if o in CONFIDENT_OBJECTS else f"({c.verdict}; not claimed)"]
+            + [floors(records, f"sim-pose-touch-{o}", of=mean_separation)]
         )
     return Finding(
         "confidence",
@@ -643,7 +657,14 @@ def finding_confidence(records: dict) -> Finding:
         "> that of touch alone (paired per fold)",
         combine(claims),
         _stat(claims),
-        ["object", "separation touch", "separation pose", "separation touch + pose", "touch + pose > touch"],
+        [
+            "object",
+            "separation touch",
+            "separation pose",
+            "separation touch + pose",
+            "touch + pose > touch",
+            "separation floors: majority / joints",
+        ],
         rows,
         [f"sim-pose-touch-{o}-klr-{v}" for o in OBJECTS for v in ("tactile", "pose", "tactile+pose")],
         "confidence.png",
@@ -691,6 +712,7 @@ def finding_pose_noise(records: dict) -> Finding:
                 f"{floor.mean():.3f}",
                 parts[1].verdict,
                 combine(parts),
+                floors(records, f"sim-pose-touch-{o}"),
             ]
         )
     levels = "0 / " + " / ".join(f"{x:g}" for x in POSE_NOISE)
@@ -716,6 +738,7 @@ def finding_pose_noise(records: dict) -> Finding:
             "chance (floor-majority)",
             f"pose < chance + {NEAR_CHANCE:.2f}",
             "verdict",
+            FLOOR_COLUMN,
         ],
         rows,
         [f"sim-pose-touch-{o}-{v}" for o in OBJECTS for v in ("klr-pose", "klr-tactile+pose", "floor-majority")],
@@ -826,6 +849,7 @@ def finding_klr_vs_bn(records: dict) -> Finding:
                 f"{np.nanmean(auc['KLR full']):.3f} / {np.nanmean(auc['BN full']):.3f}",
                 f"{c.diff:+.3f} (≥ {c.low:+.3f})",
                 c.verdict,
+                floors(records, name),
             ]
         )
     return Finding(
@@ -836,7 +860,7 @@ def finding_klr_vs_bn(records: dict) -> Finding:
         "per task: AUC(KLR full) > AUC(BN full), paired per hold-out",
         combine(claims),
         _stat(claims),
-        ["task", "thesis KLR / BN", "ours KLR / BN", "Δ (lower bound)", "verdict"],
+        ["task", "thesis KLR / BN", "ours KLR / BN", "Δ (lower bound)", "verdict", FLOOR_COLUMN],
         rows,
         [f"{n}-{k}" for n in CHAPTER5_TASKS for k in ("bn", "klr-full")],
     )

@@ -51,10 +51,10 @@ def _records(seed: int, pose_noisy: float) -> dict:
 def test_pose_only_at_the_majority_rate_is_near_chance(seed):
     f = finding_pose_noise(_records(seed, pose_noisy=0.75))  # the constant 1 on a node where 3 in 4 hold
     assert f.verdict == HELD, f.statistic
-    assert all(row[-2] == HELD for row in f.rows) and "chance (0.75, floor-majority)" in f.statistic
+    assert all(row[-3] == HELD for row in f.rows) and "chance (0.75, floor-majority)" in f.statistic
 
 
 def test_pose_only_that_keeps_its_accuracy_under_noise_is_not_near_chance(seed):
     f = finding_pose_noise(_records(seed, pose_noisy=0.95))
     assert f.verdict == NOT_HELD, f.statistic
-    assert all(row[-2] == NOT_HELD for row in f.rows)
+    assert all(row[-3] == NOT_HELD for row in f.rows)

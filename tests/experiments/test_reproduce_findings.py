@@ -68,8 +68,7 @@ def test_the_pose_touch_verdicts_follow_their_per_object_parts(klr_records):
     for finding in (finding_pose_touch, finding_pose_touch_roc):
         f = finding(klr_records)
         assert f.verdict in (HELD, NOT_HELD, INCONCLUSIVE) and len(f.rows) == len(OBJECTS)
-        _follows(f.verdict, [v for row in f.rows for v in row[-3:-1]] if finding is finding_pose_touch else
-                 [v for row in f.rows for v in row[-2:]])  # fmt: skip
+        _follows(f.verdict, [v for row in f.rows for v in row[-3:-1]])  # each object's two parts, before its floors
     f = finding_pose_touch(klr_records)
     joints = estimate(klr_records["sim-pose-touch-box-floor-joints"]).mean
     assert f.rows[0][-1] == f"0.500 / {joints:.3f}"  # the floors beside the scores: balanced accuracy's chance is 0.5
@@ -82,12 +81,12 @@ def test_figure_4_13s_separation_is_read_from_the_stored_probabilities(klr_recor
     sep = [np.mean(np.asarray(u["p"])[np.asarray(u["y"]) == 1]) - np.mean(np.asarray(u["p"])[np.asarray(u["y"]) == 0])
            for u in tp["units"]]  # fmt: skip
     assert f.rows[0][3].startswith(f"{np.mean(sep):+.3f}")  # signed: a separation may be negative
-    assert "not claimed" in f.rows[1][-1]  # the oval bottle: the thesis claims nothing there
+    assert "not claimed" in f.rows[1][-2]  # the oval bottle: the thesis claims nothing there
 
 
 def test_the_pose_noise_verdict_reads_the_noisy_variants_of_the_same_folds(klr_records):
     f = finding_pose_noise(klr_records)
-    _follows(f.verdict, [row[-1] for row in f.rows])
+    _follows(f.verdict, [row[-2] for row in f.rows])
     pose = klr_records["sim-pose-touch-box-klr-pose"]
     top = noise_variant(POSE_NOISE[-1])
     direct = np.mean([np.mean(np.asarray(u["variants"][top]["pred"]) == np.asarray(u["y"])) for u in pose["units"]])
@@ -158,7 +157,7 @@ def test_table_5_2s_comparison_pairs_the_bn_and_klr_hold_outs(mixed, tmp_path):
     for r in runs.values():
         r["task"]["target"] = "hand_over"  # the thesis row it is printed next to
     f = finding_partial({f"{name}-{k}": r for name in CHAPTER5_TASKS for k, r in runs.items()})
-    _follows(f.verdict, [row[-1] for row in f.rows])
+    _follows(f.verdict, [row[-2] for row in f.rows])  # the verdict, before the floors
     loss_klr = np.nanmean(estimate(runs["klr-full"]).mean - estimate(runs["klr-partial"]).mean)
     loss_bn = estimate(runs["bn"]).mean - estimate(runs["bn"], variant="partial_observation").mean
     assert f.rows[0][6].startswith(f"{loss_klr - loss_bn:+.3f}")

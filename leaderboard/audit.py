@@ -49,10 +49,14 @@ def _rerun(record: dict, data) -> dict:
         return load(again)
 
 
-def verify_leaderboard(folder: Path, *, data: str | None = None, rerun: bool = False, report: bool = False):
+def verify_leaderboard(
+    folder: Path, *, data: str | None = None, rerun: bool = False, report: bool = False, local_data: bool = True
+):
     """One line per problem, ``<record file>: <problem>``; empty when everything verifies.
 
     With ``report``, also what was checked: ``(problems, {"records", "keys", "fingerprints"})``.
+    ``local_data=False`` leaves out the comparison with a local copy at a record's dataset path (a copy
+    regenerated on another CPU has other bytes: the records cannot be checked against it).
     """
     folder = Path(folder)
     tasks = task_definitions(folder)
@@ -65,7 +69,7 @@ def verify_leaderboard(folder: Path, *, data: str | None = None, rerun: bool = F
         fp = (
             given
             if given is not None
-            else (fingerprint(claimed) if (claimed / "meta" / "info.json").is_file() else None)
+            else (fingerprint(claimed) if local_data and (claimed / "meta" / "info.json").is_file() else None)
         )
         fingerprints += fp is not None
         problems = verify_record(record, tasks=tasks, fingerprint=fp, keys=keys)

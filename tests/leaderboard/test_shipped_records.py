@@ -48,7 +48,9 @@ def _expected() -> dict[str, set[str]]:
 
 
 def test_the_committed_records_verify_and_are_small():
-    problems, checked = verify_leaderboard(BOARD, report=True)
+    # what the records show by themselves; a dataset regenerated here on another CPU than the reference's
+    # (the canary's finding) sits at the records' dataset path with other bytes, and is no evidence either way
+    problems, checked = verify_leaderboard(BOARD, report=True, local_data=False)
     assert checked["records"] > 0, "no record is shipped under leaderboard/records/"
     assert problems == [], "\n".join(problems)
     size = sum(p.stat().st_size for p in record_files(BOARD))

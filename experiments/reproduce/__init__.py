@@ -38,7 +38,7 @@ def reproduce(
     from experiments.reproduce import figures, report
     from experiments.reproduce.findings import all_findings
     from experiments.reproduce.plan import thesis_runs
-    from experiments.reproduce.runner import Timings, episode_facts, run_all
+    from experiments.reproduce.runner import Timings, episode_facts, run_all, variable_selection
     from graspbench.utils.provenance import cpu_info, provenance
 
     if name not in REPRODUCTIONS:
@@ -53,6 +53,7 @@ def reproduce(
     before = dict(timings.seconds)
     records = run_all(runs, scale, out, timings, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress)
     episodes = episode_facts(scale, out, jobs=jobs, progress=progress, timings=timings)
+    selection = variable_selection(scale, out, jobs=jobs, progress=progress, timings=timings)
     m = prov["machine"]
     datasets = sorted({f"{r['task']['dataset']} ({r['dataset']['fingerprint']})" for r in records.values()})
     meta = {
@@ -71,7 +72,7 @@ def reproduce(
         meta = json.loads(meta_path.read_text())
     else:
         meta_path.write_text(json.dumps(meta, indent=1) + "\n")
-    findings = all_findings(records, episodes)
+    findings = all_findings(records, episodes, selection)
     figures.all_figures(records, out)
     return report.write(findings, runs, records, meta, out)
 
@@ -85,13 +86,13 @@ def check(out: str | Path) -> list[str]:
     import shutil
     import tempfile
 
-    from experiments.reproduce.plan import thesis_runs
-    from experiments.reproduce.runner import matches
+    from experiments.reproduce.plan import SELECTION_HOLDOUTS, thesis_runs
+    from experiments.reproduce.runner import EPISODES, SELECTION, matches
     from graspbench.harness.results import load as load_record
 
     out = Path(out)
     meta_path = out / "records" / "meta.json"
-    for needed in (meta_path, out / "timings.json"):
+    for needed in (meta_path, out / "timings.json", out / "records" / EPISODES, out / "records" / SELECTION):
         if not needed.exists():
             raise DatasetError(f"{needed}: no such file; {out} holds no committed reproduction")
     scale = json.loads(meta_path.read_text())["scale"]
@@ -102,6 +103,8 @@ def check(out: str | Path) -> list[str]:
     for r in thesis_runs(scale):
         if not matches(load_record(out / "records" / f"{r.key}.json.gz"), r):
             raise DatasetError(f"{out / 'records' / r.key}.json.gz: not the record of `{r.command()}`")
+    if json.loads((out / "records" / SELECTION).read_text()).get("holdouts") != SELECTION_HOLDOUTS[scale]:
+        raise DatasetError(f"{out / 'records' / SELECTION}: not the {scale} scale's variable selection")
     with tempfile.TemporaryDirectory() as tmp:
         scratch = Path(tmp) / out.name
         shutil.copytree(out / "records", scratch / "records")

@@ -11,8 +11,11 @@ between them are paired per unit (on the units both have: a floor may run fewer 
 tasks they are not, and the corrected variances add.
 
 ``episodes`` is what the findings need to know of the datasets beyond the records: the object class
-of every episode of ``sim-hierarchy-v3`` (to pair known with unknown objects per object) and the
-planner trials of table 3.11 (:func:`planner_table`), so that a report rebuilds from committed files.
+of every episode of ``sim-hierarchy-v3`` and the object of every episode of ``sim-real-set-v1`` (to pair
+known with unknown objects per object) and the
+planner trials of table 3.11 (:func:`planner_table`), so that a report rebuilds from committed files;
+``selection`` the variables figure 5.6's selection kept per hold-out
+(:func:`~experiments.reproduce.runner.variable_selection`).
 """
 
 from __future__ import annotations
@@ -31,6 +34,8 @@ from experiments.reproduce.plan import (
     MATCHED_L1_SIZE,
     OBJECTS,
     POSE_NOISE,
+    PRIMITIVES,
+    REAL_SET_TASKS,
     SIZES_PER_CLASS,
     hierarchy_tasks,
     short,
@@ -235,7 +240,8 @@ def finding_hierarchy(records: dict) -> Finding:
 def finding_floors(records: dict) -> Finding:
     """Not a thesis finding but the condition for reading the others: touch beats the model without it."""
     claims, rows, keys = [], [], []
-    names = [short(t) for t in sum(hierarchy_tasks().values(), [])] + ["sim-known-object", "sim-natural-object"]
+    names = [short(t) for t in sum(hierarchy_tasks().values(), [])]
+    names += ["sim-known-object", "sim-natural-object", "sim-real-set-known"]
     pairs = [(n, p) for n in names for p in ONE_SHOT] + [(f"sim-pose-touch-{o}", "klr-tactile+pose") for o in OBJECTS]
     for name, p in pairs:
         m, f = records[f"{name}-{p}"], records[f"{name}-floor-joints"]
@@ -271,7 +277,7 @@ def finding_floors(records: dict) -> Finding:
 
 def finding_joints(records: dict) -> Finding:
     claims, rows, keys = [], [], []
-    names = [short(t) for t in hierarchy_tasks()["L2"]] + ["sim-known-object", "sim-unknown-object"]
+    names = [short(t) for t in hierarchy_tasks()["L2"]] + ["sim-known-object", "sim-unknown-object", *REAL_SET_TASKS]
     for name in names:
         cells = []
         for p in ONE_SHOT:
@@ -300,7 +306,9 @@ def finding_joints(records: dict) -> Finding:
         ["task", "AdaBoost w/j", "AdaBoost wo/j", "Δ", "SVM w/j", "SVM wo/j", "Δ", FLOOR_COLUMN],
         rows,
         keys,
-        note="The unknown-object rows are paired per left-out object class (4 units, df 3).",
+        note="The unknown-object rows are paired per left-out object (the hierarchy's 4 classes, df 3; the real "
+        "set's 9 objects, df 8). The real set's rows are table 3.2's experiment (its thesis averages are the first "
+        "row); the others are the same test on the hierarchy.",
     )
 
 
@@ -382,6 +390,96 @@ def finding_known_unknown(records: dict, episodes: dict) -> Finding:
         "grasps (mean over folds); the unknown score is the fold that leaves the class out. Four classes: df 3, "
         "so only a consistent difference can come out held (the detectable difference is in the statistic). "
         "The primitives' model is one test, so its interval is binomial over the test grasps.",
+    )
+
+
+def _object_name(object_id: str) -> str:
+    return object_id.split("@", 1)[0]
+
+
+def finding_real_set(records: dict, episodes: dict) -> Finding:
+    """Table 3.2's known and unknown objects and table 3.3's primitive models, on the real set's nine objects."""
+    objects = np.asarray(episodes["sim-real-set-v1"]["object_id"])
+    claims, keys, per = [], [], {}
+    for p in ONE_SHOT:
+        known, unknown = records[f"sim-real-set-known-{p}"], records[f"sim-real-set-unknown-{p}"]
+        k = per_class_scores(known, objects)
+        u = {tag: next(iter(v.values())) for tag, v in by_tag(unknown).items()}
+        m = {name: per_class_scores(records[f"{task}-{p}"], objects) for name, task in PRIMITIVES.items()}
+        per[p] = (k, u, m)
+        both = sorted(set(k) & set(u))
+        claims.append(
+            greater(
+                np.array([k[g] for g in both]),
+                np.array([u[g] for g in both]),
+                test_fraction=0.0,
+                claim=f"real set {p}: known > unknown (paired per object)",
+            )
+        )
+        claims.append(
+            compare(
+                unknown,
+                records["sim-real-set-unknown-floor-majority"],
+                claim=f"real set {p}: unknown > floor-majority (paired per left-out object)",
+            )
+        )
+        for name, by_object in m.items():
+            tested = sorted(set(by_object) & set(u))
+            claims.append(
+                greater(
+                    np.array([u[g] for g in tested]),
+                    np.array([by_object[g] for g in tested]),
+                    test_fraction=0.0,
+                    claim=f"real set {p}: unknown (trained on the other 8 objects) > the {name}'s model "
+                    f"(paired per test object)",
+                )
+            )
+        keys += [f"{t}-{p}" for t in (*REAL_SET_TASKS, *PRIMITIVES.values())]
+    rows = []
+    for g in sorted(per["svm"][0], key=lambda g: list(thesis.TABLE_3_2).index(_object_name(g))):
+        t32, t33 = thesis.TABLE_3_2[_object_name(g)], thesis.TABLE_3_3.get(_object_name(g))
+        ref = f"{_pct(t32[0])} / {_pct(t32[2])}" + (f"; {_pct(t33[0])} / {_pct(t33[1])}" if t33 else "")
+        cells = []
+        for p in ONE_SHOT:
+            k, u, m = per[p]
+            cell = f"{k.get(g, np.nan):.3f} / {u.get(g, np.nan):.3f}"
+            if g in m["cylinder"]:
+                cell += f"; {m['cylinder'][g]:.3f} / {m['box'].get(g, np.nan):.3f}"
+            cells.append(cell)
+        rows.append([_object_name(g), ref, *cells, ""])
+    t = thesis.KNOWN_UNKNOWN["adaboost"]
+    for label, name, ref in (
+        ("known (one classifier, all objects)", "sim-real-set-known", t["all objects in one classifier"]),
+        ("unknown (leave the object out)", "sim-real-set-unknown", t["unknown"]),
+        ("the cylinder's model, on the 7 others", PRIMITIVES["cylinder"], thesis.PRIMITIVE_REAL["adaboost cylinder"]),
+        ("the box's model, on the 7 others", PRIMITIVES["box"], thesis.PRIMITIVE_REAL["adaboost box"]),
+    ):
+        rows.append([label, _pct(ref)] + [estimate(records[f"{name}-{p}"]).text() for p in ONE_SHOT])
+        rows[-1].append(floors(records, name))
+        keys += [f"{name}-{f}" for f in FLOORS]
+    return Finding(
+        "real-set",
+        "The real set: known objects score higher, unknown ones above chance, and variety beats a primitive",
+        "tables 3.2, 3.3",
+        "The results show that while the classification rate is lower than with known objects it is still possible "
+        "to make predictions of the grasp stability on unknown objects to some extent. ... These results do not "
+        "anymore seem adequate for a real system, which again suggests that the variety in the training data is "
+        "essential. (3.3.2)",
+        "on the nine objects of figure 3.7, per predictor: known (one classifier, the object's other grasps in "
+        "training) > unknown (the object left out), paired per object; unknown > floor-majority, paired per "
+        "left-out object; and unknown (trained on the 8 other objects) > a model trained on the cylinder or on the "
+        "box alone, paired per test object (table 3.3's 7)",
+        combine(claims),
+        _stat(claims),
+        ["object", "thesis % (real): known / unknown; cylinder / box model", "AdaBoost", "SVM", FLOOR_COLUMN],
+        rows,
+        keys,
+        note="Per object: known / unknown, then (on table 3.3's seven objects) the cylinder's / the box's model. "
+        "The known score of an object is the one classifier's balanced accuracy on that object's test grasps (mean "
+        "over folds), the unknown score the fold that leaves the object out, a primitive's score its model's on "
+        "that object's grasps. sim-real-set-v1 has 20 grasps per object, a tenth of the thesis' 200, and the "
+        "thesis' known column is a classifier per object (here one over all objects, the thesis' 78.6 % row): "
+        "the per-object scores are coarse, and the detectable differences in the statistic say what that costs.",
     )
 
 
@@ -866,6 +964,44 @@ def finding_klr_vs_bn(records: dict) -> Finding:
     )
 
 
+SELECTED_H = {"sim-tasks-hand-over": "iC", "sim-tasks-pouring": "aNV", "sim-tasks-dishwashing": "aNV"}  # figure 5.6
+
+
+def finding_selection(selection: dict) -> Finding:
+    """Figure 5.6's haptic variables: which of iC and aNV the variable selection keeps, per task."""
+    claims, rows = [], []
+    for name, named in SELECTED_H.items():
+        other = ({"iC", "aNV"} - {named}).pop()
+        chosen = [set(c) for c in selection["tasks"][name]["selected"]]
+        a = np.array([named in c for c in chosen], float)
+        b = np.array([other in c for c in chosen], float)
+        c = greater(a, b, test_fraction=0.2, claim=f"{name.removeprefix('sim-')}: {named} kept more often than {other}")
+        claims.append(c)
+        counts = {v: sum(v in c for c in chosen) for v in selection["candidates"]}
+        kept = ", ".join(f"{v} {n}" for v, n in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])) if n)
+        rows.append(
+            [name.removeprefix("sim-"), named, f"{int(a.sum())} / {int(b.sum())} of {len(chosen)}", kept, c.verdict]
+        )
+    return Finding(
+        "selection",
+        "The variable selection keeps iC for hand-over and aNV for pouring and dishwashing",
+        "5.3.2, table 5.1, figure 5.6",
+        "Considering haptic features H, hand-over task selected iC, whereas pouring and dishwashing tasks both "
+        "selected aNV. (5.4.1)",
+        "per task, over the selections made on its first hold-outs' training parts: the haptic variable the thesis "
+        "names is kept more often than the other one (iC vs aNV), paired per hold-out",
+        combine(claims),
+        _stat(claims),
+        ["task", "thesis keeps", "kept: named / other", "every variable kept (hold-outs)", "verdict"],
+        rows,
+        note="The selection is baselines.bayesnet.select_variables (the Markov blanket of S in a network over "
+        f"every candidate, then greedy SVM-scored removal, at most two variables per group, obcl and npos always "
+        f"kept) over {', '.join(selection['candidates'])} (table 5.1 without cvex, which the datasets cannot give), "
+        "on the training part of each hold-out; a hold-out that keeps both or neither counts as no difference. "
+        "No model is scored here, so there are no floors.",
+    )
+
+
 # --- table 3.11 ------------------------------------------------------------------------------------
 def planner_table(planner) -> dict:
     """What table 3.11 needs of the unselected planner trials: per grasp, object, analytic label, outcome."""
@@ -938,12 +1074,13 @@ def _thesis_failed(object_id: str) -> float | None:
     return None
 
 
-def all_findings(records: dict, episodes: dict) -> list[Finding]:
+def all_findings(records: dict, episodes: dict, selection: dict) -> list[Finding]:
     return [
         finding_floors(records),
         finding_hierarchy(records),
         finding_joints(records),
         finding_known_unknown(records, episodes),
+        finding_real_set(records, episodes),
         finding_sample_size(records),
         finding_hmm_topology(records),
         finding_pose_touch(records),
@@ -952,5 +1089,6 @@ def all_findings(records: dict, episodes: dict) -> list[Finding]:
         finding_pose_noise(records),
         finding_partial(records),
         finding_klr_vs_bn(records),
+        finding_selection(selection),
         finding_analytic(episodes["planner"]),
     ]

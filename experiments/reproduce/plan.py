@@ -9,8 +9,10 @@ The data is the balanced one, where touch decides (the v2 tasks): chapter 3 on `
 (every node balanced per object x scale x strategy), chapter 4 on ``sim-pose-v1`` (its own four
 objects, exploration around one initial grasp), chapter 5 on ``sim-tasks-v1`` (its three task labels;
 no v2 of those tasks exists) and on ``sim-partial-observation-v2`` (the stability label on the balanced
-hierarchy). Beside every model run, the floors of its task: ``floor-majority`` (chance, measured) and
-``floor-joints`` (the strongest model without touch).
+hierarchy); tables 3.2 and 3.3 also on ``sim-real-set-v1`` (figure 3.7's nine objects), through the
+reproduction's own tasks (:data:`TASK_FILE`, not leaderboard tasks). Beside every model run, the
+floors of its task: ``floor-majority`` (chance, measured) and ``floor-joints`` (the strongest model
+without touch).
 
 - ``small``: a few repeats of everything (within 45 minutes on two cores once the datasets are here).
 - ``medium``: the thesis' 100 repeats for chapter 4's KLR and its 50 hold-outs for chapter 5's three
@@ -31,9 +33,13 @@ from __future__ import annotations
 import json
 import shlex
 from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
 
 from graspbench.errors import TaskError
-from graspbench.harness.tasks import TASKS
+from graspbench.harness.tasks import TASKS, TASKS_ENV, Task, read_task_file
+
+TASK_FILE = Path(__file__).with_name("tasks.toml")  # the reproduction's own tasks (the real set), not the leaderboard's
 
 SCALES = ("small", "medium", "full")
 POSE_NOISE = (5.0, 10.0, 20.0, 30.0)  # mm (= degrees) of figure 4.14's axis, up to 30 mm / 30 deg
@@ -64,7 +70,15 @@ REPEATS = {
     },
     "full": {},
 }
+# Figure 5.6 / table 5.1's variable selection (HITON-style, baselines.bayesnet.select_variables), run on the
+# training part of each chapter-5 task's first hold-outs: every variable of table 5.1 graspbench computes
+# (cvex is not: the datasets carry no object shape) is a candidate. A selection is ~1 BN fit on 11 variables.
+SELECTION_TASKS = CHAPTER5_TASKS[:3]
+SELECTION_CANDIDATES = ("obcl", "size", "dir", "npos", "rad", "fcon", "iG", "iC", "pG", "pC", "aNV")
+SELECTION_HOLDOUTS = {"small": 5, "medium": 20, "full": 50}  # of the 50 stored; ~7 s each on 2 cores
 # Planner trials simulated without selection for table 3.11 (analytic vs physical outcome).
+REAL_SET_TASKS = ("sim-real-set-known", "sim-real-set-unknown")  # table 3.2: one classifier, and each object left out
+PRIMITIVES = {"cylinder": "sim-real-set-from-cylinder", "box": "sim-real-set-from-box"}  # table 3.3's two models
 PLANNER_TRIALS = {"small": 120, "medium": 300, "full": 1000}
 SIZES_PER_CLASS = (25, 100)  # the learning curve's points nearest the thesis' 50 and 200 samples (tables 3.1, 3.6)
 MATCHED_L1_SIZE = 50  # per class: what a level-2 or level-3 node's training folds hold (96 of its 120 grasps)
@@ -83,6 +97,8 @@ class Run:
 
     def command(self) -> str:
         parts = ["graspbench", "evaluate", self.predictor, "--task", self.task]
+        if self.task not in TASKS:  # one of the reproduction's own tasks: the CLI reads them from its file
+            parts.insert(0, f"{TASKS_ENV}={TASK_FILE.relative_to(TASK_FILE.parents[2])}")
         if self.repeats is not None:
             parts += ["--repeats", str(self.repeats)]
         for name, value in self.params.items():
@@ -92,9 +108,20 @@ class Run:
         return " ".join(shlex.quote(p) for p in parts)
 
 
+@cache
+def own_tasks() -> dict[str, Task]:
+    """The reproduction's own tasks (:data:`TASK_FILE`) by id."""
+    return {t.id: t for t in read_task_file(TASK_FILE)[1]}
+
+
+def task_of(task_id: str) -> Task:
+    """A run's task: a shipped one, or one of the reproduction's own."""
+    return own_tasks()[task_id] if task_id in own_tasks() else TASKS[task_id]
+
+
 def tid(name: str) -> str:
     """The task id of a short name: the v2 task where one exists (the balanced data), else v1."""
-    return f"graspbench/{name}-v2" if f"graspbench/{name}-v2" in TASKS else f"graspbench/{name}-v1"
+    return f"graspbench/{name}-v2" if f"graspbench/{name}-v2" in {*TASKS, *own_tasks()} else f"graspbench/{name}-v1"
 
 
 def short(task_id: str) -> str:
@@ -111,8 +138,8 @@ def hierarchy_tasks() -> dict[str, list[str]]:
     return levels
 
 
-def _repeats(scale: str, kind: str, task: str) -> int | None:
-    total = TASKS[task].protocol.repeats_total
+def _repeats(scale: str, kind: str, task_id: str) -> int | None:
+    total = task_of(task_id).protocol.repeats_total
     if total is None:  # logo, transfer: one pass over fixed groups, no repeats to choose
         return None
     cap = REPEATS[scale].get(kind)
@@ -126,9 +153,9 @@ def thesis_runs(scale: str) -> list[Run]:
     runs: list[Run] = []
 
     def add(name: str, predictor: str, kind: str, suffix: str | None = None, **kw) -> None:
-        task = tid(name)
+        task_id = tid(name)
         key = f"{name}-{suffix or predictor}"
-        runs.append(Run(key, task, predictor, repeats=_repeats(scale, kind, task), **kw))
+        runs.append(Run(key, task_id, predictor, repeats=_repeats(scale, kind, task_id), **kw))
 
     def floors(name: str, model: str) -> None:  # the majority floor costs nothing: it runs the model's repeats
         add(name, "floor-majority", model)
@@ -159,6 +186,12 @@ def thesis_runs(scale: str) -> list[Run]:
         add(name, "klr", kind, "klr-full")
         add(name, "klr", kind, "klr-partial", params={"variant": "pose"})
         floors(name, kind)
+    for name in [*REAL_SET_TASKS, *PRIMITIVES.values()]:  # tables 3.2 and 3.3 on the real set's nine objects
+        for p in ("svm", "adaboost"):
+            add(name, p, "oneshot")
+            if name in REAL_SET_TASKS:  # table 3.2's columns without the joints
+                add(name, p, "oneshot", f"{p}-nojoints", params={"joints": False})
+        floors(name, "oneshot")
     for topology, tag in HMM_TOPOLOGIES.items():  # table 3.9: left-to-right vs ergodic
         for name in HMM_NODES:
             add(name, "hmm", "hmm", tag, params={"topology": topology})

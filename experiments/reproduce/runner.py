@@ -19,14 +19,22 @@ import logging
 import time
 from pathlib import Path
 
-from experiments.reproduce.plan import PLANNER_TRIALS, Run
+from experiments.reproduce.plan import (
+    PLANNER_TRIALS,
+    SELECTION_CANDIDATES,
+    SELECTION_HOLDOUTS,
+    SELECTION_TASKS,
+    Run,
+    task_of,
+    tid,
+)
 from graspbench import GraspDataset, load
 from graspbench.errors import DatasetError
 from graspbench.harness.evaluate import evaluate
 from graspbench.harness.results import compacted
 from graspbench.harness.results import load as load_record
 from graspbench.harness.results import save as save_record
-from graspbench.harness.tasks import Task, get_task, resolve_data
+from graspbench.harness.tasks import Task, resolve_data
 from graspbench.predictors.registry import make_predictor
 from graspbench.rigs import record_once
 
@@ -123,7 +131,7 @@ def run_all(
                 continue
             log.warning("%s: made with other repeats or settings than the plan's; running it again", stored)
         path = out / "records" / f"{run.key}.json"
-        task = get_task(run.task)
+        task = task_of(run.task)
         if task.dataset not in datasets:
             with timings.step(f"data:{task.dataset}"):
                 datasets[task.dataset] = dataset_for(
@@ -158,23 +166,64 @@ def matches(record: dict, run: Run) -> bool:
 
 
 EPISODES = "episodes.json"
+# Per dataset, the episode field the findings pair units by: the hierarchy's object classes (known vs
+# unknown), the real set's object instances (table 3.2's nine objects).
+OBJECT_FIELDS = {"sim-hierarchy-v3": "object_class", "sim-real-set-v1": "object_id"}
 
 
 def episode_facts(scale: str, out: Path, *, jobs: int, progress: bool, timings: Timings) -> dict:
-    """``<out>/records/episodes.json``: each ``sim-hierarchy-v3`` episode's object class, and table 3.11's
+    """``<out>/records/episodes.json``: each episode's object (:data:`OBJECT_FIELDS`), and table 3.11's
     unselected planner trials (recorded when missing)."""
     from experiments.reproduce.findings import planner_table
 
     path = out / "records" / EPISODES
-    if path.exists():
-        return json.loads(path.read_text())
-    with timings.step("data:sim-planner-unselected"):
-        planner = planner_trials(scale, out, jobs=jobs, progress=progress)
-    hierarchy = dataset_for("sim-hierarchy-v3", scale, out, jobs=jobs, progress=progress)
-    facts = {
-        "sim-hierarchy-v3": {"object_class": [str(x) for x in hierarchy.episode_field("object_class")]},
-        "planner": planner_table(planner),
-    }
+    facts = json.loads(path.read_text()) if path.exists() else {}
+    if all(k in facts for k in ("planner", *OBJECT_FIELDS)):
+        return facts
+    if "planner" not in facts:
+        with timings.step("data:sim-planner-unselected"):
+            facts["planner"] = planner_table(planner_trials(scale, out, jobs=jobs, progress=progress))
+    for name, field in OBJECT_FIELDS.items():  # a fact added to the plan later is added to a committed file
+        if name not in facts:
+            data = dataset_for(name, scale, out, jobs=jobs, progress=progress)
+            facts[name] = {field: [str(x) for x in data.episode_field(field)]}
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(facts, separators=(",", ":")) + "\n")
+    path.write_text(json.dumps(dict(sorted(facts.items())), separators=(",", ":")) + "\n")
+    return facts
+
+
+SELECTION = "selection.json"
+
+
+def variable_selection(scale: str, out: Path, *, jobs: int, progress: bool, timings: Timings) -> dict:
+    """``<out>/records/selection.json``: per chapter-5 task, the variables the BN's HITON-style selection
+    (:func:`baselines.bayesnet.select_variables`) keeps on the training part of each of the task's first
+    hold-outs (the same stored splits as the task's records). Not a harness run: the harness records what a
+    fitted model predicts, not what it chose, so this is the reproduction's own step, like the planner trials."""
+    from joblib import Parallel, delayed
+
+    from baselines.bayesnet import BayesNetStability, select_variables
+    from graspbench.harness.evaluate import PredictorInfo, plan_run
+
+    path = out / "records" / SELECTION
+    holdouts = SELECTION_HOLDOUTS[scale]
+    facts = json.loads(path.read_text()) if path.exists() else {}
+    if facts.get("holdouts") == holdouts and list(facts.get("candidates", [])) == list(SELECTION_CANDIDATES):
+        return facts
+    facts = {"holdouts": holdouts, "candidates": list(SELECTION_CANDIDATES), "tasks": {}}
+    bn = BayesNetStability(variables=SELECTION_CANDIDATES)
+    for name in SELECTION_TASKS:
+        task = task_of(tid(name))
+        with timings.step(f"selection:{name}"):
+            data = dataset_for(task.dataset, scale, out, jobs=jobs, progress=progress)
+            plan = plan_run(PredictorInfo.of(bn), task, data, repeats=holdouts)
+            if progress:
+                print(f"variable selection on {task.id}: {len(plan.units)} hold-outs", flush=True)
+            chosen = Parallel(n_jobs=jobs)(
+                delayed(select_variables)(bn, plan.X[plan.splits.train(u)], plan.y[plan.splits.train(u)])
+                for u in plan.units
+            )
+        facts["tasks"][name] = {"task": task.id, "digest": plan.splits.digest(), "selected": [list(c) for c in chosen]}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(facts, indent=1) + "\n")
     return facts

@@ -30,6 +30,28 @@ KNOWN_UNKNOWN = {
     "hmm left-right": {"known": 0.824, "unknown": 0.775, "all objects in one classifier": 0.783},
     "hmm ergodic": {"known": 0.817, "unknown": 0.770, "all objects in one classifier": 0.765},
 }
+# Table 3.2 (AdaBoost, real) per object: known with joints, without; unknown with joints, without.
+TABLE_3_2 = {
+    "cylinder": (0.889, 0.903, 0.804, 0.819),
+    "deformable_cylinder": (0.910, 0.890, 0.760, 0.765),
+    "cone": (0.795, 0.810, 0.730, 0.680),
+    "orange_bottle": (0.770, 0.785, 0.725, 0.720),
+    "shampoo": (0.825, 0.760, 0.700, 0.715),
+    "pitcher": (0.845, 0.780, 0.710, 0.660),
+    "white_bottle": (0.760, 0.735, 0.750, 0.760),
+    "blue_bottle": (0.740, 0.750, 0.685, 0.690),
+    "box": (0.890, 0.910, 0.780, 0.730),
+}
+# Table 3.3 (AdaBoost, real) per test object: the cylinder's model, the box's.
+TABLE_3_3 = {
+    "deformable_cylinder": (0.760, 0.735),
+    "cone": (0.660, 0.695),
+    "orange_bottle": (0.645, 0.610),
+    "shampoo": (0.665, 0.640),
+    "pitcher": (0.710, 0.620),
+    "white_bottle": (0.735, 0.695),
+    "blue_bottle": (0.585, 0.650),
+}
 # Table 3.3 (AdaBoost, real) and 3.8 (HMM, real): trained on one primitive, tested on the other objects.
 PRIMITIVE_REAL = {
     "adaboost cylinder": 0.680,

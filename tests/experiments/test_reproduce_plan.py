@@ -1,13 +1,14 @@
-"""The reproduction's plan: every run is a valid `graspbench evaluate` command on a shipped task."""
+"""The reproduction's plan: every run is a valid `graspbench evaluate` command on a shipped task or one of
+the reproduction's own (experiments/reproduce/tasks.toml)."""
 
 import shlex
 
 import pytest
 
-from experiments.reproduce.plan import HMM_NODES, SCALES, hierarchy_tasks, short, thesis_runs
+from experiments.reproduce.plan import HMM_NODES, SCALES, hierarchy_tasks, own_tasks, short, task_of, thesis_runs
 from graspbench.cli.main import build_parser, main
 from graspbench.errors import TaskError
-from graspbench.harness.tasks import TASKS
+from graspbench.harness.tasks import TASKS, TASKS_ENV
 from graspbench.predictors.registry import available_predictors
 
 
@@ -16,12 +17,18 @@ def test_every_run_is_an_evaluate_command_the_cli_accepts(scale):
     runs = thesis_runs(scale)
     assert len({r.key for r in runs}) == len(runs)
     for r in runs:
-        args = build_parser().parse_args(shlex.split(r.command())[1:] + ["--out", "record.json"])
+        words = shlex.split(r.command())
+        env = [w for w in words[: words.index("graspbench")] if "=" in w]
+        args = build_parser().parse_args(words[words.index("graspbench") + 1 :] + ["--out", "record.json"])
         assert args.command == "evaluate" and args.task == r.task and args.predictor == r.predictor
-        assert r.task in TASKS and r.predictor in available_predictors()
+        assert r.predictor in available_predictors()
+        if r.task in TASKS:
+            assert env == []
+        else:  # the reproduction's own task: the command names the file the CLI reads it from
+            assert r.task in own_tasks() and env == [f"{TASKS_ENV}=experiments/reproduce/tasks.toml"]
         assert args.repeats == r.repeats
         if r.repeats is not None:
-            assert r.repeats <= TASKS[r.task].protocol.repeats_total
+            assert r.repeats <= task_of(r.task).protocol.repeats_total
 
 
 @pytest.mark.parametrize(("smaller", "larger"), [("small", "medium"), ("medium", "full")])
@@ -44,8 +51,8 @@ def test_the_plan_runs_on_the_balanced_data_with_the_floors_beside_every_model()
     runs = thesis_runs("medium")
     every_node = [t for tids in hierarchy_tasks().values() for t in tids]
     assert len(every_node) == 14 and all(t.endswith("-v2") for t in every_node)
-    datasets = {TASKS[r.task].dataset for r in runs}
-    assert datasets == {"sim-hierarchy-v3", "sim-pose-v1", "sim-tasks-v1"}  # no run on sim-hierarchy-v1
+    datasets = {task_of(r.task).dataset for r in runs}
+    assert datasets == {"sim-hierarchy-v3", "sim-pose-v1", "sim-tasks-v1", "sim-real-set-v1"}  # none on v1
     keys = {r.key for r in runs}
     for r in runs:
         if not r.predictor.startswith("floor-") and r.predictor != "hmm":

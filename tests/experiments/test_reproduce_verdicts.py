@@ -12,13 +12,16 @@ import numpy as np
 import pytest
 
 from experiments.reproduce import findings as F
-from experiments.reproduce.plan import MATCHED_L1_SIZE, OBJECTS, POSE_NOISE, SIZES_PER_CLASS, thesis_runs
+from experiments.reproduce.plan import MATCHED_L1_SIZE, OBJECTS, POSE_NOISE, SIZES_PER_CLASS, task_of, thesis_runs
+from experiments.reproduce.thesis import TABLE_3_3
 from graspbench.harness.statistics import HELD, INCONCLUSIVE, NOT_HELD
-from graspbench.harness.tasks import TASKS
 
 N_TEST = 100  # test episodes per unit (balanced; a balanced accuracy moves in steps of 0.01)
 REPEATS = 6  # every run's repeats here (df 5 where units pair by repeat), enough for each claim to hold
 CLASSES = ("bottle", "box", "cylinder", "sphere")
+# the real set's objects, table 3.3's seven test objects first (a transfer unit's 400 test episodes cover them)
+REAL = tuple(f"{o}@1.00" for o in (*TABLE_3_3, "cylinder", "box"))
+LEFT_OUT = {"sim-unknown-object": CLASSES, "sim-real-set-unknown": REAL}  # the logo tasks' groups
 TOP = F.noise_variant(POSE_NOISE[-1])
 
 
@@ -59,11 +62,12 @@ class World:
             ("floor-majority", dict.fromkeys(("10", "25", "50", "100", "200"), 0.5)),
         ):
             self.by_tag[f"sim-sample-size-{p}"] = curve
-        for p in ("svm", "adaboost"):
-            self.by_tag[f"sim-unknown-object-{p}"] = dict.fromkeys(CLASSES, 0.7)
-            self.by_tag[f"sim-unknown-object-{p}-nojoints"] = dict.fromkeys(CLASSES, 0.69)
-        for fl in ("floor-joints", "floor-majority"):
-            self.by_tag[f"sim-unknown-object-{fl}"] = dict.fromkeys(CLASSES, 0.5)
+        for name, groups in LEFT_OUT.items():
+            for p in ("svm", "adaboost"):
+                self.by_tag[f"{name}-{p}"] = dict.fromkeys(groups, 0.7)
+                self.by_tag[f"{name}-{p}-nojoints"] = dict.fromkeys(groups, 0.69)
+            for fl in ("floor-joints", "floor-majority"):
+                self.by_tag[f"{name}-{fl}"] = dict.fromkeys(groups, 0.5)
         for o in OBJECTS:
             self.variants[f"sim-pose-touch-{o}-klr-pose"] = {F.noise_variant(x): 0.8 - x / 100 for x in POSE_NOISE}
             self.variants[f"sim-pose-touch-{o}-klr-pose"][TOP] = 0.52
@@ -81,6 +85,8 @@ class World:
             ("-L3-", 0.9),
             ("hmm-", 0.85),
             ("known-object", 0.85),
+            ("real-set-known", 0.85),
+            ("real-set-from", 0.6),
             ("natural-object", 0.85),
             ("primitive-to-natural", 0.65),
             ("klr-tactile+pose", 0.9),
@@ -100,7 +106,7 @@ class World:
         return out
 
     def _record(self, rng, run) -> dict:
-        task = TASKS[run.task]
+        task = task_of(run.task)
         kind = task.protocol.kind
         tags = self.by_tag.get(run.key)
         if kind == "learning_curve":
@@ -143,6 +149,8 @@ class World:
 EPISODES = {
     # each block of N_TEST episodes belongs to one class, so the known classifier's folds cover all four
     "sim-hierarchy-v3": {"object_class": [CLASSES[(i // N_TEST) % 4] for i in range(1560 + N_TEST)]},
+    # blocks of 50: a known unit's 100 test episodes hold two objects, a transfer's 400 the seven test objects
+    "sim-real-set-v1": {"object_id": [REAL[(i // 50) % 9] for i in range(1560 + N_TEST)]},
 }
 
 
@@ -172,15 +180,16 @@ def _cases():
                     w.mean[k] = w.mean[k.removesuffix("-nojoints")] - delta
                     if sd:
                         w.unit_sd[k] = sd
-            for p in ("svm", "adaboost"):
-                w.by_tag[f"sim-unknown-object-{p}-nojoints"] = dict.fromkeys(CLASSES, 0.7 - delta)
+            for name, groups in LEFT_OUT.items():
+                for p in ("svm", "adaboost"):
+                    w.by_tag[f"{name}-{p}-nojoints"] = dict.fromkeys(groups, 0.7 - delta)
 
         return edit
 
-    def unknown(v, jitter=0.0):
+    def unknown(v, jitter=0.0, name="sim-unknown-object"):
         def edit(w):
             for p in ("svm", "adaboost"):
-                w.by_tag[f"sim-unknown-object-{p}"] = {c: v + jitter * (-1) ** i for i, c in enumerate(CLASSES)}
+                w.by_tag[f"{name}-{p}"] = {c: v + jitter * (-1) ** i for i, c in enumerate(LEFT_OUT[name])}
 
         return edit
 
@@ -237,6 +246,11 @@ def _cases():
         "hierarchy": (F.finding_hierarchy, level3(0.7), level3(0.8, 0.2)),
         "joints": (F.finding_joints, joints(-0.1), joints(0.02, 0.2)),
         "known-unknown": (F.finding_known_unknown, unknown(0.95), unknown(0.85, 0.1)),
+        "real-set": (
+            F.finding_real_set,
+            unknown(0.95, name="sim-real-set-unknown"),
+            unknown(0.8, 0.1, "sim-real-set-unknown"),
+        ),
         "sample-size": (F.finding_sample_size, curves(0.6, 0.78), curves(0.7, 0.7)),
         "hmm-topology": (F.finding_hmm_topology, erg(0.95), erg(0.87, 0.2)),
         "pose-touch": (F.finding_pose_touch, tp(0.6), tp(0.78, 0.2)),
@@ -249,12 +263,13 @@ def _cases():
 
 
 CASES = _cases()
+NEEDS_EPISODES = ("known-unknown", "real-set")
 
 
 @pytest.mark.parametrize("name", CASES)
 def test_a_finding_is_held_where_its_claim_is_true(name):
     fn = CASES[name][0]
-    args = (EPISODES,) if name == "known-unknown" else ()
+    args = (EPISODES,) if name in NEEDS_EPISODES else ()
     f = _verdict(fn, World(), *args)
     assert f.id == name and f.verdict == HELD, f.statistic
 
@@ -264,7 +279,7 @@ def test_a_finding_is_not_held_where_its_claim_is_false(name):
     fn, false, _ = CASES[name]
     w = World()
     false(w)
-    args = (EPISODES,) if name == "known-unknown" else ()
+    args = (EPISODES,) if name in NEEDS_EPISODES else ()
     assert _verdict(fn, w, *args).verdict == NOT_HELD
 
 
@@ -273,7 +288,7 @@ def test_a_finding_is_inconclusive_where_the_data_cannot_tell(name):
     fn, _, undecided = CASES[name]
     w = World()
     undecided(w)
-    args = (EPISODES,) if name == "known-unknown" else ()
+    args = (EPISODES,) if name in NEEDS_EPISODES else ()
     f = _verdict(fn, w, *args)
     assert f.verdict == INCONCLUSIVE, f.statistic
 
@@ -317,3 +332,41 @@ def test_records_on_different_splits_are_not_compared():
     records["sim-pose-touch-box-floor-joints"]["splits"]["digest"] = "other"
     with pytest.raises(ValueError, match="not on the same splits"):
         F.finding_floors(records)
+
+
+def _selection(named: float, other: float, n: int = 10) -> dict:
+    """Selections on n hold-outs per task: the thesis' haptic variable kept in a share ``named`` of them,
+    the other one in a share ``other`` (each chosen set also keeps obcl and npos)."""
+    tasks = {}
+    for name, var in F.SELECTED_H.items():
+        alt = ({"iC", "aNV"} - {var}).pop()
+        sets = [["obcl", "npos"] + [var] * (k < named * n) + [alt] * (k >= n - other * n) for k in range(n)]
+        tasks[name] = {"task": name, "digest": "synthetic", "selected": sets}
+    return {"holdouts": n, "candidates": ["obcl", "npos", "iC", "aNV"], "tasks": tasks}
+
+
+@pytest.mark.parametrize(
+    ("named", "other", "verdict"), [(1.0, 0.0, HELD), (0.9, 0.1, HELD), (0.0, 1.0, NOT_HELD), (0.5, 0.4, INCONCLUSIVE)]
+)
+def test_figure_5_6s_selection_verdict_reads_which_haptic_variable_is_kept(named, other, verdict):
+    f = F.finding_selection(_selection(named, other))
+    assert f.verdict == verdict, f.statistic
+    assert f.rows[0][:2] == ["tasks-hand-over", "iC"] and f.rows[1][1] == "aNV"
+    assert f.rows[0][2] == f"{round(named * 10)} / {round(other * 10)} of 10"
+
+
+@pytest.mark.parametrize(
+    ("edit", "failed"),
+    [
+        (lambda w: w.mean.update({k: 0.9 for k in w.mean if "real-set-from" in k and "floor" not in k}), "box's model"),
+        (lambda w: w.by_tag.update({f"sim-real-set-unknown-{p}": dict.fromkeys(REAL, 0.45) for p in F.ONE_SHOT}),
+         "unknown > floor-majority"),
+    ],
+)  # fmt: skip
+def test_the_real_sets_variety_and_chance_claims_can_fail_on_their_own(edit, failed):
+    w = World()
+    edit(w)
+    f = F.finding_real_set(w.records(), EPISODES)
+    assert f.verdict == NOT_HELD, f.statistic
+    bad = [c for c in f.statistic.split("; real set ") if failed in c]
+    assert bad, f.statistic

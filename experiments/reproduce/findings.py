@@ -975,7 +975,8 @@ def finding_selection(selection: dict) -> Finding:
         chosen = [set(c) for c in selection["tasks"][name]["selected"]]
         a = np.array([named in c for c in chosen], float)
         b = np.array([other in c for c in chosen], float)
-        c = greater(a, b, test_fraction=0.2, claim=f"{name.removeprefix('sim-')}: {named} kept more often than {other}")
+        share = f"{name.removeprefix('sim-')}: {named} kept in most selections"
+        c = greater(a, np.full(len(a), 0.5), test_fraction=0.2, claim=share)  # overlapping training parts: corrected
         claims.append(c)
         counts = {v: sum(v in c for c in chosen) for v in selection["candidates"]}
         kept = ", ".join(f"{v} {n}" for v, n in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])) if n)
@@ -989,7 +990,8 @@ def finding_selection(selection: dict) -> Finding:
         "Considering haptic features H, hand-over task selected iC, whereas pouring and dishwashing tasks both "
         "selected aNV. (5.4.1)",
         "per task, over the selections made on its first hold-outs' training parts: the haptic variable the thesis "
-        "names is kept more often than the other one (iC vs aNV), paired per hold-out",
+        "names is kept in more than half of them (its share over the hold-outs > 0.5, with the corrected resampled "
+        "variance: the training parts overlap)",
         combine(claims),
         _stat(claims),
         ["task", "thesis keeps", "kept: named / other", "every variable kept (hold-outs)", "verdict"],
@@ -997,8 +999,8 @@ def finding_selection(selection: dict) -> Finding:
         note="The selection is baselines.bayesnet.select_variables (the Markov blanket of S in a network over "
         f"every candidate, then greedy SVM-scored removal, at most two variables per group, obcl and npos always "
         f"kept) over {', '.join(selection['candidates'])} (table 5.1 without cvex, which the datasets cannot give), "
-        "on the training part of each hold-out; a hold-out that keeps both or neither counts as no difference. "
-        "No model is scored here, so there are no floors.",
+        "on the training part of each hold-out; the other haptic variable's count is shown beside. No model is "
+        "scored here, so there are no floors.",
     )
 
 

@@ -346,7 +346,8 @@ def _selection(named: float, other: float, n: int = 10) -> dict:
 
 
 @pytest.mark.parametrize(
-    ("named", "other", "verdict"), [(1.0, 0.0, HELD), (0.9, 0.1, HELD), (0.0, 1.0, NOT_HELD), (0.5, 0.4, INCONCLUSIVE)]
+    ("named", "other", "verdict"),
+    [(1.0, 0.0, HELD), (0.9, 0.1, HELD), (0.0, 1.0, NOT_HELD), (0.0, 0.0, NOT_HELD), (0.5, 0.4, INCONCLUSIVE)],
 )
 def test_figure_5_6s_selection_verdict_reads_which_haptic_variable_is_kept(named, other, verdict):
     f = F.finding_selection(_selection(named, other))

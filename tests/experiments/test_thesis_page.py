@@ -32,3 +32,6 @@ def test_a_folder_without_its_records_is_a_one_line_error(tmp_path):
         check(tmp_path / "thesis")
     with pytest.raises(DatasetError, match="holds no committed reproduction"):
         check(tmp_path)
+    shutil.copytree(THESIS, tmp_path / "no-selection", ignore=shutil.ignore_patterns("data", "selection.json"))
+    with pytest.raises(DatasetError, match=r"selection\.json: no such file"):
+        check(tmp_path / "no-selection")  # figure 5.6's selections are committed, not re-made by a check

@@ -49,22 +49,38 @@ def _rerun(record: dict, data) -> dict:
         return load(again)
 
 
+RESCORE = ("all", "one per task")
+
+
 def verify_leaderboard(
-    folder: Path, *, data: str | None = None, rerun: bool = False, report: bool = False, local_data: bool = True
+    folder: Path,
+    *,
+    data: str | None = None,
+    rerun: bool = False,
+    report: bool = False,
+    local_data: bool = True,
+    rescore: str = "all",
 ):
     """One line per problem, ``<record file>: <problem>``; empty when everything verifies.
 
-    With ``report``, also what was checked: ``(problems, {"records", "keys", "fingerprints"})``.
+    With ``report``, also what was checked: ``(problems, {"records", "keys", "fingerprints", "rescored"})``.
     ``local_data=False`` leaves out the comparison with a local copy at a record's dataset path (a copy
     regenerated on another CPU has other bytes: the records cannot be checked against it).
+    ``rescore="one per task"`` recomputes the scores of each task's first record only (about 1 s a
+    record, sklearn's metrics on every fold); every record's signed parts are checked either way.
     """
+    if rescore not in RESCORE:
+        raise ValueError(f"rescore={rescore!r}: expected one of {', '.join(RESCORE)}")
     folder = Path(folder)
     tasks = task_definitions(folder)
     keys = trusted_keys(folder)
     given = fingerprint(data) if data else None
-    out, fingerprints, files = [], 0, record_files(folder)
+    out, fingerprints, files, rescored, n_rescored = [], 0, record_files(folder), set(), 0
     for path in files:
         record = load(path)
+        scores_too = rescore == "all" or record["task"]["id"] not in rescored
+        rescored.add(record["task"]["id"])
+        n_rescored += scores_too
         claimed = Path(record["dataset"]["path"])
         fp = (
             given
@@ -72,7 +88,7 @@ def verify_leaderboard(
             else (fingerprint(claimed) if local_data and (claimed / "meta" / "info.json").is_file() else None)
         )
         fingerprints += fp is not None
-        problems = verify_record(record, tasks=tasks, fingerprint=fp, keys=keys)
+        problems = verify_record(record, tasks=tasks, fingerprint=fp, keys=keys, rescore_scores=scores_too)
         if rerun and not problems:
             fresh = _rerun(record, data or claimed)
             if not _reproduces(record, fresh):
@@ -82,7 +98,7 @@ def verify_leaderboard(
                 )
         out += [f"{path}: {p}" for p in problems]
     if report:
-        return out, {"records": len(files), "keys": len(keys), "fingerprints": fingerprints}
+        return out, {"records": len(files), "keys": len(keys), "fingerprints": fingerprints, "rescored": n_rescored}
     return out
 
 

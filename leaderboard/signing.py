@@ -210,13 +210,19 @@ def _same_scores(a, b) -> bool:
 
 
 def verify_record(
-    record: dict, *, tasks: dict | None = None, fingerprint: str | None = None, keys: list[dict] | None = None
+    record: dict,
+    *,
+    tasks: dict | None = None,
+    fingerprint: str | None = None,
+    keys: list[dict] | None = None,
+    rescore_scores: bool = True,
 ) -> list[str]:
     """Problems with ``record`` (empty when it verifies).
 
     ``tasks`` maps task ids to their current definitions (:meth:`Task.to_dict`); ``fingerprint``
     is that of the dataset the record claims; ``keys`` the public keys the leaderboard trusts
-    (None: the signature is not checked).
+    (None: the signature is not checked); ``rescore_scores=False`` leaves out recomputing the
+    summaries from the stored predictions (the signed parts, predictions included, are still checked).
     """
     block = record.get("verification")
     if not block:
@@ -236,10 +242,10 @@ def verify_record(
         problem = _signature_problem(block, keys)
         if problem:
             problems.append(problem)
-    again = rescore(record)
+    again = rescore(record) if rescore_scores else record
     if not _same_scores(again["summary"], record["summary"]):
         problems.append("summary does not follow from the stored predictions (with the record's metric version)")
-    if not _same_scores(again["variant_summary"], record.get("variant_summary") or {}):
+    if not _same_scores(again.get("variant_summary") or {}, record.get("variant_summary") or {}):
         # not a signed part (records signed before it was checked stay valid); its units are
         problems.append("variant_summary does not follow from the stored predictions (a test-time variant's scores)")
     task_id = record["task"]["id"]

@@ -29,11 +29,13 @@ def reproduce(
     backend: str | None = None,
     scheduler: str | None = None,
     progress: bool = True,
+    draw: bool = True,
 ) -> Path:
     """Run the reproduction ``name`` at ``scale`` into ``out``; returns the report's path.
 
     ``backend`` defaults to ``loky`` at the small scale and ``dask`` (``scheduler``, or a local
-    cluster of ``jobs`` workers) at the full one.
+    cluster of ``jobs`` workers) at the full one. ``draw=False`` leaves the PNG figures as they are
+    (:func:`check` compares the page, not the figures).
     """
     from experiments.reproduce import figures, report
     from experiments.reproduce.findings import all_findings
@@ -73,7 +75,8 @@ def reproduce(
     else:
         meta_path.write_text(json.dumps(meta, indent=1) + "\n")
     findings = all_findings(records, episodes, selection)
-    figures.all_figures(records, out)
+    if draw:
+        figures.all_figures(records, out)
     return report.write(findings, runs, records, meta, out)
 
 
@@ -82,7 +85,8 @@ PAGE = ("README.md", "findings.json")  # what a rebuild from the committed recor
 
 def check(out: str | Path) -> list[str]:
     """Rebuild the report in ``out`` from its committed records alone (nothing is run: a missing record
-    is an error) in a scratch folder; returns the files of :data:`PAGE` whose bytes differ."""
+    is an error; the figures are not drawn) in a scratch folder; returns the files of :data:`PAGE` whose
+    bytes differ."""
     import shutil
     import tempfile
 
@@ -109,7 +113,7 @@ def check(out: str | Path) -> list[str]:
         scratch = Path(tmp) / out.name
         shutil.copytree(out / "records", scratch / "records")
         shutil.copy2(out / "timings.json", scratch / "timings.json")
-        reproduce(scale=scale, out=scratch, progress=False)
+        reproduce(scale=scale, out=scratch, progress=False, draw=False)
         return [f for f in PAGE if (scratch / f).read_bytes() != (out / f).read_bytes()]
 
 

@@ -11,11 +11,10 @@ between them are paired per unit (on the units both have: a floor may run fewer 
 tasks they are not, and the corrected variances add.
 
 ``episodes`` is what the findings need to know of the datasets beyond the records: the object class
-of every episode of ``sim-hierarchy-v3`` and the object of every episode of ``sim-real-set-v1`` (to pair
-known with unknown objects per object) and the
-planner trials of table 3.11 (:func:`planner_table`), so that a report rebuilds from committed files;
-``selection`` the variables figure 5.6's selection kept per hold-out
-(:func:`~experiments.reproduce.runner.variable_selection`).
+of every episode of ``sim-hierarchy-v3`` and the object of every episode of ``sim-real-set-v1`` (to
+pair known with unknown objects per object) and the planner trials of table 3.11 (:func:`planner_table`),
+so that a report rebuilds from committed files; ``selection`` is what figure 5.6's variable selection
+kept per hold-out (:func:`~experiments.reproduce.runner.variable_selection`).
 """
 
 from __future__ import annotations
@@ -435,6 +434,10 @@ def finding_real_set(records: dict, episodes: dict) -> Finding:
                 )
             )
         keys += [f"{t}-{p}" for t in (*REAL_SET_TASKS, *PRIMITIVES.values())]
+    fj_known = per_class_scores(records["sim-real-set-known-floor-joints"], objects)
+    fj_unknown = {
+        tag: next(iter(v.values())) for tag, v in by_tag(records["sim-real-set-unknown-floor-joints"]).items()
+    }
     rows = []
     for g in sorted(per["svm"][0], key=lambda g: list(thesis.TABLE_3_2).index(_object_name(g))):
         t32, t33 = thesis.TABLE_3_2[_object_name(g)], thesis.TABLE_3_3.get(_object_name(g))
@@ -446,7 +449,9 @@ def finding_real_set(records: dict, episodes: dict) -> Finding:
             if g in m["cylinder"]:
                 cell += f"; {m['cylinder'][g]:.3f} / {m['box'].get(g, np.nan):.3f}"
             cells.append(cell)
-        rows.append([_object_name(g), ref, *cells, ""])
+        rows.append(
+            [_object_name(g), ref, *cells, f"0.500 / {fj_known.get(g, np.nan):.3f}; {fj_unknown.get(g, np.nan):.3f}"]
+        )
     t = thesis.KNOWN_UNKNOWN["adaboost"]
     for label, name, ref in (
         ("known (one classifier, all objects)", "sim-real-set-known", t["all objects in one classifier"]),
@@ -474,7 +479,9 @@ def finding_real_set(records: dict, episodes: dict) -> Finding:
         ["object", "thesis % (real): known / unknown; cylinder / box model", "AdaBoost", "SVM", FLOOR_COLUMN],
         rows,
         keys,
-        note="Per object: known / unknown, then (on table 3.3's seven objects) the cylinder's / the box's model. "
+        note="Per object: known / unknown, then (on table 3.3's seven objects) the cylinder's / the box's model; "
+        "the floors cell is floor-majority (0.500 on every object under balanced accuracy) / floor-joints known; "
+        "unknown. "
         "The known score of an object is the one classifier's balanced accuracy on that object's test grasps (mean "
         "over folds), the unknown score the fold that leaves the object out, a primitive's score its model's on "
         "that object's grasps. sim-real-set-v1 has 20 grasps per object, a tenth of the thesis' 200, and the "
@@ -641,14 +648,11 @@ def partial_auc(y: np.ndarray, p: np.ndarray) -> float:
     return roc_auc_score(y, p, max_fpr=MAX_FPR)
 
 
-def _per_repeat_claim(a: dict, b: dict, fn, claim: str) -> Comparison:
-    x, y = per_repeat(a, fn), per_repeat(b, fn)
+def _per_repeat_claim(x: dict[int, float], y: dict[int, float], test_fraction: float, claim: str) -> Comparison:
+    """``x > y`` for two records' :func:`per_repeat` values, paired per repeat both have."""
     reps = sorted(set(x) & set(y))
     return greater(
-        np.array([x[k] for k in reps]),
-        np.array([y[k] for k in reps]),
-        test_fraction=a["splits"]["test_fraction"],
-        claim=claim,
+        np.array([x[k] for k in reps]), np.array([y[k] for k in reps]), test_fraction=test_fraction, claim=claim
     )
 
 
@@ -656,15 +660,14 @@ def finding_pose_touch_roc(records: dict) -> Finding:
     claims, rows = [], []
     for o in OBJECTS:
         t, p, tp = (_pt(records, o, v) for v in ("tactile", "pose", "tactile+pose"))
+        tf = tp["splits"]["test_fraction"]
+        pt, pp, ptp = (per_repeat(r, partial_auc) for r in (t, p, tp))  # once each: sklearn's pAUC is the cost
         parts = [
-            _per_repeat_claim(tp, x, partial_auc, f"{o}: pAUC(touch+pose) > pAUC({name})")
-            for x, name in ((t, "touch"), (p, "pose"))
+            _per_repeat_claim(ptp, x, tf, f"{o}: pAUC(touch+pose) > pAUC({name})")
+            for x, name in ((pt, "touch"), (pp, "pose"))
         ]
         claims += parts
-        pa = [
-            Estimate.of(list(per_repeat(r, partial_auc).values()), test_fraction=r["splits"]["test_fraction"])
-            for r in (t, p, tp)
-        ]
+        pa = [Estimate.of(list(v.values()), test_fraction=tf) for v in (pt, pp, ptp)]
         tpr = [np.mean(list(per_repeat(r, lambda y, q: _tpr_at(y, q, 0.05)).values())) for r in (t, p, tp)]
         pauc = lambda r: float(np.mean(list(per_repeat(r, partial_auc).values())))  # noqa: E731
         rows.append(

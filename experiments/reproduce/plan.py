@@ -72,13 +72,14 @@ REPEATS = {
 }
 # Figure 5.6 / table 5.1's variable selection (HITON-style, baselines.bayesnet.select_variables), run on the
 # training part of each chapter-5 task's first hold-outs: every variable of table 5.1 graspbench computes
-# (cvex is not: the datasets carry no object shape) is a candidate. A selection is ~1 BN fit on 11 variables.
+# (cvex is not: the datasets carry no object shape) is a candidate. One selection is a BN fit on the 11 and
+# SVM scores of subsets: 0.5-7 s on 2 cores.
 SELECTION_TASKS = CHAPTER5_TASKS[:3]
 SELECTION_CANDIDATES = ("obcl", "size", "dir", "npos", "rad", "fcon", "iG", "iC", "pG", "pC", "aNV")
-SELECTION_HOLDOUTS = {"small": 5, "medium": 20, "full": 50}  # of the 50 stored; ~7 s each on 2 cores
-# Planner trials simulated without selection for table 3.11 (analytic vs physical outcome).
+SELECTION_HOLDOUTS = {"small": 5, "medium": 20, "full": 50}  # of the 50 hold-outs each task stores
 REAL_SET_TASKS = ("sim-real-set-known", "sim-real-set-unknown")  # table 3.2: one classifier, and each object left out
 PRIMITIVES = {"cylinder": "sim-real-set-from-cylinder", "box": "sim-real-set-from-box"}  # table 3.3's two models
+# Planner trials simulated without selection for table 3.11 (analytic vs physical outcome).
 PLANNER_TRIALS = {"small": 120, "medium": 300, "full": 1000}
 SIZES_PER_CLASS = (25, 100)  # the learning curve's points nearest the thesis' 50 and 200 samples (tables 3.1, 3.6)
 MATCHED_L1_SIZE = 50  # per class: what a level-2 or level-3 node's training folds hold (96 of its 120 grasps)

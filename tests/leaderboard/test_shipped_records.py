@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from graspbench.harness.evaluate import refuse_hidden
 from graspbench.harness.tasks import get_task
 from graspbench.predictors.registry import make_predictor
@@ -47,11 +49,16 @@ def _expected() -> dict[str, set[str]]:
     return out
 
 
-def test_the_committed_records_verify_and_are_small():
+@pytest.mark.parametrize(
+    "rescore", ["one per task", pytest.param("all", marks=pytest.mark.slow)]
+)  # every record's scores recomputed takes ~4 min on 2 cores: the default suite recomputes one per task
+def test_the_committed_records_verify_and_are_small(rescore):
     # what the records show by themselves; a dataset regenerated here on another CPU than the reference's
     # (the canary's finding) sits at the records' dataset path with other bytes, and is no evidence either way
-    problems, checked = verify_leaderboard(BOARD, report=True, local_data=False)
+    problems, checked = verify_leaderboard(BOARD, report=True, local_data=False, rescore=rescore)
     assert checked["records"] > 0, "no record is shipped under leaderboard/records/"
+    per_task = len({path.parent for path in record_files(BOARD)})  # records/<task>-v<N>/<predictor>.json.gz
+    assert checked["rescored"] == (checked["records"] if rescore == "all" else per_task)
     assert problems == [], "\n".join(problems)
     size = sum(p.stat().st_size for p in record_files(BOARD))
     print(f"\n{checked['records']} committed records, {size / 1e6:.2f} MB in leaderboard/records/")

@@ -329,24 +329,26 @@ def per_class_scores(record: dict, classes: np.ndarray, metric: str | None = Non
     return {c: float(np.mean(v)) for c, v in sorted(out.items())}
 
 
+def per_group(record: dict) -> dict[str, float]:
+    """A leave-one-group-out record's score per left-out group (one unit each)."""
+    return {tag: next(iter(v.values())) for tag, v in by_tag(record).items()}
+
+
+def paired_by_group(a: dict[str, float], b: dict[str, float], claim: str) -> Comparison:
+    """``a > b`` paired per group both score (objects or classes: disjoint test sets, no correction)."""
+    groups = sorted(set(a) & set(b))
+    return greater(np.array([a[g] for g in groups]), np.array([b[g] for g in groups]), test_fraction=0.0, claim=claim)
+
+
 def finding_known_unknown(records: dict, episodes: dict) -> Finding:
     classes = np.asarray(episodes["sim-hierarchy-v3"]["object_class"])
     claims, rows, keys = [], [], []
     per = {}
     for p in ONE_SHOT:
         known, unknown = records[f"sim-known-object-{p}"], records[f"sim-unknown-object-{p}"]
-        k = per_class_scores(known, classes)
-        u = {tag: next(iter(v.values())) for tag, v in by_tag(unknown).items()}
-        groups = sorted(set(k) & set(u))
+        k, u = per_class_scores(known, classes), per_group(unknown)
         per[p] = (k, u)
-        claims.append(
-            greater(
-                np.array([k[g] for g in groups]),
-                np.array([u[g] for g in groups]),
-                test_fraction=0.0,
-                claim=f"{p}: known > unknown (paired per object class)",
-            )
-        )
+        claims.append(paired_by_group(k, u, f"{p}: known > unknown (paired per object class)"))
         natural, primitive = (
             estimate(records[f"sim-natural-object-{p}"]),
             estimate(records[f"sim-primitive-to-natural-{p}"]),
@@ -402,19 +404,10 @@ def finding_real_set(records: dict, episodes: dict) -> Finding:
     claims, keys, per = [], [], {}
     for p in ONE_SHOT:
         known, unknown = records[f"sim-real-set-known-{p}"], records[f"sim-real-set-unknown-{p}"]
-        k = per_class_scores(known, objects)
-        u = {tag: next(iter(v.values())) for tag, v in by_tag(unknown).items()}
+        k, u = per_class_scores(known, objects), per_group(unknown)
         m = {name: per_class_scores(records[f"{task}-{p}"], objects) for name, task in PRIMITIVES.items()}
         per[p] = (k, u, m)
-        both = sorted(set(k) & set(u))
-        claims.append(
-            greater(
-                np.array([k[g] for g in both]),
-                np.array([u[g] for g in both]),
-                test_fraction=0.0,
-                claim=f"real set {p}: known > unknown (paired per object)",
-            )
-        )
+        claims.append(paired_by_group(k, u, f"real set {p}: known > unknown (paired per object)"))
         claims.append(
             compare(
                 unknown,
@@ -423,21 +416,13 @@ def finding_real_set(records: dict, episodes: dict) -> Finding:
             )
         )
         for name, by_object in m.items():
-            tested = sorted(set(by_object) & set(u))
-            claims.append(
-                greater(
-                    np.array([u[g] for g in tested]),
-                    np.array([by_object[g] for g in tested]),
-                    test_fraction=0.0,
-                    claim=f"real set {p}: unknown (trained on the other 8 objects) > the {name}'s model "
-                    f"(paired per test object)",
-                )
+            claim = (
+                f"real set {p}: unknown (trained on the other 8 objects) > the {name}'s model (paired per test object)"
             )
+            claims.append(paired_by_group(u, by_object, claim))
         keys += [f"{t}-{p}" for t in (*REAL_SET_TASKS, *PRIMITIVES.values())]
     fj_known = per_class_scores(records["sim-real-set-known-floor-joints"], objects)
-    fj_unknown = {
-        tag: next(iter(v.values())) for tag, v in by_tag(records["sim-real-set-unknown-floor-joints"]).items()
-    }
+    fj_unknown = per_group(records["sim-real-set-unknown-floor-joints"])
     rows = []
     for g in sorted(per["svm"][0], key=lambda g: list(thesis.TABLE_3_2).index(_object_name(g))):
         t32, t33 = thesis.TABLE_3_2[_object_name(g)], thesis.TABLE_3_3.get(_object_name(g))

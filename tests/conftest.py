@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -17,6 +18,38 @@ SEED = int(os.environ.get("GRASPBENCH_TEST_SEED", "0"))
 
 def pytest_addoption(parser):
     parser.addoption("--slow", action="store_true", help="also run tests marked slow")
+    parser.addoption(
+        "--what-differs",
+        action="store_true",
+        help="run only the tests of what differs between the two environments (ROOMS_IN_BOTH, `both`, `smoke`)",
+    )
+
+
+# What the second environment's run tests (`./dev test` runs it with --what-differs after the 3.11
+# suite; README, "Two environments"). The two environments run the same graspbench on different
+# lerobot (0.4.4 / 0.7), datasets, pyarrow, scikit-learn, torch and numpy, so the 3.12 run keeps
+#   1. every test of the rooms whose code is the seam to those libraries (ROOMS_IN_BOTH, with why);
+#   2. every test marked `both` elsewhere: a test that writes or reads files through lerobot, datasets
+#      or pyarrow, fits a baseline, or crosses versions, from a room that mostly does not;
+#   3. every test marked `smoke`: one cheap end-to-end test per room, so that each room is seen to
+#      import and run there;
+# and leaves out the rest, which is the same code over the same arguments: it is listed at the end.
+ROOMS_IN_BOTH = {
+    "tests/graspbench/data": "the episode files: lerobot's writer and reader, datasets, pyarrow",
+    "tests/graspbench/hub": "archives, downloads and cards of files written through lerobot",
+    "tests/baselines": "the baselines' fits (scikit-learn, hmmlearn, pgmpy, torch)",
+    "tests/test_predictor_contract.py": "scikit-learn's estimator checks of every predictor",
+    "tests/test_install.py": "pip's resolver beside that environment's lerobot",
+}
+
+
+def _runs_in_both(item, root: Path) -> bool:
+    where = Path(item.fspath).relative_to(root).as_posix()
+    return (
+        any(where == room or where.startswith(room + "/") for room in ROOMS_IN_BOTH)
+        or "both" in item.keywords
+        or "smoke" in item.keywords
+    )
 
 
 # The longest modules first (seconds measured on the 2-core box, 2026-12-15): `--dist loadscope` hands
@@ -44,12 +77,48 @@ def pytest_collection_modifyitems(config, items):
     rank = {path: i for i, path in enumerate(LONGEST_FIRST)}
     root = Path(config.rootpath)
     items.sort(key=lambda item: rank.get(Path(item.fspath).relative_to(root).as_posix(), len(rank)))  # stable
+    if config.getoption("--what-differs"):
+        kept = [item for item in items if _runs_in_both(item, root)]
+        left = [item for item in items if not _runs_in_both(item, root)]
+        config.hook.pytest_deselected(items=left)
+        items[:] = kept
+        config._graspbench_left_out = left
     if config.getoption("--slow"):
         return
     skip = pytest.mark.skip(reason="slow; run with ./dev test --slow")
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip)
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    left = getattr(config, "_graspbench_left_out", None)
+    if left is None:
+        return
+    per_module = Counter(Path(item.fspath).relative_to(config.rootpath).as_posix() for item in left)
+    terminalreporter.section("left out of this run (--what-differs): tested in the other environment")
+    for module, n in sorted(per_module.items()):
+        terminalreporter.write_line(f"{module}: {n} test{'s' * (n != 1)}")
+    terminalreporter.write_line(f"{len(left)} tests in {len(per_module)} modules left out")
+
+
+# `./dev test` prints each environment's wall time and its five slowest tests at its end: pytest
+# writes them to GRASPBENCH_TEST_TIMES (the controller, which sees every worker's reports).
+_TIMES: dict[str, float] = {}
+
+
+def pytest_runtest_logreport(report):
+    _TIMES[report.nodeid] = _TIMES.get(report.nodeid, 0.0) + report.duration  # setup + call + teardown
+
+
+def pytest_sessionfinish(session, exitstatus):
+    out = os.environ.get("GRASPBENCH_TEST_TIMES")
+    if not out or hasattr(session.config, "workerinput"):
+        return
+    import json
+
+    slowest = sorted(_TIMES.items(), key=lambda kv: -kv[1])[:5]
+    Path(out).write_text(json.dumps({"tests": len(_TIMES), "slowest": slowest}))
 
 
 def pytest_report_header(config):

@@ -12,6 +12,10 @@ import graspbench
 import leaderboard
 import recorders
 
+pytestmark = (
+    pytest.mark.both
+)  # the examples print numbers: numpy's and scikit-learn's versions differ between the environments
+
 MODULES = sorted(
     m.name
     for pkg in (graspbench, baselines, recorders, leaderboard, experiments)

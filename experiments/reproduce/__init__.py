@@ -83,10 +83,17 @@ def reproduce(
 PAGE = ("README.md", "findings.json")  # what a rebuild from the committed records must reproduce byte for byte
 
 
-def check(out: str | Path) -> list[str]:
+def check(out: str | Path, *, rebuilt: dict[str, bytes] | None = None) -> list[str]:
     """Rebuild the report in ``out`` from its committed records alone (nothing is run: a missing record
     is an error; the figures are not drawn) in a scratch folder; returns the files of :data:`PAGE` whose
-    bytes differ."""
+    bytes differ. ``rebuilt`` (what :func:`rebuild` gave for the same records) skips the rebuild."""
+    out = Path(out)
+    built = rebuild(out) if rebuilt is None else rebuilt
+    return [f for f in PAGE if built[f] != (out / f).read_bytes()]
+
+
+def rebuild(out: str | Path) -> dict[str, bytes]:
+    """The bytes of every file of :data:`PAGE` rebuilt from the records committed in ``out`` (see :func:`check`)."""
     import shutil
     import tempfile
 
@@ -114,7 +121,7 @@ def check(out: str | Path) -> list[str]:
         shutil.copytree(out / "records", scratch / "records")
         shutil.copy2(out / "timings.json", scratch / "timings.json")
         reproduce(scale=scale, out=scratch, progress=False, draw=False)
-        return [f for f in PAGE if (scratch / f).read_bytes() != (out / f).read_bytes()]
+        return {f: (scratch / f).read_bytes() for f in PAGE}
 
 
 def _short_hash(git: str | None) -> str:

@@ -116,6 +116,114 @@ def fold_scores(y: np.ndarray, pred: np.ndarray, p_stable: np.ndarray) -> dict[s
     return {m.name: m.fn(y, pred if m.needs == "label" else p_stable) for m in METRICS.values()}
 
 
+def many_fold_scores(ys, preds, ps, names=None) -> dict[str, np.ndarray]:
+    """Every metric (or those ``names``) of many test folds at once: ``{metric: array, one value a fold}``.
+
+    The same numbers as :func:`fold_scores` fold by fold (to 1e-12; tested against scikit-learn on
+    random folds and on every shipped record), computed over all folds together with segment sums
+    (:func:`numpy.bincount`) on one sort, where scikit-learn's metrics validate and sort each fold
+    anew: a record's hundreds of folds in milliseconds. Written by hand because no maintained
+    library scores many ROC curves in one call. ROC AUC is the Mann-Whitney statistic with midranks
+    (equal to scikit-learn's trapezoid); TPR at FPR <= 5 % reads scikit-learn's ROC curve,
+    ``drop_intermediate`` included (a collinear point it drops is not a threshold it offers).
+    """
+    names = list(METRICS) if names is None else list(names)
+    k = len(ys)
+    lengths = np.fromiter((len(y) for y in ys), int, k)
+    if not k:
+        return {m: np.zeros(0) for m in names}
+    seg = np.repeat(np.arange(k), lengths)
+    y = np.concatenate([np.asarray(v) for v in ys]).astype(int) if lengths.sum() else np.zeros(0, int)
+    n = lengths.astype(float)
+    pos = np.bincount(seg, weights=y == 1, minlength=k)
+    neg = np.bincount(seg, weights=y == 0, minlength=k)
+    two = (pos > 0) & (neg > 0)
+    out: dict[str, np.ndarray] = {}
+    nan = np.full(k, np.nan)
+    if any(METRICS[m].needs == "label" for m in names):
+        pred = np.concatenate([np.asarray(v) for v in preds]).astype(int)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            tpr = np.where(pos > 0, np.bincount(seg, weights=(y == 1) & (pred == 1), minlength=k) / pos, np.nan)
+            tnr = np.where(neg > 0, np.bincount(seg, weights=(y == 0) & (pred == 0), minlength=k) / neg, np.nan)
+            labels = {
+                "accuracy": np.bincount(seg, weights=y == pred, minlength=k) / n,
+                "tpr": tpr,
+                "tnr": tnr,
+                # np.nanmean of the two rates: their mean, or the one defined
+                "balanced_accuracy": np.where(np.isnan(tpr), tnr, np.where(np.isnan(tnr), tpr, (tpr + tnr) / 2)),
+            }
+        out.update({m: labels[m] for m in names if m in labels})
+    wanted = [m for m in names if METRICS[m].needs == "proba"]
+    if not wanted:
+        return out
+    p = np.concatenate([np.asarray(v, float) for v in ps])
+    if "brier" in wanted:
+        out["brier"] = np.bincount(seg, weights=(p - y) ** 2, minlength=k) / n
+    if "log_loss" in wanted:
+        q = np.clip(p, 1e-15, 1 - 1e-15)
+        out["log_loss"] = -np.bincount(seg, weights=np.where(y == 1, np.log(q), np.log1p(-q)), minlength=k) / n
+    if "ece" in wanted:
+        bins = np.minimum((p * 10).astype(int), 9)
+        if bins.size and bins.min() < 0:
+            raise ValueError("P(stable) below 0: not a probability")
+        key = seg * 10 + bins
+        count = np.bincount(key, minlength=10 * k)
+        with np.errstate(invalid="ignore"):
+            gap = np.abs(np.bincount(key, weights=y, minlength=10 * k) - np.bincount(key, weights=p, minlength=10 * k))
+        # count * |mean(y) - mean(p)| over a bin is |sum(y) - sum(p)|: empty bins add 0
+        out["ece"] = np.bincount(np.repeat(np.arange(k), 10), weights=np.where(count > 0, gap, 0.0), minlength=k) / n
+    if "roc_auc" in wanted:
+        order = np.lexsort((p, seg))  # ascending P(stable) within each fold
+        ps_, seg_, y_ = p[order], seg[order], y[order]
+        start = np.r_[True, (seg_[1:] != seg_[:-1]) | (ps_[1:] != ps_[:-1])]  # a new tie group
+        group = np.cumsum(start) - 1
+        first = np.flatnonzero(start)
+        last = np.r_[first[1:], len(ps_)] - 1
+        offset = np.r_[0, np.cumsum(lengths)][seg_]
+        midrank = (first[group] + last[group]) / 2 - offset + 1
+        r1 = np.bincount(seg_, weights=midrank * (y_ == 1), minlength=k)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out["roc_auc"] = np.where(two, (r1 - pos * (pos + 1) / 2) / (pos * neg), nan)
+    if "tpr_at_fpr05" in wanted:
+        out["tpr_at_fpr05"] = _tpr_at_fpr_many(seg, y, p, pos, neg, two, 0.05)
+    return {m: out[m] for m in names}
+
+
+def _tpr_at_fpr_many(seg, y, p, pos, neg, two, max_fpr) -> np.ndarray:
+    """:func:`tpr_at_fpr` of every fold: scikit-learn's ``roc_curve`` points (distinct thresholds,
+    descending, collinear ones dropped, (0, 0) first), the highest TPR with FPR <= ``max_fpr``."""
+    k = len(pos)
+    order = np.lexsort((-p, seg))  # descending P(stable) within each fold
+    ps_, seg_, y_ = p[order], seg[order], y[order]
+    end = np.r_[(seg_[1:] != seg_[:-1]) | (ps_[1:] != ps_[:-1]), True]  # the last of a tie group: a threshold
+    seg_start = np.r_[0, np.flatnonzero(seg_[1:] != seg_[:-1]) + 1]
+    cum_pos = np.cumsum(y_ == 1)
+    cum_neg = np.cumsum(y_ == 0)
+    before_pos = np.r_[0, cum_pos][seg_start][seg_]  # counts of the folds before this one
+    before_neg = np.r_[0, cum_neg][seg_start][seg_]
+    at = np.flatnonzero(end)
+    tps = (cum_pos - before_pos)[at].astype(float)
+    fps = (cum_neg - before_neg)[at].astype(float)
+    gseg = seg_[at]
+    # drop_intermediate: keep a fold's first and last threshold and every one where either count
+    # bends (second difference != 0); a fold with two thresholds or fewer keeps them all
+    same_prev = np.r_[False, gseg[1:] == gseg[:-1]]
+    same_next = np.r_[gseg[1:] == gseg[:-1], False]
+    inner = same_prev & same_next
+    bend = np.zeros(len(at), bool)
+    if inner.any():
+        i = np.flatnonzero(inner)
+        bend[i] = (fps[i + 1] - 2 * fps[i] + fps[i - 1] != 0) | (tps[i + 1] - 2 * tps[i] + tps[i - 1] != 0)
+    keep = ~inner | bend
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fpr = fps / neg[gseg]
+        tpr = tps / pos[gseg]
+    ok = keep & two[gseg] & (fpr <= max_fpr + 1e-12)
+    best = np.zeros(k)  # the curve's (0, 0) point
+    np.maximum.at(best, gseg[ok], tpr[ok])
+    return np.where(two, best, np.nan)
+
+
 def summarise(values) -> dict[str, float]:
     """Mean, standard deviation and a 95 % percentile interval of per-repeat (or per-fold) scores."""
     v = np.asarray([x for x in values if x is not None and np.isfinite(x)], float)

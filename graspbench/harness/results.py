@@ -23,7 +23,7 @@ import numpy as np
 from scipy import special, stats
 
 from graspbench.errors import DatasetError
-from graspbench.harness.metrics import METRICS, corrected_ttest, fold_scores, summarise
+from graspbench.harness.metrics import METRICS, corrected_ttest, fold_scores, many_fold_scores, summarise
 from graspbench.utils.files import write_text_atomic
 
 FORMAT = "graspbench/result-v2"
@@ -56,16 +56,24 @@ def unit_scores(unit: dict, variant: str | None = None) -> dict[str, float] | No
 def unit_values(record: dict, metric: str, variant: str | None = None) -> np.ndarray:
     """``metric`` of every unit of ``record`` (or of its ``variant``), in unit order; NaN where a
     unit failed or the metric is undefined (an AUC on a one-class fold)."""
-    m = METRICS[metric]  # one metric, not every one (:func:`unit_scores`): findings read many of these
-    out = []
-    for u in record["units"]:
-        if u["status"] != "ok":
-            out.append(np.nan)
-            continue
-        pred = u["variants"][variant] if variant else u
-        x = np.asarray(pred["pred"]) if m.needs == "label" else np.asarray(pred["p"], float)
-        out.append(m.fn(np.asarray(u["y"]), x))
-    return np.array(out, float)
+    return _units_scores(record["units"], variant, [metric])[metric]
+
+
+def _units_scores(units: list[dict], variant: str | None, names: list[str]) -> dict[str, np.ndarray]:
+    """``{metric: one value per unit}`` of ``units`` in one vectorised pass
+    (:func:`~graspbench.harness.metrics.many_fold_scores`); NaN for a failed unit."""
+    ok = [i for i, u in enumerate(units) if u["status"] == "ok"]
+    chosen = [units[i]["variants"][variant] if variant else units[i] for i in ok]
+    # a label metric reads no P(stable) and a probability metric no class: either may be absent
+    many = many_fold_scores(
+        [units[i]["y"] for i in ok], [c.get("pred") for c in chosen], [c.get("p") for c in chosen], names
+    )
+    out = {}
+    for m in names:
+        full = np.full(len(units), np.nan)
+        full[ok] = many[m]
+        out[m] = full
+    return out
 
 
 def _by_repeat(units: list[dict], scores: list[dict | None], metric: str) -> list[float]:
@@ -103,7 +111,8 @@ def summary(record: dict, variant: str | None = None) -> dict:
     units = record["units"]
     chosen_set = metric_set(record)
     names = [m for m in chosen_set["names"] if m in METRICS]
-    scores = [unit_scores(u, variant) for u in units]
+    per_metric = _units_scores(units, variant, names)
+    scores = [{m: float(per_metric[m][i]) for m in names} if u["status"] == "ok" else None for i, u in enumerate(units)]
     tags = sorted({u["tag"] for u in units if u["tag"]}, key=lambda t: (len(t), t))
     groups = {} if record["task"]["protocol"].get("kind") == "learning_curve" else {"": list(range(len(units)))}
     groups.update({tag: [i for i, u in enumerate(units) if u["tag"] == tag] for tag in tags})

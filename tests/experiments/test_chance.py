@@ -5,6 +5,7 @@ unbalanced node, where a constant prediction already scores 0.75, "near chance" 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from experiments.reproduce.findings import finding_pose_noise, noise_variant
 from experiments.reproduce.plan import OBJECTS, POSE_NOISE
@@ -48,6 +49,7 @@ def _records(seed: int, pose_noisy: float) -> dict:
     return out
 
 
+@pytest.mark.smoke  # the room's test in the second environment's run (tests/conftest.py)
 def test_pose_only_at_the_majority_rate_is_near_chance(seed):
     f = finding_pose_noise(_records(seed, pose_noisy=0.75))  # the constant 1 on a node where 3 in 4 hold
     assert f.verdict == HELD, f.statistic

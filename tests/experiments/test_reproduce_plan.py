@@ -16,12 +16,13 @@ from graspbench.predictors.registry import available_predictors
 def test_every_run_is_an_evaluate_command_the_cli_accepts(scale):
     runs = thesis_runs(scale)
     assert len({r.key for r in runs}) == len(runs)
+    parser, known = build_parser(), set(available_predictors())  # once: each is an entry-point scan
     for r in runs:
         words = shlex.split(r.command())
         env = [w for w in words[: words.index("graspbench")] if "=" in w]
-        args = build_parser().parse_args(words[words.index("graspbench") + 1 :] + ["--out", "record.json"])
+        args = parser.parse_args(words[words.index("graspbench") + 1 :] + ["--out", "record.json"])
         assert args.command == "evaluate" and args.task == r.task and args.predictor == r.predictor
-        assert r.predictor in available_predictors()
+        assert r.predictor in known
         if r.task in TASKS:
             assert env == []
         else:  # the reproduction's own task: the command names the file the CLI reads it from

@@ -8,21 +8,24 @@ from pathlib import Path
 
 import pytest
 
-from experiments.reproduce import PAGE, check
+from experiments.reproduce import PAGE, check, rebuild
 from graspbench.errors import DatasetError
+
+pytestmark = pytest.mark.both  # the page rebuilt byte for byte under the other environment's numeric stack and lerobot
 
 THESIS = Path(__file__).resolve().parents[2] / "docs" / "thesis"
 
 
 def test_the_committed_page_rebuilds_from_the_committed_records_and_an_edited_one_does_not(tmp_path):
-    assert check(THESIS) == []  # nothing runs: every record is committed, the page is rebuilt from them
+    built = rebuild(THESIS)  # nothing runs: every record is committed, the page is rebuilt from them
+    assert check(THESIS, rebuilt=built) == []
     edited = tmp_path / "thesis"
     shutil.copytree(THESIS, edited, ignore=shutil.ignore_patterns("data"))
     page = edited / PAGE[0]
     text = page.read_text()
     assert "❔ inconclusive" in text
     page.write_text(text.replace("❔ inconclusive", "✅ held", 1))  # a verdict its records do not give
-    assert check(edited) == [PAGE[0]]
+    assert check(edited, rebuilt=built) == [PAGE[0]]  # the same records: the same rebuilt page
 
 
 def test_a_folder_without_its_records_is_a_one_line_error(tmp_path):

@@ -10,9 +10,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from graspbench.harness.evaluate import refuse_hidden
+from graspbench.harness.metrics import fold_scores
 from graspbench.harness.tasks import get_task
 from graspbench.predictors.registry import make_predictor
 from leaderboard.audit import record_files, verify_leaderboard
@@ -49,20 +51,60 @@ def _expected() -> dict[str, set[str]]:
     return out
 
 
-@pytest.mark.parametrize(
-    "rescore", ["one per task", pytest.param("all", marks=pytest.mark.slow)]
-)  # every record's scores recomputed takes ~4 min on 2 cores: the default suite recomputes one per task
-def test_the_committed_records_verify_and_are_small(rescore):
+@pytest.mark.both  # every record rescored with the other environment's numpy and scipy
+def test_the_committed_records_verify_and_are_small():
     # what the records show by themselves; a dataset regenerated here on another CPU than the reference's
     # (the canary's finding) sits at the records' dataset path with other bytes, and is no evidence either way
-    problems, checked = verify_leaderboard(BOARD, report=True, local_data=False, rescore=rescore)
+    problems, checked = verify_leaderboard(BOARD, report=True, local_data=False, rescore="all")
     assert checked["records"] > 0, "no record is shipped under leaderboard/records/"
-    per_task = len({path.parent for path in record_files(BOARD)})  # records/<task>-v<N>/<predictor>.json.gz
-    assert checked["rescored"] == (checked["records"] if rescore == "all" else per_task)
+    assert checked["rescored"] == checked["records"]  # every record's scores recomputed (vectorised: seconds)
     assert problems == [], "\n".join(problems)
     size = sum(p.stat().st_size for p in record_files(BOARD))
     print(f"\n{checked['records']} committed records, {size / 1e6:.2f} MB in leaderboard/records/")
     assert size < SIZE_BUDGET, f"the committed records take {size / 1e6:.2f} MB, over {SIZE_BUDGET / 1e6:.0f} MB"
+
+
+def _per_unit_scikit_learn(units, variant, names):
+    """The scores of the path verify ran before it was vectorised: scikit-learn's metrics fold by fold."""
+    out = {m: np.full(len(units), np.nan) for m in names}
+    for i, u in enumerate(units):
+        if u["status"] == "ok":
+            pred = u["variants"][variant] if variant else u
+            scores = fold_scores(np.asarray(u["y"]), np.asarray(pred["pred"]), np.asarray(pred["p"]))
+            for m in names:
+                out[m][i] = scores[m]
+    return out
+
+
+@pytest.mark.both  # scikit-learn, the reference, differs between the environments
+@pytest.mark.parametrize(
+    "which", ["one per task", pytest.param("all", marks=pytest.mark.slow)]
+)  # scikit-learn on every fold of every record takes ~4 min on 2 cores: the default suite, one record a task
+def test_the_vectorised_summaries_are_scikit_learns_on_the_committed_records(which, monkeypatch):
+    from graspbench.harness import results
+
+    seen, chosen = set(), []
+    for path in record_files(BOARD):
+        task = path.parent.name
+        if which == "all" or task not in seen:
+            seen.add(task)
+            chosen.append(path)
+    for path in chosen:
+        record = results.load(path)
+        fast = results.rescore(record)
+        with monkeypatch.context() as m:
+            m.setattr(results, "_units_scores", _per_unit_scikit_learn)
+            slow = results.rescore(record)
+        for key in ("summary", "variant_summary"):
+            assert _close(fast[key], slow[key]), f"{path}: {key} differs from scikit-learn's"
+
+
+def _close(a, b, tol=1e-12) -> bool:
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_close(a[k], b[k], tol) for k in a)
+    if isinstance(a, float):
+        return (np.isnan(a) and np.isnan(b)) or abs(a - b) <= tol * max(1.0, abs(b))
+    return a == b
 
 
 def test_the_committed_records_store_their_predictions_compactly():

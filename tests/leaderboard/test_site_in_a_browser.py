@@ -1,8 +1,10 @@
 """The leaderboard page in headless Chromium (Debian's chromium + chromium-driver, driven by Selenium).
 
-Built from records of three baselines and a test submission, opened from the file system: a table
+Built from records of three baselines and the example predictor, opened from the file system: a table
 sorts by score, an entry opens, its plots have rendered. The screenshot is kept in
-``test-artifacts/`` (or ``$GRASPBENCH_ARTIFACTS``).
+``test-artifacts/`` (or ``$GRASPBENCH_ARTIFACTS``). The records are scored in process: what is under
+test here is the page; the sandboxed path that files them is test_submit.py's (a page of sandboxed
+records: test_cli.py's demo).
 """
 
 from __future__ import annotations
@@ -13,9 +15,11 @@ from pathlib import Path
 
 import pytest
 
+from graspbench.harness.evaluate import evaluate
+from graspbench.harness.results import save
 from graspbench.harness.tasks import Task
+from graspbench.predictors.registry import make_predictor
 from leaderboard.site import build_site, records_in
-from leaderboard.submit import submit
 
 ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
@@ -38,7 +42,8 @@ def site(synthetic_root, tmp_path_factory):
     board = tmp_path_factory.mktemp("board")
     store = tmp_path_factory.mktemp("splits")
     for spec in ("adaboost", "svm", "klr", f"{ROOT / 'examples' / 'total_pressure.py'}:TotalPressure"):
-        submit(spec, [TINY], data=synthetic_root, leaderboard=board, split_store=store)
+        record = evaluate(make_predictor(spec), TINY, synthetic_root, split_store=store)
+        save(record, board / "records" / TINY.name / f"{record['predictor']['name']}.json")
     return build_site(records_in(board / "records"), tmp_path_factory.mktemp("site") / "site")
 
 

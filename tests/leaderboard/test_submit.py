@@ -138,6 +138,7 @@ def board(synthetic_root, store, tmp_path_factory):
     return board, path
 
 
+@pytest.mark.smoke  # the room's test in the second environment's run (tests/conftest.py)
 def test_a_submission_is_filed_signed_and_verifies(board, synthetic_root):
     folder, path = board
     assert path == folder / "records" / "tiny-submission-v1" / "example-total-pressure-1.0.json"

@@ -35,6 +35,7 @@ def _address(b) -> str:
     return f"{b.address[0]}:{b.address[1]}"
 
 
+@pytest.mark.smoke  # the room's test in the second environment's run (tests/conftest.py)
 def test_the_client_reads_the_recorded_frames_through_the_bridge(bridge, synthetic_root):
     ds = graspbench.load(synthetic_root)
     pad = ds.hand.pads[0]

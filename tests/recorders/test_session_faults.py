@@ -67,10 +67,10 @@ class _Faulty:
         self.reads += 1
         if self.reads >= self.at:
             pad = next(iter(frame.tactile))
-            if self.fault == "shape" and self.reads % 7 == 0:
-                frame.tactile[pad] = frame.tactile[pad][:, :5]
-            elif self.fault == "nan" and self.reads % 7 == 0:
-                frame.joints = np.full_like(frame.joints, np.nan)
+            if self.fault == "malformed" and self.reads % 7 == 0:
+                frame.tactile[pad] = frame.tactile[pad][:, :5]  # a pad of the wrong shape
+            elif self.fault == "malformed" and self.reads % 7 == 3:
+                frame.joints = np.full_like(frame.joints, np.nan)  # joints that are not numbers
             elif self.fault == "stall" and self.reads == self.at:
                 time.sleep(4.0)
         return frame
@@ -111,9 +111,9 @@ def test_a_stalled_stream_ends_the_session_with_a_clear_message(tmp_path):
     _resume_and_check(tmp_path, kept)
 
 
-@pytest.mark.parametrize("fault", ["shape", "nan"])
-def test_malformed_frames_are_dropped_and_the_trials_go_on(tmp_path, fault):
-    with Bridge(_Faulty(fault, at=1), token=TOKEN) as bridge:
+def test_malformed_frames_are_dropped_and_the_trials_go_on(tmp_path):
+    # both kinds in one session (a session costs some 20 s of real time): a wrong shape, then NaN joints
+    with Bridge(_Faulty("malformed", at=1), token=TOKEN) as bridge:
         out = _run(tmp_path, bridge, trial("k") * 4 + ["q"])
     ds = graspbench.load(out)
     assert len(ds) == 4 and validate(out) == []

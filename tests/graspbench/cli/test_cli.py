@@ -27,6 +27,7 @@ def test_every_subcommand_has_help(command):
     assert proc.returncode == 0 and "usage: graspbench " + command in proc.stdout
 
 
+@pytest.mark.smoke  # the room's test in the second environment's run (tests/conftest.py)
 def test_info_summarises_the_dataset(synthetic_root):
     proc = graspbench("info", synthetic_root)
     assert proc.returncode == 0, proc.stderr
@@ -57,18 +58,20 @@ def test_predictors_lists_without_crashing():
 def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
     out = tmp_path / "demo"
     demo = ("demo", "--rig", "synthetic", "--out", out, "--episodes", 30, "--predictor", EXAMPLE, "--repeats", 1)
-    # every shipped baseline and floor costs 3 minutes here; one of each kind shows the path
-    first = graspbench(*demo, "--baselines", "adaboost,floor-majority")
+    # every shipped baseline and floor costs 3 minutes here, and each sandboxed submission some 20 s: the
+    # floor shows the baselines' path (a baseline through the same sandbox: tests/leaderboard/test_cheats.py)
+    first = graspbench(*demo, "--baselines", "floor-majority")
     assert first.returncode == 0, first.stderr[-2000:]
     assert "[4/4] graspbench/demo-demo-v1: 1 x 5 outer x 3 inner folds on 30 episodes" in first.stdout
-    assert "example-total-pressure" in first.stdout and "adaboost" in first.stdout
-    assert "floor-majority (floor)" in first.stdout and " svm " not in first.stdout
+    assert "example-total-pressure" in first.stdout and "floor-majority (floor)" in first.stdout
+    assert " svm " not in first.stdout and "adaboost" not in first.stdout
     assert "corrected resampled t-test" in first.stdout  # the comparison table
     results = tmp_path / "demo-results"
-    assert (tmp_path / "demo-leaderboard" / "records" / "demo-demo-v1" / "adaboost-1.0.json").exists()
+    records = tmp_path / "demo-leaderboard" / "records" / "demo-demo-v1"
+    assert sorted(p.name for p in records.iterdir()) == ["example-total-pressure-1.0.json", "floor-majority-1.0.json"]
     assert (results / "figures" / "demo-demo-roc.png").exists()
     index = results / "site" / "index.html"
-    assert f"leaderboard: open {index.resolve().as_uri()}" in first.stdout and "adaboost 1.0" in index.read_text()
+    assert f"leaderboard: open {index.resolve().as_uri()}" in first.stdout and "floor-majority 1.0" in index.read_text()
     second = graspbench(*demo, "--no-baselines")
     assert second.returncode == 0 and "reusing the dataset" in second.stdout
 

@@ -23,6 +23,7 @@ def test_raw_and_central_moments_of_a_known_image():
     assert central_moments(np.zeros((1, 13, 6)))[0].tolist() == [2.5, 6.0, 0.0, 0.0, 0.0]
 
 
+@pytest.mark.smoke  # the room's test in the second environment's run (tests/conftest.py)
 def test_moment_features_shapes(synthetic_root):
     ds = graspbench.load(synthetic_root)
     assert MomentFeatures().fit_transform(ds).shape == (36, 43)  # thesis 3.1: 6 x 6 + 7

@@ -284,6 +284,7 @@ def test_a_predictor_reading_what_the_task_hides_is_refused(ds):
         evaluate(KLRStability(), task, ds)
 
 
+@pytest.mark.smoke  # the room's test in the second environment's run (tests/conftest.py)
 def test_evaluate_compare_and_plot_commands(synthetic_root, tmp_path):
     from graspbench.cli.main import main
 

@@ -30,6 +30,7 @@ def site(tmp_path, monkeypatch):
     return tmp_path
 
 
+@pytest.mark.smoke  # the room's test in the second environment's run (tests/conftest.py)
 def test_entry_point_resolves_lazily_and_checks_the_contract(site):
     install_dist(site, "goodpkg", {"test-good": "tests.graspbench.predictors.predictors_for_tests:Good"})
     registry = available_predictors()

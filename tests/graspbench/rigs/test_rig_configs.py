@@ -61,6 +61,7 @@ def test_another_rigs_option_is_a_one_line_error_naming_the_rig(echo, capsys):
         rig_config("echo", workers=2)
 
 
+@pytest.mark.smoke  # the room's test in the second environment's run (tests/conftest.py)
 def test_every_installed_rigs_config_builds_without_its_heavy_dependencies():
     # The CLI reads every rig's options to build its flags; none may import PyBullet or a driver for it.
     import subprocess
@@ -75,6 +76,7 @@ def test_every_installed_rigs_config_builds_without_its_heavy_dependencies():
     assert RecordRequest(out=None).seed == 0
 
 
+@pytest.mark.both  # what 3.12 users meet: --rig pybullet there
 def test_the_pybullet_rig_without_pybullet_is_a_one_line_error_naming_the_311_environment(
     tmp_path, capsys, monkeypatch
 ):

@@ -45,6 +45,7 @@ def test_rendering_with_the_recordings_own_sensor_reproduces_every_stored_frame(
         np.testing.assert_array_equal(again[pad], stored[pad])
 
 
+@pytest.mark.smoke  # the room's test in the second environment's run (tests/conftest.py)
 def test_a_finer_or_coarser_pitch_keeps_the_total_force_within_one_percent():
     """An 8 mm block pressed on the middle of a pad (real contacts): each sensor reads the same force."""
     c = pybullet.connect(pybullet.DIRECT)

@@ -220,7 +220,7 @@ def test_the_honest_baselines_score_the_same_inside_and_outside_the_sandbox(synt
     from graspbench.predictors.registry import make_predictor
 
     ds = graspbench.load(synthetic_root)
-    for name in ("svm", "floor-joints", "floor-majority"):
+    for name in ("svm", "floor-joints"):  # a tuned baseline and a floor (each submission costs some 8 s here)
         (path,) = submit(
             name, [TASK], data=synthetic_root, leaderboard=tmp_path / "board", split_store=tmp_path / "splits", jobs=2
         )

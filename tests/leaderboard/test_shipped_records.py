@@ -78,16 +78,17 @@ def _per_unit_scikit_learn(units, variant, names):
 
 @pytest.mark.both  # scikit-learn, the reference, differs between the environments
 @pytest.mark.parametrize(
-    "which", ["one per task", pytest.param("all", marks=pytest.mark.slow)]
-)  # scikit-learn on every fold of every record takes ~4 min on 2 cores: the default suite, one record a task
+    "which", ["one per track", pytest.param("all", marks=pytest.mark.slow)]
+)  # scikit-learn on every fold of every record takes ~2 min on 2 cores (one per task, 36 s): the default
+# suite compares one record of each track (every protocol kind, every metric, the test-time variants)
 def test_the_vectorised_summaries_are_scikit_learns_on_the_committed_records(which, monkeypatch):
     from graspbench.harness import results
 
     seen, chosen = set(), []
     for path in record_files(BOARD):
-        task = path.parent.name
-        if which == "all" or task not in seen:
-            seen.add(task)
+        track = get_task(f"graspbench/{path.parent.name}").track
+        if which == "all" or track not in seen:
+            seen.add(track)
             chosen.append(path)
     for path in chosen:
         record = results.load(path)

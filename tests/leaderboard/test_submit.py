@@ -202,8 +202,10 @@ def test_rerunning_a_submission_reproduces_its_scores(board, synthetic_root):
     assert verify_leaderboard(board[0], data=str(synthetic_root), rerun=True) == []
 
 
-def test_a_newcomer_writes_a_predictor_from_the_readme_and_it_is_ranked(synthetic_root, store, tmp_path):
+def test_a_newcomer_writes_a_predictor_from_the_readme_and_it_is_ranked(board, synthetic_root, store, tmp_path):
     from leaderboard.site import build_site, records_in
+
+    filed, filed_path = board
 
     readme = (ROOT / "docs" / "predictors.md").read_text()
     code = readme.split("<!-- submitter-guide-example -->", 1)[1].split("```python", 1)[1].split("```", 1)[0]
@@ -216,11 +218,12 @@ def test_a_newcomer_writes_a_predictor_from_the_readme_and_it_is_ranked(syntheti
         leaderboard=board,
         split_store=store,
     )
-    submit("adaboost", [TINY], data=synthetic_root, leaderboard=board, split_store=store)
+    # the entry it is ranked against: the example's record, filed through the same sandbox by the fixture
+    shutil.copy(filed_path, board / filed_path.relative_to(filed))
     index = build_site(records_in(board / "records"), tmp_path / "site").read_text()
-    assert "my-mean-pressure 0.1" in index and "adaboost" in index
+    assert "my-mean-pressure 0.1" in index and "example-total-pressure" in index
     rows = re.findall(r"<tr class='[a-z]*'><td class=name data-sort='([^']+)'>", index)
-    assert sorted(rows) == ["adaboost 1.0", "my-mean-pressure 0.1"]
+    assert sorted(rows) == ["example-total-pressure 1.0", "my-mean-pressure 0.1"]
     assert json.loads((board / "tasks" / "tiny-submission-v1.json").read_text())["name"] == "tiny-submission"
 
 

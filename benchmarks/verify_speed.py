@@ -21,23 +21,16 @@ from pathlib import Path
 
 import numpy as np
 
-from graspbench.harness.metrics import METRICS, fold_scores
-from graspbench.harness.results import _units_scores, load, metric_set
+from graspbench.harness.metrics import METRICS
+from graspbench.harness.results import _units_scores, load, metric_set, unit_scores
 from leaderboard.audit import record_files, verify_leaderboard
 
 BOARD = Path(__file__).resolve().parents[1] / "leaderboard"
 
 
 def per_unit(record: dict, variant: str | None, names: list[str]) -> dict[str, np.ndarray]:
-    out = {m: np.full(len(record["units"]), np.nan) for m in names}
-    for i, u in enumerate(record["units"]):
-        if u["status"] != "ok":
-            continue
-        pred = u["variants"][variant] if variant else u
-        s = fold_scores(np.asarray(u["y"]), np.asarray(pred["pred"]), np.asarray(pred["p"]))
-        for m in names:
-            out[m][i] = s[m]
-    return out
+    scores = [unit_scores(u, variant) for u in record["units"]]  # scikit-learn, fold by fold
+    return {m: np.array([np.nan if s is None else s[m] for s in scores]) for m in names}
 
 
 def main() -> None:

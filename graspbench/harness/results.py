@@ -46,7 +46,9 @@ _V1_GRID = 2**15
 
 
 def unit_scores(unit: dict, variant: str | None = None) -> dict[str, float] | None:
-    """Every metric of one unit (``None`` for a failed unit)."""
+    """Every metric of one unit (``None`` for a failed unit), by scikit-learn's metrics fold by fold:
+    the reference that the vectorised scores of :func:`summary` and :func:`unit_values` are tested
+    against (tests/leaderboard/test_shipped_records.py)."""
     if unit["status"] != "ok":
         return None
     pred = unit["variants"][variant] if variant else unit

@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 from graspbench.harness.evaluate import refuse_hidden
-from graspbench.harness.metrics import fold_scores
 from graspbench.harness.tasks import get_task
 from graspbench.predictors.registry import make_predictor
 from leaderboard.audit import record_files, verify_leaderboard
@@ -66,14 +65,10 @@ def test_the_committed_records_verify_and_are_small():
 
 def _per_unit_scikit_learn(units, variant, names):
     """The scores of the path verify ran before it was vectorised: scikit-learn's metrics fold by fold."""
-    out = {m: np.full(len(units), np.nan) for m in names}
-    for i, u in enumerate(units):
-        if u["status"] == "ok":
-            pred = u["variants"][variant] if variant else u
-            scores = fold_scores(np.asarray(u["y"]), np.asarray(pred["pred"]), np.asarray(pred["p"]))
-            for m in names:
-                out[m][i] = scores[m]
-    return out
+    from graspbench.harness.results import unit_scores
+
+    scores = [unit_scores(u, variant) for u in units]
+    return {m: np.array([np.nan if s is None else s[m] for s in scores]) for m in names}
 
 
 @pytest.mark.both  # scikit-learn, the reference, differs between the environments

@@ -52,24 +52,26 @@ def _runs_in_both(item, root: Path) -> bool:
     )
 
 
-# The longest modules first (seconds measured on the 2-core box, 2026-12-15): `--dist loadscope` hands
-# out modules in collection order, so a long one collected last would run alone at the end.
+# The longest modules first (seconds measured on the 2-core AMD EPYC box with coverage on, 2026-12-18):
+# `--dist loadscope` hands out modules in collection order, so a long one collected last would run alone
+# at the end.
 LONGEST_FIRST = (
-    "tests/leaderboard/test_shipped_records.py",  # 90-170 (verifies every committed record)
-    "tests/leaderboard/test_submit.py",  # 146
-    "tests/baselines/test_on_the_rig.py",  # 143
-    "tests/leaderboard/test_cheats.py",  # 134
-    "tests/graspbench/cli/test_cli.py",  # 120
-    "tests/graspbench/harness/test_harness.py",  # 90
-    "tests/recorders/test_terminal_keyboard.py",  # 87
-    "tests/recorders/test_session_faults.py",  # 77
-    "tests/leaderboard/test_site_in_a_browser.py",  # 68
-    "tests/recorders/test_recorder.py",  # 67
-    "tests/experiments/test_reproduce_findings.py",  # 60
-    "tests/test_docs_commands.py",  # 57
-    "tests/baselines/test_known_answers.py",  # 53
-    "tests/recorders/test_teleop_session.py",  # 50
-    "tests/recorders/test_batched_write.py",  # 45
+    "tests/leaderboard/test_cheats.py",  # 116
+    "tests/graspbench/cli/test_cli.py",  # 108
+    "tests/leaderboard/test_submit.py",  # 99
+    "tests/recorders/test_terminal_keyboard.py",  # 89
+    "tests/baselines/test_on_the_rig.py",  # 89
+    "tests/recorders/test_session_faults.py",  # 68
+    "tests/graspbench/harness/test_harness.py",  # 56
+    "tests/recorders/test_teleop_session.py",  # 54
+    "tests/test_docs_commands.py",  # 47
+    "tests/experiments/test_reproduce_verdicts.py",  # 47
+    "tests/recorders/test_recorder.py",  # 43
+    "tests/recorders/test_batched_write.py",  # 40
+    "tests/baselines/test_known_answers.py",  # 40
+    "tests/leaderboard/test_shipped_records.py",  # 39
+    "tests/recorders/test_teleop_transfer.py",  # 37
+    "tests/baselines/test_bayesnet.py",  # 36
 )
 
 

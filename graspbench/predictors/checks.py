@@ -155,14 +155,66 @@ class CheckContext:
 
 
 def small_dataset(n_episodes: int = 48, seed: int = 0) -> GraspDataset:
-    """A small valid synthetic dataset (written once per process into a temporary folder)."""
+    """A small valid synthetic dataset: written once into the cache (``$GRASPBENCH_CACHE``, default
+    ``~/.cache/graspbench``, at ``check/``) and read from there by every later process, since writing
+    it through lerobot takes some 10 s and every ``graspbench check``, ``submit`` and ``demo`` needs it.
+
+    The cached copy is named by what it is made from (the episode count, the seed, the source of
+    ``graspbench.data`` and lerobot's version), written in a scratch folder and moved into place
+    whole, and used only while its fingerprint is the one recorded when it was written (a predictor
+    that wrote into it would otherwise change every later check); else it is written again.
+    """
     key = (n_episodes, seed)
     if key not in _CACHE:
-        from graspbench.data.synthetic import write_synthetic_dataset
-
-        root = Path(tempfile.mkdtemp(prefix="graspbench-check-")) / "synthetic"
-        _CACHE[key] = write_synthetic_dataset(root, n_episodes=n_episodes, seed=seed)
+        _CACHE[key] = _cached_small_dataset(n_episodes, seed)
     return _CACHE[key]
+
+
+def _cached_small_dataset(n_episodes: int, seed: int) -> GraspDataset:
+    import hashlib
+    import os
+    import shutil
+    from importlib.metadata import version
+
+    import graspbench.data
+    from graspbench.data.dataset import open_dataset
+    from graspbench.data.fingerprint import fingerprint
+    from graspbench.data.synthetic import write_synthetic_dataset
+
+    made_of = hashlib.sha256(f"{n_episodes} {seed} lerobot {version('lerobot')}".encode())
+    for source in sorted(Path(graspbench.data.__file__).parent.glob("*.py")):
+        made_of.update(source.read_bytes())
+    cache = Path(os.environ.get("GRASPBENCH_CACHE", Path.home() / ".cache" / "graspbench")) / "check"
+    # the name keeps "graspbench-check": a submission may tell check_predictor's data from the benchmark's
+    home = cache / f"graspbench-check-{n_episodes}-{seed}-{made_of.hexdigest()[:16]}"
+    root, stamp = home / "synthetic", home / "fingerprint"
+
+    def intact() -> bool:
+        try:
+            return stamp.is_file() and fingerprint(root) == stamp.read_text()
+        except Exception:  # noqa: BLE001 - an unreadable copy is not intact
+            return False
+
+    if intact():
+        return open_dataset(root)
+    try:
+        cache.mkdir(parents=True, exist_ok=True)
+        scratch = Path(tempfile.mkdtemp(prefix="graspbench-check-", dir=cache))
+    except OSError:  # no writable cache: a private copy, as before
+        scratch = Path(tempfile.mkdtemp(prefix="graspbench-check-"))
+        return write_synthetic_dataset(scratch / "synthetic", n_episodes=n_episodes, seed=seed)
+    write_synthetic_dataset(scratch / "synthetic", n_episodes=n_episodes, seed=seed)
+    (scratch / "fingerprint").write_text(fingerprint(scratch / "synthetic"))
+    for _ in range(2):
+        try:
+            scratch.rename(home)  # atomic; refused while a copy is there
+            break
+        except OSError:
+            if intact():  # another process moved the same files in first
+                shutil.rmtree(scratch, ignore_errors=True)
+                break
+            shutil.rmtree(home, ignore_errors=True)  # a changed or half-removed copy
+    return open_dataset(root if root.is_dir() else scratch / "synthetic")
 
 
 def _split(ds: GraspDataset) -> tuple[np.ndarray, np.ndarray]:

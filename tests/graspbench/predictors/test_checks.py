@@ -92,3 +92,21 @@ def test_missing_card_fails_has_card_and_blocks_the_data_checks(ds):
 def test_default_dataset_is_built_when_none_is_given():
     report = graspbench.check_predictor(p.Good())
     assert report.ok
+
+
+def test_the_check_dataset_is_written_once_and_rewritten_when_it_was_changed(tmp_path, monkeypatch):
+    from graspbench.data.fingerprint import fingerprint
+    from graspbench.predictors.checks import _cached_small_dataset
+
+    monkeypatch.setenv("GRASPBENCH_CACHE", str(tmp_path))
+    first = _cached_small_dataset(12, 3)
+    assert "graspbench-check" in str(first.root)  # what a submission may tell the check's data by
+    written = {p: p.stat().st_mtime_ns for p in first.root.rglob("*") if p.is_file()}
+    again = _cached_small_dataset(12, 3)  # another process's call: read, not written
+    assert again.root == first.root and {p: p.stat().st_mtime_ns for p in written} == written
+    data = next((first.root / "data").rglob("*.parquet"))
+    data.write_bytes(data.read_bytes()[:-8])  # a predictor that wrote into it
+    healed = _cached_small_dataset(12, 3)
+    assert healed.root == first.root and fingerprint(healed.root) == (healed.root.parent / "fingerprint").read_text()
+    assert len(healed) == 12
+    assert sorted(p.name for p in (tmp_path / "check").iterdir()) == [first.root.parent.name]  # no scratch left

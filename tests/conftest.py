@@ -84,7 +84,9 @@ def pytest_collection_modifyitems(config, items):
         left = [item for item in items if not _runs_in_both(item, root)]
         config.hook.pytest_deselected(items=left)
         items[:] = kept
-        config._graspbench_left_out = left
+        config._graspbench_left_out = [item.nodeid for item in left]
+        if hasattr(config, "workeroutput"):  # an xdist worker: its controller prints the list
+            config.workeroutput["graspbench_left_out"] = config._graspbench_left_out
     if config.getoption("--slow"):
         return
     skip = pytest.mark.skip(reason="slow; run with ./dev test --slow")
@@ -93,11 +95,18 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(skip)
 
 
+def pytest_testnodedown(node, error):
+    """xdist's controller: keep what a worker's --what-differs left out (every worker collects the same)."""
+    left = getattr(node, "workeroutput", {}).get("graspbench_left_out")
+    if left is not None:
+        node.config._graspbench_left_out = left
+
+
 def pytest_terminal_summary(terminalreporter, config):
     left = getattr(config, "_graspbench_left_out", None)
     if left is None:
         return
-    per_module = Counter(Path(item.fspath).relative_to(config.rootpath).as_posix() for item in left)
+    per_module = Counter(nodeid.split("::", 1)[0] for nodeid in left)
     terminalreporter.section("left out of this run (--what-differs): tested in the other environment")
     for module, n in sorted(per_module.items()):
         terminalreporter.write_line(f"{module}: {n} test{'s' * (n != 1)}")

@@ -53,8 +53,8 @@ def _runs_in_both(item, root: Path) -> bool:
 
 
 # The longest modules first (seconds measured on the 2-core AMD EPYC box with coverage on, 2026-12-18):
-# `--dist loadscope` hands out modules in collection order, so a long one collected last would run alone
-# at the end.
+# `--dist loadscope --no-loadscope-reorder` (./dev) hands out modules in collection order, so a long one
+# collected last would run alone at the end.
 LONGEST_FIRST = (
     "tests/leaderboard/test_cheats.py",  # 116
     "tests/graspbench/cli/test_cli.py",  # 108

@@ -134,14 +134,16 @@ def many_fold_scores(ys, preds, ps, names=None) -> dict[str, np.ndarray]:
         return {m: np.zeros(0) for m in names}
     seg = np.repeat(np.arange(k), lengths)
     y = np.concatenate([np.asarray(v) for v in ys]).astype(int) if lengths.sum() else np.zeros(0, int)
-    n = lengths.astype(float)
+    if not np.isin(y, (0, 1)).all():
+        raise ValueError("labels must be 0 or 1")
+    n = np.where(lengths > 0, lengths, np.nan)  # an empty fold scores NaN, as scikit-learn's metrics refuse it
     pos = np.bincount(seg, weights=y == 1, minlength=k)
     neg = np.bincount(seg, weights=y == 0, minlength=k)
     two = (pos > 0) & (neg > 0)
     out: dict[str, np.ndarray] = {}
     nan = np.full(k, np.nan)
     if any(METRICS[m].needs == "label" for m in names):
-        pred = np.concatenate([np.asarray(v) for v in preds]).astype(int)
+        pred = _joined(preds, lengths, "predicted classes").astype(int)
         with np.errstate(invalid="ignore", divide="ignore"):
             tpr = np.where(pos > 0, np.bincount(seg, weights=(y == 1) & (pred == 1), minlength=k) / pos, np.nan)
             tnr = np.where(neg > 0, np.bincount(seg, weights=(y == 0) & (pred == 0), minlength=k) / neg, np.nan)
@@ -156,7 +158,9 @@ def many_fold_scores(ys, preds, ps, names=None) -> dict[str, np.ndarray]:
     wanted = [m for m in names if METRICS[m].needs == "proba"]
     if not wanted:
         return out
-    p = np.concatenate([np.asarray(v, float) for v in ps])
+    p = _joined(ps, lengths, "P(stable)").astype(float)
+    if not np.isfinite(p).all():
+        raise ValueError("P(stable) holds a NaN or an infinity")  # scikit-learn's metrics refuse it too
     if "brier" in wanted:
         out["brier"] = np.bincount(seg, weights=(p - y) ** 2, minlength=k) / n
     if "log_loss" in wanted:
@@ -165,7 +169,7 @@ def many_fold_scores(ys, preds, ps, names=None) -> dict[str, np.ndarray]:
     if "ece" in wanted:
         bins = np.minimum((p * 10).astype(int), 9)
         if bins.size and bins.min() < 0:
-            raise ValueError("P(stable) below 0: not a probability")
+            raise ValueError("P(stable) at or below -0.1: not a probability")  # fold_scores' binning fails there too
         key = seg * 10 + bins
         count = np.bincount(key, minlength=10 * k)
         with np.errstate(invalid="ignore"):
@@ -185,18 +189,26 @@ def many_fold_scores(ys, preds, ps, names=None) -> dict[str, np.ndarray]:
         with np.errstate(invalid="ignore", divide="ignore"):
             out["roc_auc"] = np.where(two, (r1 - pos * (pos + 1) / 2) / (pos * neg), nan)
     if "tpr_at_fpr05" in wanted:
-        out["tpr_at_fpr05"] = _tpr_at_fpr_many(seg, y, p, pos, neg, two, 0.05)
+        out["tpr_at_fpr05"] = _tpr_at_fpr_many(seg, lengths, y, p, pos, neg, two, 0.05)
     return {m: out[m] for m in names}
 
 
-def _tpr_at_fpr_many(seg, y, p, pos, neg, two, max_fpr) -> np.ndarray:
+def _joined(arrays, lengths: np.ndarray, what: str) -> np.ndarray:
+    """The folds' ``arrays`` end to end, each as long as its fold's labels."""
+    got = np.fromiter((len(a) for a in arrays), int, len(arrays))
+    if len(got) != len(lengths) or (got != lengths).any():
+        raise ValueError(f"{what}: not one value per test episode of each fold")
+    return np.concatenate([np.asarray(a) for a in arrays]) if len(arrays) else np.zeros(0)
+
+
+def _tpr_at_fpr_many(seg, lengths, y, p, pos, neg, two, max_fpr) -> np.ndarray:
     """:func:`tpr_at_fpr` of every fold: scikit-learn's ``roc_curve`` points (distinct thresholds,
     descending, collinear ones dropped, (0, 0) first), the highest TPR with FPR <= ``max_fpr``."""
     k = len(pos)
     order = np.lexsort((-p, seg))  # descending P(stable) within each fold
     ps_, seg_, y_ = p[order], seg[order], y[order]
     end = np.r_[(seg_[1:] != seg_[:-1]) | (ps_[1:] != ps_[:-1]), True]  # the last of a tie group: a threshold
-    seg_start = np.r_[0, np.flatnonzero(seg_[1:] != seg_[:-1]) + 1]
+    seg_start = np.r_[0, np.cumsum(lengths)[:-1]]  # where each fold begins, empty ones included
     cum_pos = np.cumsum(y_ == 1)
     cum_neg = np.cumsum(y_ == 0)
     before_pos = np.r_[0, cum_pos][seg_start][seg_]  # counts of the folds before this one

@@ -181,10 +181,12 @@ def _cached_small_dataset(n_episodes: int, seed: int) -> GraspDataset:
     from graspbench.data.fingerprint import fingerprint
     from graspbench.data.synthetic import write_synthetic_dataset
 
-    made_of = hashlib.sha256(f"{n_episodes} {seed} lerobot {version('lerobot')}".encode())
+    libraries = " ".join(f"{name} {version(name)}" for name in ("lerobot", "datasets", "pyarrow", "numpy"))
+    made_of = hashlib.sha256(f"{n_episodes} {seed} {libraries}".encode())
     for source in sorted(Path(graspbench.data.__file__).parent.glob("*.py")):
         made_of.update(source.read_bytes())
-    cache = Path(os.environ.get("GRASPBENCH_CACHE", Path.home() / ".cache" / "graspbench")) / "check"
+    # resolved: a sandbox mounts the resolved path and is sent this one (a symlinked home would differ)
+    cache = (Path(os.environ.get("GRASPBENCH_CACHE", Path.home() / ".cache" / "graspbench")) / "check").resolve()
     # the name keeps "graspbench-check": a submission may tell check_predictor's data from the benchmark's
     home = cache / f"graspbench-check-{n_episodes}-{seed}-{made_of.hexdigest()[:16]}"
     root, stamp = home / "synthetic", home / "fingerprint"
@@ -203,8 +205,15 @@ def _cached_small_dataset(n_episodes: int, seed: int) -> GraspDataset:
     except OSError:  # no writable cache: a private copy, as before
         scratch = Path(tempfile.mkdtemp(prefix="graspbench-check-"))
         return write_synthetic_dataset(scratch / "synthetic", n_episodes=n_episodes, seed=seed)
-    write_synthetic_dataset(scratch / "synthetic", n_episodes=n_episodes, seed=seed)
-    (scratch / "fingerprint").write_text(fingerprint(scratch / "synthetic"))
+    try:
+        write_synthetic_dataset(scratch / "synthetic", n_episodes=n_episodes, seed=seed)
+        (scratch / "fingerprint").write_text(fingerprint(scratch / "synthetic"))
+        for path in scratch.rglob("*"):  # a predictor that writes into it fails, as in the sandbox
+            if path.is_file():
+                path.chmod(0o444)
+    except BaseException:
+        shutil.rmtree(scratch, ignore_errors=True)
+        raise
     for _ in range(2):
         try:
             scratch.rename(home)  # atomic; refused while a copy is there
@@ -213,7 +222,13 @@ def _cached_small_dataset(n_episodes: int, seed: int) -> GraspDataset:
             if intact():  # another process moved the same files in first
                 shutil.rmtree(scratch, ignore_errors=True)
                 break
-            shutil.rmtree(home, ignore_errors=True)  # a changed or half-removed copy
+            # a changed copy: moved aside whole, so that no process finds it half removed, then removed
+            aside = Path(tempfile.mkdtemp(prefix="changed-", dir=cache))
+            try:
+                home.rename(aside / "copy")
+            except OSError:
+                pass
+            shutil.rmtree(aside, ignore_errors=True)
     return open_dataset(root if root.is_dir() else scratch / "synthetic")
 
 

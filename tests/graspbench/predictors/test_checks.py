@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+
 import pytest
 
 import graspbench
@@ -105,7 +108,10 @@ def test_the_check_dataset_is_written_once_and_rewritten_when_it_was_changed(tmp
     again = _cached_small_dataset(12, 3)  # another process's call: read, not written
     assert again.root == first.root and {p: p.stat().st_mtime_ns for p in written} == written
     data = next((first.root / "data").rglob("*.parquet"))
-    data.write_bytes(data.read_bytes()[:-8])  # a predictor that wrote into it
+    with pytest.raises(PermissionError) if os.geteuid() else contextlib.nullcontext():  # root writes anyway
+        data.write_bytes(b"")
+    data.chmod(0o644)
+    data.write_bytes(data.read_bytes()[:-8])  # a predictor that wrote into it all the same
     healed = _cached_small_dataset(12, 3)
     assert healed.root == first.root and fingerprint(healed.root) == (healed.root.parent / "fingerprint").read_text()
     assert len(healed) == 12

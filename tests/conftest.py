@@ -95,6 +95,7 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(skip)
 
 
+@pytest.hookimpl(optionalhook=True)  # an xdist hook: a run without xdist has no such hook
 def pytest_testnodedown(node, error):
     """xdist's controller: keep what a worker's --what-differs left out (every worker collects the same)."""
     left = getattr(node, "workeroutput", {}).get("graspbench_left_out")

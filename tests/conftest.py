@@ -47,8 +47,8 @@ def _runs_in_both(item, root: Path) -> bool:
     where = Path(item.fspath).relative_to(root).as_posix()
     return (
         any(where == room or where.startswith(room + "/") for room in ROOMS_IN_BOTH)
-        or "both" in item.keywords
-        or "smoke" in item.keywords
+        or item.get_closest_marker("both") is not None  # the marker, not a keyword: a parameter id may read "both"
+        or item.get_closest_marker("smoke") is not None
     )
 
 

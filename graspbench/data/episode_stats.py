@@ -30,7 +30,9 @@ def episode_stats(episode: dict, features: dict, quantile_list: list[float] | No
         dtype = features[key]["dtype"]
         if dtype == "string":
             continue
-        if dtype in ("image", "video") or len(data) < 2:
+        # A column with NaN (an unobserved pose) goes to lerobot itself: its binned quantiles of
+        # NaN are lerobot's own arithmetic, which no vectorised form needs to copy.
+        if dtype in ("image", "video") or len(data) < 2 or not np.isfinite(np.asarray(data)).all():
             out.update(compute_episode_stats({key: data}, {key: features[key]}, quantile_list))
             continue
         out[key] = _vector_stats(np.asarray(data), quantiles)

@@ -91,7 +91,8 @@ def synthetic_episodes(
 def write_synthetic_dataset(
     root: str | Path, n_episodes: int = 24, seed: int = 0, *, frames: tuple[int, int] = (3, 8), progress: bool = False
 ) -> GraspDataset:
-    """Write ``n_episodes`` synthetic episodes at ``root`` with lerobot and open the result."""
+    """Write ``n_episodes`` synthetic episodes at ``root`` with lerobot and open the result (through
+    the writer's batched block: the files per-episode saving writes, a few times faster)."""
     hand = sdh_hand()
     episodes = synthetic_episodes(n_episodes, seed, hand, frames=frames)
     if progress:
@@ -100,8 +101,9 @@ def write_synthetic_dataset(
         episodes = tqdm(episodes, total=n_episodes, desc="writing episodes", unit="ep")
     recorded = {"rig": "synthetic (graspbench.data.synthetic, no physics)", "seed": seed, "episodes": n_episodes}
     with GraspDatasetWriter.create(root, hand, repo_id=f"local/{Path(root).name}", recorded=recorded) as writer:
-        for frames_, meta in episodes:
-            for frame in frames_:
-                writer.add_frame(**frame)
-            writer.save_episode(meta)
+        with writer.batched():  # nobody reads the dataset before it is finalised
+            for frames_, meta in episodes:
+                for frame in frames_:
+                    writer.add_frame(**frame)
+                writer.save_episode(meta)
     return open_dataset(root)

@@ -97,6 +97,7 @@ def test_the_statistics_are_lerobots_bit_for_bit_on_recorded_and_awkward_columns
         "pair": rng.normal(size=(2, 6)),  # the fewest frames that take quantiles
         "single": rng.normal(size=(1, 6)),  # one frame: lerobot's own path
         "name": np.array(["a"] * 25),
+        "unobserved": np.full((12, 3), np.nan, np.float32),  # the synthetic rig's unseen object pose
     }
     kinds = {k: {"dtype": "string" if k == "name" else str(v.dtype)} for k, v in awkward.items()}
     assert _same_stats(episode_stats(awkward, kinds), compute_episode_stats(awkward, kinds)) == []

@@ -257,3 +257,16 @@ def test_skipping_lerobots_image_embedding_writes_the_same_parquet(tmp_path, see
         hf_want, hf_got = (json.loads(t.schema.metadata[b"huggingface"]) for t in (want, got))
         assert hf_got == {k: v for k, v in hf_want.items() if k != "fingerprint"}
     assert (tmp_path / "skipped/meta/stats.json").read_text() == (tmp_path / "lerobot/meta/stats.json").read_text()
+
+
+def test_a_synthetic_dataset_written_in_one_batch_is_the_per_episode_write(tmp_path, monkeypatch):
+    """The synthetic rig saves through the batched writer; its unobserved poses are NaN columns, whose
+    statistics are lerobot's own: the same fingerprint as saving episode by episode."""
+    from graspbench.data.fingerprint import fingerprint
+    from graspbench.data.synthetic import write_synthetic_dataset
+
+    write_synthetic_dataset(tmp_path / "batched", 6, seed=2)
+    monkeypatch.setattr(GraspDatasetWriter, "batched", lambda self: contextlib.nullcontext())
+    write_synthetic_dataset(tmp_path / "per-episode", 6, seed=2)
+    stats = [json.loads((tmp_path / name / "meta" / "stats.json").read_text()) for name in ("batched", "per-episode")]
+    assert fingerprint(tmp_path / "batched") == fingerprint(tmp_path / "per-episode") and stats[0] == stats[1]

@@ -16,7 +16,11 @@ A finding of several sub-claims (per object, per task) is judged by :func:`combi
 every sub-claim holds at one-sided 5 % (an intersection-union test, which needs no correction);
 *not held* when Holm's step-down correction across the sub-claims still rejects at least one of
 them at family-wise 5 % (so ten borderline failures do not add up to a false "not held"); else
-inconclusive.
+inconclusive. A sub-claim may carry the thesis' own effect (``effect``, the thesis' A - B): an
+undecided finding whose every sub-claim that does not hold is undecided on its own, with a thesis
+effect and a minimal detectable difference more than twice the distance of that effect from the
+claim's threshold, is **underpowered**: the data could not have detected what the thesis reports. "Underpowered"
+replaces only "inconclusive", never "held" or "not held".
 
 Examples
 --------
@@ -35,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-HELD, NOT_HELD, INCONCLUSIVE = "held", "not held", "inconclusive"
+HELD, NOT_HELD, INCONCLUSIVE, UNDERPOWERED = "held", "not held", "inconclusive", "underpowered"
 ONE_SIDED = 0.95
 
 
@@ -80,6 +84,8 @@ class Comparison:
     threshold: float = 0.0  # the claim is A - B > threshold (0, or -delta for "at least as good")
     p_against: float = float("nan")  # one-sided p of "A - B >= threshold": small when the claim fails
     p_for: float = float("nan")  # one-sided p of "A - B <= threshold": small when the claim holds
+    effect: float | None = None  # the thesis' own A - B, where it gives one
+    grasps: int | None = None  # the dataset size behind the test (for :meth:`grasps_needed`)
 
     def mdd(self, power: float = 0.8) -> float:
         """The minimal detectable difference: how far above the threshold the true A - B must lie for
@@ -88,9 +94,43 @@ class Comparison:
         df = max(self.df, 1)
         return float((stats.t.ppf(ONE_SIDED, df) + stats.t.ppf(power, df)) * self.se)
 
+    def room(self) -> float | None:
+        """How far the thesis' effect lies beyond the claim's threshold (what a test must detect)."""
+        return None if self.effect is None else self.effect - self.threshold
+
+    def underpowered(self, power: float = 0.8) -> bool:
+        """Undecided, and its detectable difference is more than twice the thesis' effect (beyond the threshold)."""
+        room = self.room()
+        return self.verdict == INCONCLUSIVE and room is not None and np.isfinite(self.se) and self.mdd(power) > 2 * room
+
+    def grasps_needed(self, power: float = 0.8) -> float | None:
+        """The dataset size that would bring the detectable difference under the thesis' effect, from the
+        measured variance: a standard error shrinks as one over the root of the grasps (the fractions of the
+        splits kept); infinite where the thesis' effect is not beyond the threshold at all."""
+        room = self.room()
+        if room is None or self.grasps is None:
+            return None
+        return float("inf") if room <= 0 else self.grasps * max(1.0, (self.mdd(power) / room) ** 2)
+
     def text(self) -> str:
         bounds = f"one-sided 95 % bounds {self.low:+.3f} / {self.high:+.3f}, df {self.df}"
-        return f"{self.claim}: Δ = {self.diff:+.3f} ({bounds}; detectable at 80 % power: {self.mdd():.3f})"
+        power = f"detectable at 80 % power: {self.mdd():.3f}"
+        if not np.isfinite(self.se):
+            power = "nothing to test"
+        elif self.effect is None:
+            power += "; the thesis gives no effect"
+        else:
+            power += f"; the thesis' effect {self.effect:+.3f}"
+            if self.underpowered():
+                need = self.grasps_needed()
+                power += (
+                    ", underpowered"
+                    if need is None
+                    else ", underpowered: no dataset size detects it"
+                    if need == float("inf")
+                    else f", underpowered: about {need:,.0f} grasps (now {self.grasps:,}) would detect it"
+                )
+        return f"{self.claim}: Δ = {self.diff:+.3f} ({bounds}; {power})"
 
 
 def _t(level: float, n: int) -> float:
@@ -118,6 +158,28 @@ def _compare(diff: float, se: float, df: int, threshold: float, claim: str) -> C
     else:  # no spread: the difference is what it is
         p_for, p_against = (0.0, 1.0) if diff > threshold else (1.0, 0.0) if diff < threshold else (1.0, 1.0)
     return Comparison(claim, diff, se, df, low, high, verdict, threshold, p_against, p_for)
+
+
+def from_standard_error(diff: float, se: float, df: int, *, threshold: float = 0.0, claim: str = "A > B") -> Comparison:
+    """A claim "A - B > threshold" from an estimate and its standard error found elsewhere (a bootstrap,
+    a binomial), judged by the same one-sided bounds."""
+    return _compare(float(diff), float(se), int(df), float(threshold), claim)
+
+
+def proportion_above(k: int, n: int, rate: float, *, claim: str) -> Comparison:
+    """Is the share k / n above ``rate``? Exact binomial p-values (scipy's ``binomtest``) and one-sided
+    95 % Clopper-Pearson bounds; the standard error (for the detectable difference) is the binomial one
+    at ``rate``. No trials: inconclusive, with nothing to detect."""
+    if n == 0:
+        return Comparison(
+            claim, float("nan"), float("inf"), 0, float("-inf"), float("inf"), INCONCLUSIVE, 0.0, 1.0, 1.0
+        )
+    up, down = stats.binomtest(k, n, rate, alternative="greater"), stats.binomtest(k, n, rate, alternative="less")
+    low = up.proportion_ci(ONE_SIDED).low - rate
+    high = down.proportion_ci(ONE_SIDED).high - rate
+    verdict = HELD if low > 0 else NOT_HELD if high < 0 else INCONCLUSIVE
+    se = float(np.sqrt(rate * (1 - rate) / n))
+    return Comparison(claim, k / n - rate, se, n - 1, low, high, verdict, 0.0, float(down.pvalue), float(up.pvalue))
 
 
 def greater(a, b, *, test_fraction: float | None = None, claim: str = "A > B") -> Comparison:
@@ -155,6 +217,9 @@ def combine(comparisons) -> str:
         return HELD
     if holm(c.p_against for c in comparisons).any():
         return NOT_HELD
+    rest = [c for c in comparisons if c.verdict != HELD]  # none of them fails on its own either
+    if rest and all(c.underpowered() for c in rest):
+        return UNDERPOWERED
     return INCONCLUSIVE
 
 

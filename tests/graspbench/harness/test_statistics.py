@@ -8,6 +8,7 @@ from graspbench.harness.statistics import (
     HELD,
     INCONCLUSIVE,
     NOT_HELD,
+    UNDERPOWERED,
     Comparison,
     Estimate,
     at_least,
@@ -15,6 +16,7 @@ from graspbench.harness.statistics import (
     greater,
     holm,
     margin_test,
+    proportion_above,
     wilson,
 )
 
@@ -131,3 +133,46 @@ def test_the_minimal_detectable_difference_is_what_the_test_calls_held_four_time
     assert 0.6 < held(mdd) < 0.95
     assert held(mdd / 3) < 0.4
     assert "detectable at 80 % power" in _claim(0.01, se).text()
+
+
+def _with_effect(c: Comparison, effect: float, grasps: int = 100) -> Comparison:
+    from dataclasses import replace
+
+    return replace(c, effect=effect, grasps=grasps)
+
+
+def test_an_undecided_claim_is_underpowered_only_where_its_test_could_not_see_the_thesis_effect():
+    rng = np.random.default_rng(0)
+    noisy = greater(rng.normal(0.01, 0.2, 10), np.zeros(10), test_fraction=0.0)  # mdd ~0.2
+    tight = greater(rng.normal(0.0, 0.01, 10), np.zeros(10), test_fraction=0.0)  # mdd ~0.01
+    assert noisy.verdict == tight.verdict == INCONCLUSIVE
+    assert combine([_with_effect(noisy, 0.05)]) == UNDERPOWERED  # mdd > 2 x 0.05
+    assert combine([_with_effect(tight, 0.05)]) == INCONCLUSIVE  # it would have seen 0.05: the effect is not there
+    assert combine([noisy]) == INCONCLUSIVE  # no thesis effect: nothing to say about power
+    # a claim that fails on its own (not after Holm) keeps the finding inconclusive, never underpowered
+    edge = greater(Estimate(-0.02, 0.011, 50), Estimate(0.0, 0.0, 50))
+    assert (
+        edge.verdict == NOT_HELD
+        and combine([_with_effect(edge, 0.05)] * 2 + [_with_effect(noisy, 0.05)]) == INCONCLUSIVE
+    )
+    # underpowered never replaces held or not held
+    held = greater(rng.normal(0.5, 0.01, 10), np.zeros(10), test_fraction=0.0)
+    assert combine([_with_effect(held, 0.001)]) == HELD
+    c = _with_effect(noisy, 0.05, grasps=600)
+    assert c.grasps_needed() == pytest.approx(600 * (c.mdd() / 0.05) ** 2) and "underpowered: about" in c.text()
+    # a non-inferiority claim's room is the thesis' effect beyond its (negative) threshold
+    ni = _with_effect(at_least(rng.normal(0, 0.2, 10), np.zeros(10), delta=0.02, test_fraction=0.0), 0.01)
+    assert ni.room() == pytest.approx(0.03)
+
+
+@pytest.mark.parametrize(
+    ("k", "n", "verdict"), [(40, 100, HELD), (5, 100, NOT_HELD), (3, 12, INCONCLUSIVE), (0, 0, INCONCLUSIVE)]
+)
+def test_a_share_above_a_rate_reads_the_exact_binomial_bounds(k, n, verdict):
+    c = proportion_above(k, n, 0.2, claim="share > 0.2")
+    assert c.verdict == verdict
+    if n:
+        assert c.p_for == pytest.approx(stats.binomtest(k, n, 0.2, alternative="greater").pvalue)
+        assert (c.low > 0) == (c.p_for < 0.05) and (c.high < 0) == (c.p_against < 0.05)
+    else:
+        assert "nothing to test" in c.text() and not c.underpowered()

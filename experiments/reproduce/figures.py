@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from experiments.reproduce import thesis
-from experiments.reproduce.findings import ONE_SHOT, by_tag, estimate, matched_l1, noise_variant, pooled
-from experiments.reproduce.plan import CHAPTER5_TASKS, OBJECTS, POSE_NOISE, hierarchy_tasks, short
+from experiments.reproduce.findings import ONE_SHOT, by_tag, estimate, level_mean, level_scores, noise_variant
+from experiments.reproduce.plan import CHAPTER5_TASKS, OBJECTS, POSE_NOISE, hierarchy_tasks
 from graspbench.harness.evaluate import PARTIAL
 from graspbench.utils.plotting import pyplot
 
@@ -43,21 +43,17 @@ def _bars(ax, groups: list[str], series: dict[str, list], ylabel: str, marks: li
 def hierarchy(records: dict, out: Path) -> Path:
     plt = pyplot()
     levels = hierarchy_tasks()
-    series = {
-        p: [matched_l1(records, p)]
-        + [pooled([estimate(records[f"{short(t)}-{p}"]) for t in levels[lv]]) for lv in ("L2", "L3")]
-        for p in ONE_SHOT
-    }
-    series["floor-joints"] = [estimate(records["sim-sample-size-floor-joints"])] + [
-        pooled([estimate(records[f"{short(t)}-floor-joints"]) for t in levels[lv]]) for lv in ("L2", "L3")
-    ]
+    series = {}
+    for p in (*ONE_SHOT, "floor-joints"):
+        per = level_scores(records, p)
+        series[p] = [level_mean(per[lv]) for lv in levels]
     fig, ax = plt.subplots(figsize=(5, 3.2))
     _bars(
         ax,
-        ["level 1 (matched size)", "level 2", "level 3"],
+        ["level 1 (root)", "level 2", "level 3"],
         series,
-        "balanced accuracy (mean of nodes)",
-        [float(np.mean(list(thesis.HIERARCHY_ADABOOST[lv].values()))) for lv in levels],
+        "balanced accuracy (mean of objects)",
+        [thesis.HIERARCHY_LEVELS[lv] for lv in levels],
     )
     ax.set_title("Information hierarchy (table 3.4)", fontsize=9)
     return _save(fig, out / "hierarchy.png")

@@ -2,7 +2,7 @@
 
 Each ``finding_*`` function reads the records of :func:`experiments.reproduce.plan.thesis_runs`
 (by run key) and returns a :class:`Finding`: the thesis' sentence it tests (quoted), the claim as
-tested, the verdict (:mod:`graspbench.harness.statistics`: held / not held / inconclusive, one-sided
+tested, the verdict (:mod:`graspbench.harness.statistics`: held / not held / inconclusive / underpowered, one-sided
 at 95 %, sub-claims combined by intersection-union for held and Holm for not held), the statistic
 with each sub-claim's minimal detectable difference at 80 % power, and a table that puts the
 thesis' number and the task's floors next to graspbench's (mean and 95 % interval over the units,
@@ -19,7 +19,7 @@ kept per hold-out (:func:`~experiments.reproduce.runner.variable_selection`).
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 from sklearn.metrics import roc_auc_score
@@ -30,7 +30,6 @@ from experiments.reproduce.plan import (
     FLOORS,
     HMM_NODES,
     HMM_TOPOLOGIES,
-    MATCHED_L1_SIZE,
     OBJECTS,
     POSE_NOISE,
     PRIMITIVES,
@@ -126,15 +125,6 @@ def by_tag(record: dict, metric: str | None = None) -> dict[str, dict[int, float
     return out
 
 
-def pooled(estimates: list[Estimate]) -> Estimate:
-    """The mean of several tasks' means (a level of the hierarchy): their errors add in quadrature."""
-    return Estimate(
-        float(np.mean([e.mean for e in estimates])),
-        float(np.sqrt(sum(e.se**2 for e in estimates)) / len(estimates)),
-        min(e.n for e in estimates),
-    )
-
-
 def floors(records: dict, name: str, metric: str | None = None, of=None) -> str:
     """The task's floors as a table cell: majority (measured chance) and joints only; ``of(record)`` a
     statistic other than the mean of ``metric`` over the units (a partial AUC, a separation)."""
@@ -158,8 +148,37 @@ def _signed(e: Estimate) -> str:
     return f"{e.mean:+.3f} [{low:+.3f}, {high:+.3f}]"
 
 
+def thesis_effect(
+    c: Comparison, effect: float | None, record: dict | None = None, grasps: int | None = None
+) -> Comparison:
+    """``c`` with the thesis' own A - B and the dataset size behind it (a record's episodes)."""
+    return replace(c, effect=effect, grasps=grasps if grasps is not None else record["dataset"]["episodes"])
+
+
+def _column_mean(table: dict, column: int) -> float:
+    return float(np.mean([v[column] for v in table.values()]))
+
+
+# The thesis' effects of chapter 3 (real robot, AdaBoost; the HMM's tables 3.6, 3.9).
+JOINTS_KNOWN = 0.825 - 0.814  # 3.3.2's averages with and without joint data
+JOINTS_UNKNOWN = _column_mean(thesis.TABLE_3_2, 2) - _column_mean(thesis.TABLE_3_2, 3)
+ONE_VS_UNKNOWN = (
+    thesis.KNOWN_UNKNOWN["adaboost"]["all objects in one classifier"] - thesis.KNOWN_UNKNOWN["adaboost"]["unknown"]
+)
+PRIMITIVE_T = float(np.mean([np.mean(v[0][:7]) for v in thesis.PRIMITIVE_TO_NATURAL.values()]))
+OWN_VS_PRIMITIVE = float(np.mean([np.mean(v[1][:7]) for v in thesis.PRIMITIVE_TO_NATURAL.values()])) - PRIMITIVE_T
+_UNKNOWN_7 = float(np.mean([thesis.TABLE_3_2[o][2] for o in thesis.TABLE_3_3]))  # table 3.3's seven objects
+UNKNOWN_VS_PRIMITIVE = {
+    "cylinder": _UNKNOWN_7 - thesis.PRIMITIVE_REAL["adaboost cylinder"],
+    "box": _UNKNOWN_7 - thesis.PRIMITIVE_REAL["adaboost box"],
+}
+SAMPLES_200_50 = float(np.mean([v[3] - v[0] for v in thesis.TABLE_3_1.values()]))
+HMM_200_50 = float(np.mean([v[3] - v[0] for v in thesis.TABLE_3_6.values()]))
+
+
 def _stat(claims: list[Comparison]) -> str:
-    return "; ".join(c.text() for c in claims)
+    """Every sub-claim's test, then what they could detect (:func:`power_summary`)."""
+    return "; ".join(c.text() for c in claims) + ". Power: " + power_summary(claims).rstrip(".")
 
 
 # --- chapter 3 -------------------------------------------------------------------------------------
@@ -168,32 +187,92 @@ def thesis_node(node: str) -> str:
     return {"box-box": "box-side", "sphere-sphere": "sphere-side"}.get(node, node)
 
 
-def matched_l1(records: dict, predictor: str) -> Estimate:
-    """Level 1 (every object, every strategy) trained on as many grasps as a level-2 node's training
-    folds: the learning curve's point at MATCHED_L1_SIZE per class."""
-    r = records[f"sim-sample-size-{predictor}"]
-    v = np.array(list(by_tag(r).get(str(MATCHED_L1_SIZE), {}).values()), float)
-    return Estimate.of(v[np.isfinite(v)], test_fraction=r["splits"]["test_fraction"])
+def node_of(task_id: str) -> tuple[str, str, str]:
+    """(level, object, node) of a hierarchy task: ``sim-hierarchy-L3-cylinder-top`` is (L3, cylinder, cylinder-top)."""
+    level, _, node = short(task_id).removeprefix("sim-hierarchy-").partition("-")
+    return level, node.split("-")[0] if node else "", node or "root"
+
+
+def per_episodes(record: dict, groups: dict[str, set[int]], metric: str | None = None) -> dict[str, float]:
+    """Per group of episodes, the mean over units of ``metric`` on the unit's test episodes in that group."""
+    from graspbench.harness.metrics import METRICS
+
+    m = METRICS[metric or record["task"]["main_score"]]
+    out: dict[str, list[float]] = {}
+    for u in record["units"]:
+        if u["status"] != "ok":
+            continue
+        idx, y = np.asarray(u["episode_index"]), np.asarray(u["y"])
+        x = np.asarray(u["pred"]) if m.needs == "label" else np.asarray(u["p"], float)
+        for g, members in groups.items():
+            mine = np.isin(idx, list(members))
+            if len(np.unique(y[mine])) == 2:
+                out.setdefault(g, []).append(m.fn(y[mine], x[mine]))
+    return {g: float(np.mean(v)) for g, v in out.items()}
+
+
+def episodes_of(record: dict) -> set[int]:
+    return {int(i) for u in record["units"] for i in u["episode_index"]}
+
+
+def level_scores(records: dict, suffix: str) -> dict[str, dict[str, float]]:
+    """Per level, per object: the object's score (its level-3 nodes averaged first, so that an object
+    with two level-3 nodes weighs as much as one with one); level 1 is the root classifier scored on each
+    level-2 node's grasps (the same spherical grasps: level 2's nodes partition level 1's)."""
+    levels = hierarchy_tasks()
+    out: dict[str, dict[str, list[float]]] = {"L2": {}, "L3": {}}
+    for lv in ("L2", "L3"):
+        for t in levels[lv]:
+            _, obj, _ = node_of(t)
+            out[lv].setdefault(obj, []).append(estimate(records[f"{short(t)}-{suffix}"]).mean)
+    nodes = {node_of(t)[1]: episodes_of(records[f"{short(t)}-{suffix}"]) for t in levels["L2"]}
+    root = per_episodes(records[f"{short(levels['L1'][0])}-{suffix}"], nodes)
+    means = {lv: {o: float(np.mean(v)) for o, v in by.items()} for lv, by in out.items()}
+    return {"L1": root, **means}
+
+
+def level_mean(by_object: dict[str, float]) -> Estimate:
+    """A level's mean over its objects, with the spread between objects (the nodes are the units)."""
+    return Estimate.of(list(by_object.values()), test_fraction=0.0)
+
+
+def _paired_objects(
+    a: dict[str, float], b: dict[str, float], claim: str, effect: float | None = None, grasps: int | None = None
+) -> Comparison:
+    objs = sorted(set(a) & set(b))
+    c = greater(np.array([a[o] for o in objs]), np.array([b[o] for o in objs]), test_fraction=0.0, claim=claim)
+    return replace(c, effect=effect, grasps=grasps)
+
+
+def thesis_level(lv: str) -> float:
+    return thesis.HIERARCHY_LEVELS[lv]
 
 
 def finding_hierarchy(records: dict) -> Finding:
     levels = hierarchy_tasks()
     rows, claims, keys = [], [], []
-    est = {
-        p: {lv: pooled([estimate(records[f"{short(t)}-{p}"]) for t in ts]) for lv, ts in levels.items()}
-        for p in ONE_SHOT
-    }
+    per = {p: level_scores(records, p) for p in (*ONE_SHOT, "floor-joints")}
+    root_grasps = records[f"{short(levels['L1'][0])}-svm"]["dataset"]["episodes"]
+    all_grasps = sum(records[f"{short(t)}-svm"]["dataset"]["episodes"] for t in levels["L2"] + levels["L3"])
     for p in ONE_SHOT:
-        l1 = matched_l1(records, p)
         claims += [
-            greater(est[p]["L2"], l1, claim=f"{p}: level 2 > level 1 at {MATCHED_L1_SIZE} training grasps per class"),
-            greater(est[p]["L3"], est[p]["L2"], claim=f"{p}: level 3 > level 2"),
-        ]
-        keys.append(f"sim-sample-size-{p}")
+            _paired_objects(
+                per[p]["L2"], per[p]["L1"], f"{p}: level 2 > level 1 (paired per object)",
+                thesis_level("L2") - thesis_level("L1"), root_grasps,
+            ),
+            _paired_objects(
+                per[p]["L3"], per[p]["L2"], f"{p}: level 3 > level 2 (paired per object)",
+                thesis_level("L3") - thesis_level("L2"), all_grasps,
+            ),
+        ]  # fmt: skip
+    context = [
+        _paired_objects(per["floor-joints"][b], per["floor-joints"][a], f"floor-joints: level {b[1]} > level {a[1]}")
+        for a, b in (("L1", "L2"), ("L2", "L3"))
+    ]
     for lv, ts in levels.items():
         for t in ts:
             name = short(t)
-            node = name.removeprefix(f"sim-hierarchy-{lv}").lstrip("-") or "root"
+            _, obj, node = node_of(t)
             keys += [f"{name}-{p}" for p in ONE_SHOT] + [f"{name}-{f}" for f in FLOORS]
             rows.append(
                 [
@@ -205,34 +284,42 @@ def finding_hierarchy(records: dict) -> Finding:
                 + [estimate(records[f"{name}-{p}"]).text() for p in ONE_SHOT]
                 + [floors(records, name)]
             )
+            if lv == "L1":
+                rows += [
+                    ["L1 on", f"{o}'s grasps", "", ""] + [f"{per[p]['L1'].get(o, np.nan):.3f}" for p in ONE_SHOT]
+                    + [f"— / {per['floor-joints']['L1'].get(o, np.nan):.3f}"]
+                    for o in sorted(per["svm"]["L1"])
+                ]  # fmt: skip
+        shown = per["svm"][lv]
         rows.append(
-            [f"**{lv} mean**", "", "", f"**{_pct(np.mean(list(thesis.HIERARCHY_ADABOOST[lv].values())))}**"]
-            + [f"**{est[p][lv].text()}**" for p in ONE_SHOT]
-            + [""]
+            [f"**{lv} mean**", f"{len(shown)} objects", "", f"**{_pct(thesis_level(lv))}**"]
+            + [f"**{level_mean(per[p][lv]).text()}**" for p in ONE_SHOT]
+            + [f"— / {level_mean(per['floor-joints'][lv]).mean:.3f}"]
         )
-    rows.append(
-        [f"L1 at {MATCHED_L1_SIZE}/class", "all", str(2 * MATCHED_L1_SIZE) + " (training)", ""]
-        + [matched_l1(records, p).text() for p in ONE_SHOT]
-        + [floors(records, "sim-sample-size")]
-    )
     return Finding(
         "hierarchy",
         "More information raises the classification rate",
         "table 3.4 (simulation)",
         "A trend that increasing knowledge increases classification rate appears, similar to the experiments "
         "with real data. However, the trend is significantly weaker compared to the real data. (3.3.2)",
-        f"level 1 < level 2 < level 3 (balanced accuracy, each level the mean of its nodes); level 1 is scored "
-        f"at a level-2 node's training size ({MATCHED_L1_SIZE} grasps per class, the learning curve's point), "
-        "so the comparison is of information, not of training-set size",
+        "level 1 < level 2 < level 3 (balanced accuracy), paired per object: level 1 is the root classifier "
+        "(spherical grasps of every object) scored on each object's spherical grasps, level 2 that object's own "
+        "classifier on the same grasps, level 3 the mean of the object's level-3 nodes; a t-test over the "
+        "objects (the nodes are the units)",
         combine(claims),
         _stat(claims),
         ["level", "node", "grasps", "thesis AdaBoost %", "AdaBoost", "SVM", FLOOR_COLUMN],
         rows,
         keys,
         "hierarchy.png",
-        "Every level-2 and level-3 node of sim-hierarchy-v3 holds 120 grasps (96 in a training fold); the level-1 "
-        "task holds 600 (480), so its own row is shown but not compared. Level-2 and level-3 nodes are on "
-        "different grasps: the comparison is unpaired (the corrected variances add).",
+        "Every level-2 and level-3 node of sim-hierarchy-v3 holds 120 grasps (96 in a training fold); the root "
+        f"holds {root_grasps} (480 in a training fold), the spherical grasps of all five level-2 nodes, so level 1 "
+        "is trained on five times the grasps of level 2 on the same test grasps, as in the thesis (its root "
+        "was subsampled to 12,000). A level's mean weighs every object once: the cylinder, the bottle and the "
+        "sauce bottle have two level-3 nodes each, averaged first. The tests are at the node level (df 4): "
+        "their spread includes the real differences between objects, which more grasps per node do not "
+        "remove, so the grasps a sub-claim would need are a lower bound. The joints-only floor, for "
+        f"comparison (not a claim): {'; '.join(c.text() for c in context)}.",
     )
 
 
@@ -282,8 +369,10 @@ def finding_joints(records: dict) -> Finding:
         for p in ONE_SHOT:
             w, wo = records[f"{name}-{p}"], records[f"{name}-{p}-nojoints"]
             tag = name.removeprefix("sim-")
+            gain = JOINTS_UNKNOWN if "unknown" in name else JOINTS_KNOWN
             benefit = compare(w, wo, delta=NON_INFERIORITY, claim=f"{tag} {p}: with joints >= without")
             minor = compare(wo, w, delta=MINOR, claim=f"{tag} {p}: with joints - without < {MINOR:.2f}")
+            benefit, minor = thesis_effect(benefit, gain, w), thesis_effect(minor, -gain, w)
             claims += [benefit, minor]
             keys += [f"{name}-{p}", f"{name}-{p}-nojoints"]
             cells += [estimate(w).text(), estimate(wo).text(), f"{benefit.diff:+.3f}"]
@@ -294,7 +383,7 @@ def finding_joints(records: dict) -> Finding:
     return Finding(
         "joints",
         "Joint data helps, but only a little",
-        "tables 3.2, 3.7",
+        "table 3.2 (table 3.7's HMM runs are not made here)",
         "The average classification rate for known objects is 82.5% including joint data and 81.4% excluding it "
         "from the measurements. Thus, the inclusion of joint data seems to benefit the recognition but only to a "
         "minor effect. (3.3.2)",
@@ -348,12 +437,14 @@ def finding_known_unknown(records: dict, episodes: dict) -> Finding:
         known, unknown = records[f"sim-known-object-{p}"], records[f"sim-unknown-object-{p}"]
         k, u = per_class_scores(known, classes), per_group(unknown)
         per[p] = (k, u)
-        claims.append(paired_by_group(k, u, f"{p}: known > unknown (paired per object class)"))
+        c = paired_by_group(k, u, f"{p}: known > unknown (paired per object class)")
+        claims.append(thesis_effect(c, ONE_VS_UNKNOWN, known))
         natural, primitive = (
             estimate(records[f"sim-natural-object-{p}"]),
             estimate(records[f"sim-primitive-to-natural-{p}"]),
         )
-        claims.append(greater(natural, primitive, claim=f"{p}: the bottles' own model > the primitives' model"))
+        c = greater(natural, primitive, claim=f"{p}: the bottles' own model > the primitives' model")
+        claims.append(thesis_effect(c, OWN_VS_PRIMITIVE, records[f"sim-natural-object-{p}"]))
         keys += [
             f"{t}-{p}"
             for t in ("sim-known-object", "sim-unknown-object", "sim-natural-object", "sim-primitive-to-natural")
@@ -365,8 +456,7 @@ def finding_known_unknown(records: dict, episodes: dict) -> Finding:
             + [f"{per[p][0].get(g, np.nan):.3f} / {per[p][1].get(g, np.nan):.3f}" for p in ONE_SHOT]
             + [""]
         )
-    prim_t = np.mean([np.mean(v[0][:7]) for v in thesis.PRIMITIVE_TO_NATURAL.values()])
-    own_t = np.mean([np.mean(v[1][:7]) for v in thesis.PRIMITIVE_TO_NATURAL.values()])
+    prim_t, own_t = PRIMITIVE_T, PRIMITIVE_T + OWN_VS_PRIMITIVE
     for label, run, ref in (
         ("known (one classifier, all objects)", "sim-known-object", _pct(t["all objects in one classifier"])),
         ("unknown (leave the object class out)", "sim-unknown-object", _pct(t["unknown"])),
@@ -377,7 +467,7 @@ def finding_known_unknown(records: dict, episodes: dict) -> Finding:
     return Finding(
         "known-unknown",
         "Known objects score higher; a primitive's model transfers worse",
-        "tables 3.2, 3.5, 3.7, 3.10",
+        "tables 3.2, 3.5 (tables 3.7 and 3.10's HMM runs are not made here)",
         "The results show that while the classification rate is lower than with known objects it is still possible "
         "to make predictions of the grasp stability on unknown objects to some extent. (3.3.2)",
         "per object class, known (its grasps in training) > unknown (left out), paired per class; the natural "
@@ -407,19 +497,22 @@ def finding_real_set(records: dict, episodes: dict) -> Finding:
         k, u = per_class_scores(known, objects), per_group(unknown)
         m = {name: per_class_scores(records[f"{task}-{p}"], objects) for name, task in PRIMITIVES.items()}
         per[p] = (k, u, m)
-        claims.append(paired_by_group(k, u, f"real set {p}: known > unknown (paired per object)"))
         claims.append(
-            compare(
-                unknown,
-                records["sim-real-set-unknown-floor-majority"],
-                claim=f"real set {p}: unknown > floor-majority (paired per left-out object)",
+            thesis_effect(
+                paired_by_group(k, u, f"real set {p}: known > unknown (paired per object)"), ONE_VS_UNKNOWN, known
             )
         )
+        c = compare(
+            unknown,
+            records["sim-real-set-unknown-floor-majority"],
+            claim=f"real set {p}: unknown > floor-majority (paired per left-out object)",
+        )
+        claims.append(thesis_effect(c, thesis.KNOWN_UNKNOWN["adaboost"]["unknown"] - 0.5, known))
         for name, by_object in m.items():
             claim = (
                 f"real set {p}: unknown (trained on the other 8 objects) > the {name}'s model (paired per test object)"
             )
-            claims.append(paired_by_group(u, by_object, claim))
+            claims.append(thesis_effect(paired_by_group(u, by_object, claim), UNKNOWN_VS_PRIMITIVE[name], known))
         keys += [f"{t}-{p}" for t in (*REAL_SET_TASKS, *PRIMITIVES.values())]
     fj_known = per_class_scores(records["sim-real-set-known-floor-joints"], objects)
     fj_unknown = per_group(records["sim-real-set-unknown-floor-joints"])
@@ -449,7 +542,8 @@ def finding_real_set(records: dict, episodes: dict) -> Finding:
         keys += [f"{name}-{f}" for f in FLOORS]
     return Finding(
         "real-set",
-        "The real set: known objects score higher, unknown ones above chance, and variety beats a primitive",
+        "The real set's simulated stand-ins: known objects score higher, unknown ones above chance, and variety "
+        "beats a primitive",
         "tables 3.2, 3.3",
         "The results show that while the classification rate is lower than with known objects it is still possible "
         "to make predictions of the grasp stability on unknown objects to some extent. ... These results do not "
@@ -475,6 +569,16 @@ def finding_real_set(records: dict, episodes: dict) -> Finding:
     )
 
 
+def holdout_fraction(record: dict) -> float:
+    """The share of the grasps a learning curve's hold-out tests on (its protocol's ``test_size``). The
+    corrected variance takes it, not the units' n_test / (n_test + n_train): the hold-outs' differences are
+    correlated through their overlapping test sets and training pools, and a simulation with a known truth
+    (tests/graspbench/harness/test_learning_curve_coverage.py) found that correlation far below this
+    fraction (0.006-0.02), so the ratio it gives (0.25) covers, conservatively; the units' own ratios
+    (6.24 at 25 per class, 1.56 at 100) have no such derivation and never hold a true gain."""
+    return float(record["task"]["protocol"]["test_size"])
+
+
 def finding_sample_size(records: dict) -> Finding:
     small, large = (str(s) for s in SIZES_PER_CLASS)
     claims, rows, keys = [], [], []
@@ -484,16 +588,16 @@ def finding_sample_size(records: dict) -> Finding:
         curves[p] = by_tag(r)
         reps = sorted(set(curves[p][small]) & set(curves[p][large]))
         a, b = (np.array([curves[p][s][k] for k in reps]) for s in (large, small))
-        claims.append(
-            greater(
-                a,
-                b,
-                test_fraction=r["splits"]["test_fraction"],
-                claim=f"{p}: {large} > {small} training grasps per class (paired per hold-out)",
-            )
+        c = greater(
+            a,
+            b,
+            test_fraction=holdout_fraction(r),
+            claim=f"{p}: {large} > {small} training grasps per class (paired per hold-out)",
         )
+        if p != "hmm":  # the thesis claims the gain for AdaBoost (table 3.1); its HMM barely changes (3.6)
+            claims.append(thesis_effect(c, SAMPLES_200_50, r))
         keys.append(f"sim-sample-size-{p}")
-        tf = r["splits"]["test_fraction"]
+        tf = holdout_fraction(r)
         rows.append(
             [p]
             + [Estimate.of(list(curves[p][s].values()), test_fraction=tf).text() for s in sorted(curves[p], key=int)]
@@ -515,14 +619,13 @@ def finding_sample_size(records: dict) -> Finding:
         reps = sorted(set(h[small]) & set(h[large]) & set(o[small]) & set(o[large]))
         drop_o = np.array([o[large][k] - o[small][k] for k in reps])
         drop_h = np.array([h[large][k] - h[small][k] for k in reps])
-        hmm_claims.append(
-            greater(
-                drop_o,
-                drop_h,
-                test_fraction=records["sim-sample-size-hmm"]["splits"]["test_fraction"],
-                claim=f"{p}'s loss from {large} to {small} per class > the HMM's",
-            )
+        c = greater(
+            drop_o,
+            drop_h,
+            test_fraction=holdout_fraction(records["sim-sample-size-hmm"]),
+            claim=f"{p}'s loss from {large} to {small} per class > the HMM's",
         )
+        hmm_claims.append(thesis_effect(c, SAMPLES_200_50 - HMM_200_50, records["sim-sample-size-hmm"]))
     return Finding(
         "sample-size",
         "More training grasps raise the rate; the HMM loses less on small sets",
@@ -531,8 +634,9 @@ def finding_sample_size(records: dict) -> Finding:
         "more than 200 samples could be useful in increasing the classification performance. (3.3.2) ... Compared "
         "to the one-shot model, the temporal model seems to have better generalization capability in that the "
         "classification rate does not decrease significantly with smaller data sets. (3.3.3)",
-        f"per predictor: score at {large} per class > at {small} per class (the thesis' 200 and 50 samples), paired "
-        f"per hold-out; and the one-shot models' loss from {large} to {small} > the HMM's (paired per hold-out)",
+        f"per one-shot predictor: score at {large} per class > at {small} per class (the thesis' 200 and 50 "
+        f"samples), paired per hold-out; and the one-shot models' loss from {large} to {small} > the HMM's (paired "
+        "per hold-out); the variance is corrected with the hold-out's test fraction (0.2)",
         combine(claims + hmm_claims),
         _stat(claims + hmm_claims),
         ["predictor"] + [f"{s} per class" for s in sorted(f, key=int)],
@@ -541,7 +645,12 @@ def finding_sample_size(records: dict) -> Finding:
         "sample_size.png",
         "sim-sample-size-v2: every object and strategy of sim-hierarchy-v3, fixed 20 % hold-outs, training sets "
         "of 10-200 grasps per class drawn from the rest. The HMM runs fewer hold-outs than the one-shot models; "
-        "the loss comparison uses the hold-outs both have.",
+        "the loss comparison uses the hold-outs both have. The HMM's own 100 > 25 is shown, not claimed: the thesis "
+        "reports its rate nearly flat (table 3.6: -1.5 points from 200 to 50 samples). The corrected variance takes "
+        "the hold-out's test fraction, 0.2 (ratio 0.25): a simulation with a known truth "
+        "(tests/graspbench/harness/test_learning_curve_coverage.py) covers the true gain with it at 0.998-1.000 "
+        "(conservative: the hold-outs' differences correlate at 0.006-0.02); the units' mean n_test / (n_test + "
+        "n_train) that the page used before (0.721, ratio 2.58) held no true gain in that simulation.",
     )
 
 
@@ -551,9 +660,10 @@ def finding_hmm_topology(records: dict) -> Finding:
     for t in HMM_NODES:
         a, b = records[f"{t}-{lr}"], records[f"{t}-{erg}"]
         c = compare(a, b, delta=NON_INFERIORITY, claim=f"{t.removeprefix('sim-')}: left-to-right >= ergodic")
-        claims.append(c)
         level, _, node = t.removeprefix("sim-hierarchy-").partition("-")
         ref = thesis.HIERARCHY_HMM[level].get(thesis_node(node), (None, None))
+        c = thesis_effect(c, None if ref[0] is None else ref[0] - ref[1], a)
+        claims.append(c)
         rows.append(
             [
                 t.removeprefix("sim-"),
@@ -569,7 +679,7 @@ def finding_hmm_topology(records: dict) -> Finding:
     return Finding(
         "hmm-topology",
         "Left-to-right HMMs do at least as well as ergodic ones",
-        "tables 3.7, 3.9",
+        f"table 3.9 on {len(HMM_NODES)} of the hierarchy's 8 level-3 nodes (the quote is table 3.7's, real objects)",
         "LR seems to outperform ERG slightly in both cases but the difference is not significant. (3.3.3)",
         f"score(left-to-right) >= score(ergodic) - {NON_INFERIORITY}, per level-3 node (paired per fold)",
         combine(claims),
@@ -585,19 +695,39 @@ def _pt(records: dict, o: str, variant: str) -> dict:
     return records[f"sim-pose-touch-{o}-klr-{variant}"]
 
 
+def above_chance(records: dict, o: str) -> tuple[bool, str]:
+    """Does each single modality (touch alone, pose alone) beat chance (floor-majority, paired per unit) on
+    object ``o``? A combination "touch + pose >= touch" is trivially met where touch is at or below chance
+    (anti-learning on a few training grasps): such an object's combination claims are not counted."""
+    chance = records[f"sim-pose-touch-{o}-floor-majority"]
+    failed = []
+    for v, name in (("tactile", "touch"), ("pose", "pose")):
+        r = _pt(records, o, v)
+        c = compare(r, chance, claim=f"{o}: {name} > chance")
+        if c.verdict != statistics.HELD:
+            failed.append(f"{name} {estimate(r).mean:.3f} not above chance {estimate(chance).mean:.3f}")
+    return not failed, "; ".join(failed)
+
+
+def _counted(c: Comparison, ok: bool, why: str) -> str:
+    return c.verdict if ok else f"({c.verdict}; not counted: {why})"
+
+
 def finding_pose_touch(records: dict) -> Finding:
-    claims, rows = [], []
+    claims, rows, skipped = [], [], []
     for o in OBJECTS:
         t, p, tp = (_pt(records, o, v) for v in ("tactile", "pose", "tactile+pose"))
         parts = [
             compare(tp, x, delta=NON_INFERIORITY, claim=f"{o}: touch+pose >= {name}")
             for x, name in ((t, "touch"), (p, "pose"))
         ]
-        claims += parts
+        ok, why = above_chance(records, o)
+        claims += parts if ok else []
+        skipped += [] if ok else [o]
         rows.append(
             [o]
             + [estimate(r).text() for r in (t, p, tp)]
-            + [c.verdict for c in parts]
+            + [_counted(c, ok, why) for c in parts]
             + [floors(records, f"sim-pose-touch-{o}")]
         )
     return Finding(
@@ -607,14 +737,24 @@ def finding_pose_touch(records: dict) -> Finding:
         "In summary, visual and tactile data together led to at least as good classification rates as visual or "
         "tactile data alone. (4.3.3)",
         f"per object: score(touch+pose) >= score(touch) - {NON_INFERIORITY} and >= score(pose) - {NON_INFERIORITY} "
-        "(paired per fold)",
+        "(paired per fold), counted on the objects where touch alone and pose alone each beat chance",
         combine(claims),
         _stat(claims),
         ["object", "touch", "pose", "touch + pose", "≥ touch", "≥ pose", FLOOR_COLUMN],
         rows,
         [f"sim-pose-touch-{o}-klr-{v}" for o in OBJECTS for v in ("tactile", "pose", "tactile+pose")],
         "pose_touch.png",
+        _gate_note(skipped),
     )
+
+
+def _gate_note(skipped: list[str]) -> str:
+    rule = (
+        "A combination claim counts only on an object where touch alone and pose alone each beat chance "
+        "(floor-majority, paired per fold, one-sided 95 %): where one sits at or below chance, combining "
+        "with it is no test of the combination."
+    )
+    return rule + (f" Not counted: {', '.join(skipped)}." if skipped else "")
 
 
 def per_repeat(record: dict, fn) -> dict[int, float]:
@@ -633,33 +773,54 @@ def partial_auc(y: np.ndarray, p: np.ndarray) -> float:
     return roc_auc_score(y, p, max_fpr=MAX_FPR)
 
 
-def _per_repeat_claim(x: dict[int, float], y: dict[int, float], test_fraction: float, claim: str) -> Comparison:
-    """``x > y`` for two records' :func:`per_repeat` values, paired per repeat both have."""
-    reps = sorted(set(x) & set(y))
-    return greater(
-        np.array([x[k] for k in reps]), np.array([y[k] for k in reps]), test_fraction=test_fraction, claim=claim
-    )
+def repeat_matrix(record: dict) -> tuple[np.ndarray, np.ndarray, dict[int, np.ndarray]]:
+    """(episodes, labels, {repeat: P(stable) of each episode}): each repeat's out-of-fold predictions, one
+    column per episode in the order of ``episodes`` (the episodes every stored repeat scored)."""
+    by: dict[int, dict[int, float]] = {}
+    label: dict[int, int] = {}
+    for u in record["units"]:
+        if u["status"] == "ok":
+            row = by.setdefault(u["repeat"], {})
+            for e, y, q in zip(u["episode_index"], u["y"], u["p"]):
+                row[int(e)], label[int(e)] = float(q), int(y)
+    episodes = np.array(sorted(set.intersection(*(set(r) for r in by.values()))), int)
+    scores = {k: np.array([r[e] for e in episodes]) for k, r in by.items()}
+    return episodes, np.array([label[e] for e in episodes]), scores
+
+
+def pauc_claim(a: dict, b: dict, claim: str, seed: int = 0) -> Comparison:
+    """pAUC(A) > pAUC(B) on the same grasps: the mean over their common repeats of the difference, with a
+    stratified bootstrap over grasps (:func:`experiments.reproduce.resampling.bootstrap_pauc_difference`;
+    the repeats re-use the grasps, so their spread is not the estimate's), t on n_grasps - 1 df."""
+    from experiments.reproduce.resampling import bootstrap_pauc_difference
+
+    ea, ya, ra = repeat_matrix(a)
+    eb, _, rb = repeat_matrix(b)
+    if not np.array_equal(ea, eb):
+        raise ValueError(f"{a['task']['id']}: {a['predictor']['name']} and {b['predictor']['name']}: other grasps")
+    reps = sorted(set(ra) & set(rb))
+    xa, xb = np.array([ra[k] for k in reps]), np.array([rb[k] for k in reps])
+    boot = bootstrap_pauc_difference(ya, xa, xb, max_fpr=MAX_FPR, seed=seed)
+    return statistics.from_standard_error(boot["diff"], boot["se"], boot["n"] - 1, claim=claim)
 
 
 def finding_pose_touch_roc(records: dict) -> Finding:
-    claims, rows = [], []
+    claims, rows, skipped = [], [], []
     for o in OBJECTS:
         t, p, tp = (_pt(records, o, v) for v in ("tactile", "pose", "tactile+pose"))
-        tf = tp["splits"]["test_fraction"]
         pt, pp, ptp = (per_repeat(r, partial_auc) for r in (t, p, tp))  # once each: sklearn's pAUC is the cost
-        parts = [
-            _per_repeat_claim(ptp, x, tf, f"{o}: pAUC(touch+pose) > pAUC({name})")
-            for x, name in ((pt, "touch"), (pp, "pose"))
-        ]
-        claims += parts
-        pa = [Estimate.of(list(v.values()), test_fraction=tf) for v in (pt, pp, ptp)]
+        parts = [pauc_claim(tp, x, f"{o}: pAUC(touch+pose) > pAUC({name})") for x, name in ((t, "touch"), (p, "pose"))]
+        ok, why = above_chance(records, o)
+        claims += parts if ok else []
+        skipped += [] if ok else [o]
+        pa = [float(np.mean(list(v.values()))) for v in (pt, pp, ptp)]
         tpr = [np.mean(list(per_repeat(r, lambda y, q: _tpr_at(y, q, 0.05)).values())) for r in (t, p, tp)]
         pauc = lambda r: float(np.mean(list(per_repeat(r, partial_auc).values())))  # noqa: E731
         rows.append(
             [o]
-            + [e.text() for e in pa]
+            + [f"{e:.3f}" for e in pa]
             + [" / ".join(f"{x:.2f}" for x in tpr)]
-            + [c.verdict for c in parts]
+            + [_counted(c, ok, why) for c in parts]
             + [floors(records, f"sim-pose-touch-{o}", of=pauc)]
         )
     return Finding(
@@ -670,7 +831,9 @@ def finding_pose_touch_roc(records: dict) -> Finding:
         "compared to using only visual or tactile data for all the objects. (4.3.3)",
         f"per object: the ROC of touch + pose lies above each single modality's where false positives are few: "
         f"standardised partial AUC up to FPR {MAX_FPR} of touch+pose > that of touch and > that of pose (each "
-        "repeat's predictions pooled over its folds, paired per repeat)",
+        "repeat's predictions pooled over its folds, the mean over repeats of the difference, with a stratified "
+        "bootstrap over the object's grasps), counted on the objects where touch alone and pose alone each beat "
+        "chance",
         combine(claims),
         _stat(claims),
         [
@@ -687,8 +850,14 @@ def finding_pose_touch_roc(records: dict) -> Finding:
         [f"sim-pose-touch-{o}-klr-{v}" for o in OBJECTS for v in ("tactile", "pose", "tactile+pose")],
         "pose_touch_roc.png",
         "A fold holds 8 of an object's 40 grasps, too few for a ROC at low FPR, so each repeat's five folds are "
-        "pooled (every grasp once); the paired repeats' spread carries Nadeau & Bengio's correction. pAUC 0.5 is "
-        "chance, 1 a perfect ranking in the region.",
+        "pooled (every grasp once; the pAUC columns are the means over repeats). The repeats re-use the same 40 "
+        "grasps, so their spread misses which grasps were drawn: the standard error is a stratified bootstrap over "
+        "the grasps (2,000 resamples, the same for both models and every repeat), 0.9-2.7 times the per-repeat "
+        "one on these records (2.7 on the box against touch, 1.8 on the spray bottle). "
+        "It takes the models' scores as fixed (retraining on other grasps is not in it) and runs a little small "
+        "at 40 grasps: a nominal one-sided 95 % bound covered the truth 93 % of the time in a simulation with a "
+        "known truth, where the per-repeat correction covered 70 % (tests/experiments/test_resampling.py). pAUC "
+        "0.5 is chance, 1 a perfect ranking in the region. " + _gate_note(skipped),
     )
 
 
@@ -710,7 +879,7 @@ def mean_separation(record: dict) -> float:
 
 
 def finding_confidence(records: dict) -> Finding:
-    claims, rows = [], []
+    claims, rows, skipped = [], [], []
     for o in OBJECTS:
         t, tp, p = (_pt(records, o, v) for v in ("tactile", "tactile+pose", "pose"))
         sep = {
@@ -724,13 +893,15 @@ def finding_confidence(records: dict) -> Finding:
             test_fraction=t["splits"]["test_fraction"],
             claim=f"{o}: separation(touch+pose) > separation(touch)",
         )
-        if o in CONFIDENT_OBJECTS:
+        ok, why = above_chance(records, o)
+        if o in CONFIDENT_OBJECTS and ok:
             claims.append(c)
+        skipped += [o] if o in CONFIDENT_OBJECTS and not ok else []
         tf = t["splits"]["test_fraction"]
         rows.append(
             [o]
             + [_signed(Estimate.of(list(sep[k].values()), test_fraction=tf)) for k in ("t", "p", "tp")]
-            + [c.verdict if o in CONFIDENT_OBJECTS else f"({c.verdict}; not claimed)"]
+            + [_counted(c, ok, why) if o in CONFIDENT_OBJECTS else f"({c.verdict}; not claimed)"]
             + [floors(records, f"sim-pose-touch-{o}", of=mean_separation)]
         )
     return Finding(
@@ -754,7 +925,8 @@ def finding_confidence(records: dict) -> Finding:
         rows,
         [f"sim-pose-touch-{o}-klr-{v}" for o in OBJECTS for v in ("tactile", "pose", "tactile+pose")],
         "confidence.png",
-        "The thesis claims no difference for the other two objects; theirs are shown, not tested.",
+        "The thesis claims no difference for the other two objects; theirs are shown, not tested. "
+        + _gate_note(skipped),
     )
 
 
@@ -854,14 +1026,16 @@ def finding_partial(records: dict) -> Finding:
         bn = records[f"{name}-bn"]
         auc = _ch5(records, name)
         tf = bn["splits"]["test_fraction"]
+        ref = thesis.TABLE_5_2.get(bn["task"]["target"])
         c = greater(
             auc["KLR full"] - auc["KLR partial"],
             auc["BN full"] - auc["BN partial"],
             test_fraction=tf,
             claim=f"{name.removeprefix('sim-')}: KLR's loss > BN's loss",
         )
-        claims.append(c)
-        ref = thesis.TABLE_5_2.get(bn["task"]["target"])
+        if ref:  # table 5.2 holds the three task labels; the stability label is the plan's own, shown only
+            c = replace(c, effect=(ref[0][0] - ref[1][0]) - (ref[2][0] - ref[3][0]), grasps=bn["dataset"]["episodes"])
+            claims.append(c)
         cells = [
             (f"{r[0]:.2f} / " if ref else "— / ") + f"{np.nanmean(v):.3f} ({np.nanstd(v, ddof=1):.3f})"
             for r, v in zip(ref or [None] * 4, auc.values())
@@ -877,7 +1051,7 @@ def finding_partial(records: dict) -> Finding:
             + [
                 f"{c.diff:+.3f} (≥ {c.low:+.3f})",
                 " / ".join("accepted" if x else "rejected" for x in tests),
-                c.verdict,
+                c.verdict if ref else f"({c.verdict}; not in table 5.2)",
                 floors(records, name),
             ]
         )
@@ -887,8 +1061,9 @@ def finding_partial(records: dict) -> Finding:
         "The Bayesian network loses less than KLR from full to partial observation",
         "table 5.2",
         "However under partial observation their performance drop was larger compared to the BNs. (5.5)",
-        "per task: AUC(KLR full) - AUC(KLR partial) > AUC(BN full) - AUC(BN partial) (paired per hold-out); the "
-        "thesis' one-sided t-test 'full - 0.07 > partial' is shown per family",
+        "per task of table 5.2 (hand-over, pouring, dishwashing): AUC(KLR full) - AUC(KLR partial) > AUC(BN full) "
+        "- AUC(BN partial) (paired per hold-out); the thesis' one-sided t-test 'full - 0.07 > partial' is shown per "
+        "family",
         combine(claims),
         _stat(claims),
         [
@@ -909,7 +1084,8 @@ def finding_partial(records: dict) -> Finding:
         "The inputs are not equal, and the thesis' were not either: the BN reads the object class (obcl), the "
         "object and action variables and the hand's (touch and joints) through its discretised network; KLR full "
         "reads touch and the object-relative pose, and KLR partial (a second KLR, a discriminative model cannot "
-        "marginalise) the pose only. sim-partial-observation-v2 is the stability label on the balanced hierarchy. "
+        "marginalise) the pose only. sim-partial-observation-v2 is the stability label on the balanced hierarchy, a "
+        "task the plan adds: it is not in table 5.2, so its row is shown and not tested. "
         "Where BN full and BN partial score alike, touch carries nothing the BN uses on that task, and both losses "
         "sit near 0.",
     )
@@ -926,15 +1102,17 @@ def finding_klr_vs_bn(records: dict) -> Finding:
             test_fraction=tf,
             claim=f"{name.removeprefix('sim-')}: AUC(KLR full) > AUC(BN full)",
         )
-        claims.append(c)
         ref = thesis.TABLE_5_2.get(records[f"{name}-bn"]["task"]["target"])
+        if ref:  # as in finding_partial: table 5.2's three task labels only
+            c = replace(c, effect=ref[0][0] - ref[2][0], grasps=records[f"{name}-bn"]["dataset"]["episodes"])
+            claims.append(c)
         rows.append(
             [
                 name.removeprefix("sim-"),
                 f"{ref[0][0]:.2f} / {ref[2][0]:.2f}" if ref else "—",
                 f"{np.nanmean(auc['KLR full']):.3f} / {np.nanmean(auc['BN full']):.3f}",
                 f"{c.diff:+.3f} (≥ {c.low:+.3f})",
-                c.verdict,
+                c.verdict if ref else f"({c.verdict}; not in table 5.2)",
                 floors(records, name),
             ]
         )
@@ -943,12 +1121,14 @@ def finding_klr_vs_bn(records: dict) -> Finding:
         "Under full observation KLR beats the Bayesian network",
         "table 5.2",
         "Under full observations, KLR models performed better than BNs. (5.4)",
-        "per task: AUC(KLR full) > AUC(BN full), paired per hold-out",
+        "per task of table 5.2 (hand-over, pouring, dishwashing): AUC(KLR full) > AUC(BN full), paired per hold-out",
         combine(claims),
         _stat(claims),
         ["task", "thesis KLR / BN", "ours KLR / BN", "Δ (lower bound)", "verdict", FLOOR_COLUMN],
         rows,
         [f"{n}-{k}" for n in CHAPTER5_TASKS for k in ("bn", "klr-full")],
+        note="sim-partial-observation-v2 (the stability label, a task the plan adds) is not in table 5.2: its row "
+        "is shown and not tested.",
     )
 
 
@@ -1005,55 +1185,76 @@ def planner_table(planner) -> dict:
     }
 
 
+CUPS = ("white_cup", "green_cup")  # table 3.11's small, light objects: simulation's labels matched the real ones
+
+
 def finding_analytic(table: dict) -> Finding:
+    """Table 3.11 per object, as the thesis gives it: each bottle's rate of analytically stable grasps that
+    fail, and each cup's agreement of the analytic label with the lift."""
     analytic, held = np.asarray(table["analytic"]), np.asarray(table["held"]) == 1
-    objects = np.asarray(table["object_id"]).astype(str)
-    bottles = np.char.find(objects, "bottle") >= 0  # the thesis' rates are its bottles'; its cups matched simulation
-    rows = []
-    groups = [(name, objects == name) for name in sorted(set(objects))]
-    for name, mine in [*groups, ("bottles (tested)", bottles), ("all", np.ones(len(objects), bool))]:
+    objects = np.array([_object_name(o) for o in np.asarray(table["object_id"]).astype(str)])  # scales: one object
+    grasps = len(objects)
+    rows, claims = [], []
+    for name in sorted(set(objects)):
+        mine = objects == name
         s, u = mine & (analytic == 1), mine & (analytic == 0)
         k, n = int((~held[s]).sum()), int(s.sum())
         lo, hi = statistics.wilson(k, n)
+        wrong = int((held[mine] != (analytic[mine] == 1)).sum())
+        thesis_rate = _thesis_failed(name)
+        if thesis_rate is not None:
+            c = statistics.proportion_above(
+                k, n, ANALYTIC_FAILED, claim=f"{_object_name(name)}: more than {ANALYTIC_FAILED:.0%} of its "
+                f"analytically stable grasps fail ({k} of {n})",
+            )  # fmt: skip
+            claims.append(replace(c, effect=thesis_rate - ANALYTIC_FAILED, grasps=grasps))
+        elif _object_name(name) in CUPS:
+            c = statistics.proportion_above(
+                int(mine.sum()) - wrong, int(mine.sum()), 1 - ANALYTIC_FAILED,
+                claim=f"{_object_name(name)}: the analytic label agrees with the lift on more than "
+                f"{1 - ANALYTIC_FAILED:.0%} of its grasps ({int(mine.sum()) - wrong} of {int(mine.sum())})",
+            )  # fmt: skip
+            claims.append(replace(c, grasps=grasps))
+        else:
+            c = None
         rows.append(
             [
-                name,
+                _object_name(name),
                 str(int(mine.sum())),
                 f"{k} / {n}" + (f" = {k / n:.0%} [{lo:.0%}, {hi:.0%}]" if n else ""),
                 f"{int(held[u].sum())} / {int(u.sum())}",
-                _pct(_thesis_failed(name)),
+                f"{int(mine.sum()) - wrong} / {int(mine.sum())}",
+                _pct(thesis_rate) if thesis_rate is not None else "similar labels" if c else "—",
+                c.verdict if c else "not claimed",
             ]
         )
-    stable = bottles & (analytic == 1)
-    k, n = int((~held[stable]).sum()), int(stable.sum())
-    lo, hi = statistics.wilson(k, n)
-    a = ANALYTIC_FAILED
-    verdict = statistics.HELD if lo > a else statistics.NOT_HELD if hi < a else statistics.INCONCLUSIVE
     return Finding(
         "analytic",
-        "A fifth or more of the bottles' analytically stable grasps fail when lifted",
+        "A fifth or more of each bottle's analytically stable grasps fail when lifted; on the cups the labels agree",
         "table 3.11",
         "For small and light objects such as the white cup and the green cup, labels in simulation were in general "
         "similar to the labels obtained in the real experiments. For the salt bottle, which was relatively small but "
         "heavier than the cups, 22.2% of the stable grasp hypotheses were labeled as unstable in the real "
         "experiments. This rate was 38.4% for the pink bottle ... and 30.0% for the spray bottle (3.4)",
-        f"of the bottles' analytically stable grasps (thesis 3.2.1's thresholds), more than {a:.0%} fail when lifted "
-        f"(the least of the thesis' three bottles; held when the Wilson 95 % interval lies above {a:.0%}, not held "
-        "when below); the cups are shown, not tested",
-        verdict,
-        f"{k} of the bottles' {n} analytically stable grasps failed: {k / max(n, 1):.1%}, Wilson 95 % "
-        f"[{lo:.1%}, {hi:.1%}]"
-        if n
-        else "no analytically stable grasp of a bottle: nothing to test",
+        f"per bottle, more than {ANALYTIC_FAILED:.0%} of its analytically stable grasps (thesis 3.2.1's thresholds) "
+        f"fail when lifted ({ANALYTIC_FAILED:.0%}: the least of the thesis' three rates); per cup, the analytic "
+        f'label and the lift agree on more than {1 - ANALYTIC_FAILED:.0%} of its grasps ("in general similar": '
+        f"closer than the bottles' least disagreement); each an exact binomial test, one-sided 95 %",
+        combine(claims),
+        _stat(claims),
         [
             "object",
             "grasps",
             "analytically stable that failed",
             "analytically unstable that held",
-            "thesis % failed (real robot)",
+            "analytic label = lift",
+            "thesis (real robot) % failed",
+            "verdict",
         ],
         rows,
-        note=f"{len(objects)} planner grasps of {table['dataset']} recorded as they came (no balance), seed 0.",
+        note=f"{grasps} planner grasps of {table['dataset']} recorded as they came (no balance), seed 0. A bottle "
+        "with no analytically stable grasp cannot be tested (inconclusive). The thesis' effect of a bottle is its "
+        "real rate minus the tested fifth; the cups' sentence gives no number.",
     )
 
 
@@ -1062,6 +1263,29 @@ def _thesis_failed(object_id: str) -> float | None:
         if name.split()[0] in object_id:
             return rate
     return None
+
+
+def power_summary(claims: list[Comparison]) -> str:
+    """One sentence on what a finding's sub-claims could detect against the thesis' effects."""
+    known = [c for c in claims if c.effect is not None and np.isfinite(c.se)]
+    if not known and not any(c.effect is not None for c in claims):
+        return "The thesis gives no effect size for these sub-claims: their power is stated, not judged."
+    weak = [c for c in known if c.mdd() > 2 * c.room()]
+    text = (
+        f"{len(weak)} of the {len(known)} sub-claims with a thesis effect could not detect it (detectable "
+        f"difference above twice the thesis' effect beyond the threshold)"
+    )
+    need = [c.grasps_needed() for c in weak if c.grasps_needed() is not None]
+    finite = [n for n in need if np.isfinite(n)]
+    if finite:
+        text += f"; the most data-hungry of them would need about {max(finite):,.0f} grasps"
+    empty = sum(not np.isfinite(c.se) for c in claims)
+    unknown = len(claims) - len(known) - empty
+    if unknown:
+        text += f"; {unknown} more {'has' if unknown == 1 else 'have'} no thesis number"
+    if empty:
+        text += f"; {empty} had nothing to test"
+    return text + "."
 
 
 def all_findings(records: dict, episodes: dict, selection: dict) -> list[Finding]:

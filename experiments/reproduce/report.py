@@ -8,7 +8,12 @@ from pathlib import Path
 from experiments.reproduce.findings import Finding
 from experiments.reproduce.plan import Run
 
-MARK = {"held": "✅ held", "not held": "❌ not held", "inconclusive": "❔ inconclusive"}
+MARK = {
+    "held": "✅ held",
+    "not held": "❌ not held",
+    "inconclusive": "❔ inconclusive",
+    "underpowered": "🔍 underpowered",
+}
 
 
 def _table(columns: list[str], rows: list[list[str]]) -> list[str]:
@@ -36,8 +41,12 @@ def markdown(findings: list[Finding], runs: list[Run], records: dict, meta: dict
         "**inconclusive**; *A ≥ B* is a non-inferiority test with a 0.02 margin (not held only when the upper "
         "bound is below −0.02). A finding of several sub-claims holds when every one holds and fails when "
         "Holm's correction across them still rejects one (family-wise 5 %). Each sub-claim states its minimal "
-        "detectable difference at 80 % power: a true difference that large beyond the claim's threshold "
-        "would come out held four times in five. Every table shows the task's floors: `floor-majority` (chance, "
+        "detectable difference at 80 % power (a true difference that large beyond the claim's threshold "
+        "would come out held four times in five) beside the thesis' own effect, where the thesis gives a "
+        "number. An undecided finding is **underpowered** when every sub-claim that does not hold is undecided "
+        "on its own with a detectable difference above twice the thesis' effect (beyond the claim's threshold): "
+        "the data could not have seen what the thesis reports, and the sub-claim says about how many grasps "
+        "would. Every table shows the task's floors: `floor-majority` (chance, "
         "measured; 0.5 under balanced accuracy) and `floor-joints` (the best learner on the joint angles alone, "
         "no touch). The records under `records/` are committed; `graspbench reproduce thesis --out docs/thesis` "
         "rebuilds this page from them byte for byte without running anything. The thesis measured real "

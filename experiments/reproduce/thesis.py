@@ -14,6 +14,8 @@ HIERARCHY_ADABOOST = {
     "L2": {"cylinder": 0.735, "box": 0.792, "sphere": 0.770},
     "L3": {"cylinder-side": 0.807, "cylinder-top": 0.676, "box-side": 0.835, "sphere-side": 0.785},
 }
+# Table 3.4's level means as the text of 3.3.2 gives them (the root's is its one node).
+HIERARCHY_LEVELS = {"L1": 0.753, "L2": 0.765, "L3": 0.775}
 HIERARCHY_HMM = {
     "L1": {"root": (0.649, 0.646)},
     "L2": {"cylinder": (0.702, 0.702), "box": (0.621, 0.590), "sphere": (0.774, 0.769)},
@@ -42,6 +44,9 @@ TABLE_3_2 = {
     "blue_bottle": (0.740, 0.750, 0.685, 0.690),
     "box": (0.890, 0.910, 0.780, 0.730),
 }
+# Tables 3.1 (AdaBoost) and 3.6 (HMM), real, classification rate at 50 / 100 / 150 / 200 samples.
+TABLE_3_1 = {"deformable_cylinder": (0.746, 0.850, 0.848, 0.890), "white_bottle": (0.646, 0.680, 0.685, 0.755)}
+TABLE_3_6 = {"deformable_cylinder": (0.867, 0.850, 0.854, 0.870), "white_bottle": (0.783, 0.820, 0.748, 0.750)}
 # Table 3.3 (AdaBoost, real) per test object: the cylinder's model, the box's.
 TABLE_3_3 = {
     "deformable_cylinder": (0.760, 0.735),

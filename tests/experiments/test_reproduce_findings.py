@@ -19,7 +19,7 @@ from experiments.reproduce.findings import (
 from experiments.reproduce.plan import OBJECTS, POSE_NOISE
 from graspbench.data.analytic import analytic_labels
 from graspbench.harness.evaluate import evaluate
-from graspbench.harness.statistics import HELD, INCONCLUSIVE, NOT_HELD, wilson
+from graspbench.harness.statistics import HELD, INCONCLUSIVE, NOT_HELD
 from graspbench.harness.tasks import Task
 from graspbench.predictors.registry import make_predictor
 from tests import NO_PYBULLET
@@ -65,14 +65,22 @@ def _follows(verdict: str, parts: list[str]) -> None:
 
 
 def test_the_pose_touch_verdicts_follow_their_per_object_parts(klr_records):
+    verdicts = (HELD, NOT_HELD, INCONCLUSIVE)
     for finding in (finding_pose_touch, finding_pose_touch_roc):
         f = finding(klr_records)
-        assert f.verdict in (HELD, NOT_HELD, INCONCLUSIVE) and len(f.rows) == len(OBJECTS)
-        _follows(f.verdict, [v for row in f.rows for v in row[-3:-1]])  # each object's two parts, before its floors
+        assert f.verdict in verdicts and len(f.rows) == len(OBJECTS)
+        parts = [v for row in f.rows for v in row[-3:-1]]  # each object's two parts, before its floors
+        counted = [v for v in parts if v in verdicts]  # the rest: "(...; not counted: touch not above chance)"
+        assert all(v in counted or "not counted" in v for v in parts)
+        if counted:
+            _follows(f.verdict, counted)
+        else:
+            assert f.verdict == INCONCLUSIVE
     f = finding_pose_touch(klr_records)
     joints = estimate(klr_records["sim-pose-touch-box-floor-joints"]).mean
     assert f.rows[0][-1] == f"0.500 / {joints:.3f}"  # the floors beside the scores: balanced accuracy's chance is 0.5
-    assert all(f"{o}: touch+pose >= pose" in f.statistic for o in OBJECTS)
+    counted = [row[0] for row in f.rows if row[-2] in verdicts]
+    assert all(f"{o}: touch+pose >= pose" in f.statistic for o in counted)
 
 
 def test_figure_4_13s_separation_is_read_from_the_stored_probabilities(klr_records):
@@ -97,15 +105,22 @@ def test_the_pose_noise_verdict_reads_the_noisy_variants_of_the_same_folds(klr_r
 
 
 def test_table_3_11s_rate_is_counted_from_the_recorded_quality(mixed):
+    from experiments.reproduce.findings import ANALYTIC_FAILED
+    from graspbench.harness.statistics import proportion_above
+
     f = finding_analytic(planner_table(mixed))
     stable = analytic_labels(mixed.episode_field("quality")) == 1
-    bottle = np.char.find(np.asarray(mixed.episode_field("object_id")).astype(str), "bottle") >= 0
-    k, n = int((mixed.labels[stable] == 0).sum()), int(stable.sum())
-    assert n > 0 and f.rows[-1][0] == "all" and f.rows[-1][2].startswith(f"{k} / {n}")
-    k, n = int((mixed.labels[stable & bottle] == 0).sum()), int((stable & bottle).sum())
-    assert f.rows[-2][0] == "bottles (tested)" and f.rows[-2][2].startswith(f"{k} / {n}")
-    low, high = wilson(k, n)
-    assert f.verdict == (HELD if low > 0.2 else NOT_HELD if high < 0.2 else INCONCLUSIVE)
+    objects = np.array([o.split("@")[0] for o in np.asarray(mixed.episode_field("object_id")).astype(str)])
+    rows = {r[0]: r for r in f.rows}
+    for name in set(objects):
+        mine = objects == name
+        k, n = int((mixed.labels[stable & mine] == 0).sum()), int((stable & mine).sum())
+        row = rows[name]
+        assert row[1] == str(int(mine.sum())) and row[2].startswith(f"{k} / {n}")
+        if "bottle" in name and row[-1] != "not claimed":  # a bottle of the thesis: its own exact binomial test
+            assert row[-1] == proportion_above(k, n, ANALYTIC_FAILED, claim="").verdict
+    tested = [r[-1] for r in f.rows if r[-1] != "not claimed"]
+    assert (f.verdict == HELD) == (bool(tested) and all(v == HELD for v in tested))
 
 
 def test_the_report_carries_every_verdict_and_its_figures(klr_records, mixed, tmp_path):

@@ -178,6 +178,8 @@ HMM_200_50 = float(np.mean([v[3] - v[0] for v in thesis.TABLE_3_6.values()]))
 
 def _stat(claims: list[Comparison]) -> str:
     """Every sub-claim's test, then what they could detect (:func:`power_summary`)."""
+    if not claims:
+        return "no sub-claim is counted (see the note), so nothing is tested"
     return "; ".join(c.text() for c in claims) + ". Power: " + power_summary(claims).rstrip(".")
 
 

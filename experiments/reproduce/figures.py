@@ -8,7 +8,15 @@ from pathlib import Path
 import numpy as np
 
 from experiments.reproduce import thesis
-from experiments.reproduce.findings import ONE_SHOT, by_tag, estimate, level_mean, level_scores, noise_variant
+from experiments.reproduce.findings import (
+    ONE_SHOT,
+    by_tag,
+    estimate,
+    level_mean,
+    level_scores,
+    noise_variant,
+    thesis_level,
+)
 from experiments.reproduce.plan import CHAPTER5_TASKS, OBJECTS, POSE_NOISE, hierarchy_tasks
 from graspbench.harness.evaluate import PARTIAL
 from graspbench.utils.plotting import pyplot
@@ -53,7 +61,7 @@ def hierarchy(records: dict, out: Path) -> Path:
         ["level 1 (root)", "level 2", "level 3"],
         series,
         "balanced accuracy (mean of objects)",
-        [thesis.HIERARCHY_LEVELS[lv] for lv in levels],
+        [thesis_level(lv) for lv in levels],
     )
     ax.set_title("Information hierarchy (table 3.4)", fontsize=9)
     return _save(fig, out / "hierarchy.png")

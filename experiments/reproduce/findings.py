@@ -148,25 +148,28 @@ def _signed(e: Estimate) -> str:
     return f"{e.mean:+.3f} [{low:+.3f}, {high:+.3f}]"
 
 
-def thesis_effect(
-    c: Comparison, effect: float | None, record: dict | None = None, grasps: int | None = None
-) -> Comparison:
-    """``c`` with the thesis' own A - B and the dataset size behind it (a record's episodes)."""
-    return replace(c, effect=effect, grasps=grasps if grasps is not None else record["dataset"]["episodes"])
+def thesis_effect(c: Comparison, effect: float | None, record: dict | None = None) -> Comparison:
+    """``c`` with the thesis' own A - B and, for a test on the splits of one dataset, the dataset size
+    behind it (``record``'s episodes); a test between objects or groups takes no ``record``: more
+    grasps do not shrink its spread (:meth:`~graspbench.harness.statistics.Comparison.grasps_needed`).
+    The one-shot effects are AdaBoost's (the thesis' one-shot tables): they stand for the SVM too."""
+    return replace(c, effect=effect, grasps=None if record is None else record["dataset"]["episodes"])
 
 
 def _column_mean(table: dict, column: int) -> float:
     return float(np.mean([v[column] for v in table.values()]))
 
 
-# The thesis' effects of chapter 3 (real robot, AdaBoost; the HMM's tables 3.6, 3.9).
+# The thesis' effects of chapter 3: AdaBoost on the real robot (tables 3.1-3.3) and in its simulation
+# (3.4, 3.5); the HMM's tables 3.6 (real) and 3.9 (simulated).
 JOINTS_KNOWN = 0.825 - 0.814  # 3.3.2's averages with and without joint data
 JOINTS_UNKNOWN = _column_mean(thesis.TABLE_3_2, 2) - _column_mean(thesis.TABLE_3_2, 3)
 ONE_VS_UNKNOWN = (
     thesis.KNOWN_UNKNOWN["adaboost"]["all objects in one classifier"] - thesis.KNOWN_UNKNOWN["adaboost"]["unknown"]
 )
-PRIMITIVE_T = float(np.mean([np.mean(v[0][:7]) for v in thesis.PRIMITIVE_TO_NATURAL.values()]))
-OWN_VS_PRIMITIVE = float(np.mean([np.mean(v[1][:7]) for v in thesis.PRIMITIVE_TO_NATURAL.values()])) - PRIMITIVE_T
+# table 3.5's "all classes" column: sim-primitive-to-natural trains on all three primitives
+PRIMITIVE_T = float(np.mean([v[0][7] for v in thesis.PRIMITIVE_TO_NATURAL.values()]))
+OWN_VS_PRIMITIVE = float(np.mean([v[1][7] for v in thesis.PRIMITIVE_TO_NATURAL.values()])) - PRIMITIVE_T
 _UNKNOWN_7 = float(np.mean([thesis.TABLE_3_2[o][2] for o in thesis.TABLE_3_3]))  # table 3.3's seven objects
 UNKNOWN_VS_PRIMITIVE = {
     "cylinder": _UNKNOWN_7 - thesis.PRIMITIVE_REAL["adaboost cylinder"],
@@ -238,16 +241,18 @@ def level_mean(by_object: dict[str, float]) -> Estimate:
     return Estimate.of(list(by_object.values()), test_fraction=0.0)
 
 
-def _paired_objects(
-    a: dict[str, float], b: dict[str, float], claim: str, effect: float | None = None, grasps: int | None = None
-) -> Comparison:
+def _paired_objects(a: dict[str, float], b: dict[str, float], claim: str, effect: float | None = None) -> Comparison:
     objs = sorted(set(a) & set(b))
     c = greater(np.array([a[o] for o in objs]), np.array([b[o] for o in objs]), test_fraction=0.0, claim=claim)
-    return replace(c, effect=effect, grasps=grasps)
+    return thesis_effect(c, effect)
 
 
 def thesis_level(lv: str) -> float:
-    return thesis.HIERARCHY_LEVELS[lv]
+    """Table 3.4's level mean weighed as the test weighs ours: each object once (its nodes averaged first)."""
+    by: dict[str, list[float]] = {}
+    for node, rate in thesis.HIERARCHY_ADABOOST[lv].items():
+        by.setdefault(node.split("-")[0], []).append(rate)
+    return float(np.mean([np.mean(v) for v in by.values()]))
 
 
 def finding_hierarchy(records: dict) -> Finding:
@@ -255,16 +260,15 @@ def finding_hierarchy(records: dict) -> Finding:
     rows, claims, keys = [], [], []
     per = {p: level_scores(records, p) for p in (*ONE_SHOT, "floor-joints")}
     root_grasps = records[f"{short(levels['L1'][0])}-svm"]["dataset"]["episodes"]
-    all_grasps = sum(records[f"{short(t)}-svm"]["dataset"]["episodes"] for t in levels["L2"] + levels["L3"])
     for p in ONE_SHOT:
         claims += [
             _paired_objects(
                 per[p]["L2"], per[p]["L1"], f"{p}: level 2 > level 1 (paired per object)",
-                thesis_level("L2") - thesis_level("L1"), root_grasps,
+                thesis_level("L2") - thesis_level("L1"),
             ),
             _paired_objects(
                 per[p]["L3"], per[p]["L2"], f"{p}: level 3 > level 2 (paired per object)",
-                thesis_level("L3") - thesis_level("L2"), all_grasps,
+                thesis_level("L3") - thesis_level("L2"),
             ),
         ]  # fmt: skip
     context = [
@@ -320,7 +324,14 @@ def finding_hierarchy(records: dict) -> Finding:
         "was subsampled to 12,000). A level's mean weighs every object once: the cylinder, the bottle and the "
         "sauce bottle have two level-3 nodes each, averaged first. The tests are at the node level (df 4): "
         "their spread includes the real differences between objects, which more grasps per node do not "
-        "remove, so the grasps a sub-claim would need are a lower bound. The joints-only floor, for "
+        "remove (more objects would). Two limits: the five level-1 scores come from the same root models, so "
+        "part of their error moves every object together and is not in the spread between objects (the "
+        "root's own corrected standard error, about 0.016, is as large as the test's); and level 3's grasps "
+        "are other strategies than level 2's spherical ones, so level 3 > level 2 is also how hard each "
+        "strategy is to predict. The thesis' level means are weighed the same way (each object once): "
+        f"{' / '.join(f'{100 * thesis_level(lv):.1f}' for lv in levels)} % (its text's 75.3 / 76.5 / 77.5 "
+        "averages the nodes); the simulated box's and sphere's own strategies stand for its side nodes. The "
+        "joints-only floor, for "
         f"comparison (not a claim): {'; '.join(c.text() for c in context)}.",
     )
 
@@ -374,7 +385,8 @@ def finding_joints(records: dict) -> Finding:
             gain = JOINTS_UNKNOWN if "unknown" in name else JOINTS_KNOWN
             benefit = compare(w, wo, delta=NON_INFERIORITY, claim=f"{tag} {p}: with joints >= without")
             minor = compare(wo, w, delta=MINOR, claim=f"{tag} {p}: with joints - without < {MINOR:.2f}")
-            benefit, minor = thesis_effect(benefit, gain, w), thesis_effect(minor, -gain, w)
+            on = None if w["task"]["protocol"]["kind"] == "logo" else w  # a logo task is paired per left-out group
+            benefit, minor = thesis_effect(benefit, gain, on), thesis_effect(minor, -gain, on)
             claims += [benefit, minor]
             keys += [f"{name}-{p}", f"{name}-{p}-nojoints"]
             cells += [estimate(w).text(), estimate(wo).text(), f"{benefit.diff:+.3f}"]
@@ -440,7 +452,7 @@ def finding_known_unknown(records: dict, episodes: dict) -> Finding:
         k, u = per_class_scores(known, classes), per_group(unknown)
         per[p] = (k, u)
         c = paired_by_group(k, u, f"{p}: known > unknown (paired per object class)")
-        claims.append(thesis_effect(c, ONE_VS_UNKNOWN, known))
+        claims.append(thesis_effect(c, ONE_VS_UNKNOWN))
         natural, primitive = (
             estimate(records[f"sim-natural-object-{p}"]),
             estimate(records[f"sim-primitive-to-natural-{p}"]),
@@ -500,21 +512,19 @@ def finding_real_set(records: dict, episodes: dict) -> Finding:
         m = {name: per_class_scores(records[f"{task}-{p}"], objects) for name, task in PRIMITIVES.items()}
         per[p] = (k, u, m)
         claims.append(
-            thesis_effect(
-                paired_by_group(k, u, f"real set {p}: known > unknown (paired per object)"), ONE_VS_UNKNOWN, known
-            )
+            thesis_effect(paired_by_group(k, u, f"real set {p}: known > unknown (paired per object)"), ONE_VS_UNKNOWN)
         )
         c = compare(
             unknown,
             records["sim-real-set-unknown-floor-majority"],
             claim=f"real set {p}: unknown > floor-majority (paired per left-out object)",
         )
-        claims.append(thesis_effect(c, thesis.KNOWN_UNKNOWN["adaboost"]["unknown"] - 0.5, known))
+        claims.append(thesis_effect(c, thesis.KNOWN_UNKNOWN["adaboost"]["unknown"] - 0.5))
         for name, by_object in m.items():
             claim = (
                 f"real set {p}: unknown (trained on the other 8 objects) > the {name}'s model (paired per test object)"
             )
-            claims.append(thesis_effect(paired_by_group(u, by_object, claim), UNKNOWN_VS_PRIMITIVE[name], known))
+            claims.append(thesis_effect(paired_by_group(u, by_object, claim), UNKNOWN_VS_PRIMITIVE[name]))
         keys += [f"{t}-{p}" for t in (*REAL_SET_TASKS, *PRIMITIVES.values())]
     fj_known = per_class_scores(records["sim-real-set-known-floor-joints"], objects)
     fj_unknown = per_group(records["sim-real-set-unknown-floor-joints"])
@@ -597,7 +607,7 @@ def finding_sample_size(records: dict) -> Finding:
             claim=f"{p}: {large} > {small} training grasps per class (paired per hold-out)",
         )
         if p != "hmm":  # the thesis claims the gain for AdaBoost (table 3.1); its HMM barely changes (3.6)
-            claims.append(thesis_effect(c, SAMPLES_200_50, r))
+            claims.append(thesis_effect(c, SAMPLES_200_50))  # fixed training sizes: more grasps only test more
         keys.append(f"sim-sample-size-{p}")
         tf = holdout_fraction(r)
         rows.append(
@@ -627,7 +637,7 @@ def finding_sample_size(records: dict) -> Finding:
             test_fraction=holdout_fraction(records["sim-sample-size-hmm"]),
             claim=f"{p}'s loss from {large} to {small} per class > the HMM's",
         )
-        hmm_claims.append(thesis_effect(c, SAMPLES_200_50 - HMM_200_50, records["sim-sample-size-hmm"]))
+        hmm_claims.append(thesis_effect(c, SAMPLES_200_50 - HMM_200_50))
     return Finding(
         "sample-size",
         "More training grasps raise the rate; the HMM loses less on small sets",
@@ -650,9 +660,12 @@ def finding_sample_size(records: dict) -> Finding:
         "the loss comparison uses the hold-outs both have. The HMM's own 100 > 25 is shown, not claimed: the thesis "
         "reports its rate nearly flat (table 3.6: -1.5 points from 200 to 50 samples). The corrected variance takes "
         "the hold-out's test fraction, 0.2 (ratio 0.25): a simulation with a known truth "
-        "(tests/graspbench/harness/test_learning_curve_coverage.py) covers the true gain with it at 0.998-1.000 "
-        "(conservative: the hold-outs' differences correlate at 0.006-0.02); the units' mean n_test / (n_test + "
-        "n_train) that the page used before (0.721, ratio 2.58) held no true gain in that simulation.",
+        "(tests/graspbench/harness/test_learning_curve_coverage.py: two Gaussian classes in 5 dimensions, a "
+        "nearest-class-mean learner, 400-600 grasps, this protocol's 20 hold-outs) covered the true gain with it "
+        "at 0.998-1.000 (conservative: the hold-outs' differences correlated at 0.006-0.02); the units' mean "
+        "n_test / (n_test + n_train) that the page used before (0.721, ratio 2.58) held no true gain there. "
+        "That world is not these records' (AdaBoost and an SVM on 1,560 grasps): the coverage is shown for the "
+        "design, not measured on them.",
     )
 
 
@@ -697,22 +710,30 @@ def _pt(records: dict, o: str, variant: str) -> dict:
     return records[f"sim-pose-touch-{o}-klr-{variant}"]
 
 
-def above_chance(records: dict, o: str) -> tuple[bool, str]:
-    """Does each single modality (touch alone, pose alone) beat chance (floor-majority, paired per unit) on
-    object ``o``? A combination "touch + pose >= touch" is trivially met where touch is at or below chance
-    (anti-learning on a few training grasps): such an object's combination claims are not counted."""
-    chance = records[f"sim-pose-touch-{o}-floor-majority"]
-    failed = []
-    for v, name in (("tactile", "touch"), ("pose", "pose")):
-        r = _pt(records, o, v)
-        c = compare(r, chance, claim=f"{o}: {name} > chance")
-        if c.verdict != statistics.HELD:
-            failed.append(f"{name} {estimate(r).mean:.3f} not above chance {estimate(chance).mean:.3f}")
-    return not failed, "; ".join(failed)
+def above_chance(records: dict, o: str, variant: str) -> tuple[bool, str]:
+    """Does KLR on ``variant`` alone ("tactile" or "pose") beat chance (floor-majority, paired per unit) on
+    object ``o``? A combination claim "touch + pose >= X" is trivially met where X sits at or below chance
+    (anti-learning on a few training grasps): a part whose single modality X does not beat chance is not
+    counted."""
+    chance, r = records[f"sim-pose-touch-{o}-floor-majority"], _pt(records, o, variant)
+    name = {"tactile": "touch", "pose": "pose"}[variant]
+    if compare(r, chance, claim=f"{o}: {name} > chance").verdict == statistics.HELD:
+        return True, ""
+    return False, f"{name} {estimate(r).mean:.3f} not above chance {estimate(chance).mean:.3f}"
 
 
 def _counted(c: Comparison, ok: bool, why: str) -> str:
-    return c.verdict if ok else f"({c.verdict}; not counted: {why})"
+    return c.verdict if ok else f"({c.verdict}; not tested: {why})"
+
+
+def gated(c: Comparison, ok: bool, why: str) -> Comparison:
+    """``c`` where its comparator beats chance; else the same claim untested (undecided, infinite bounds):
+    a finding cannot hold on a part it could not test, and an untested part cannot fail it."""
+    if ok:
+        return c
+    inf = float("inf")
+    return replace(c, claim=f"{c.claim} (not tested: {why})", se=inf, low=-inf, high=inf,
+                   verdict=statistics.INCONCLUSIVE, p_against=1.0, p_for=1.0)  # fmt: skip
 
 
 def finding_pose_touch(records: dict) -> Finding:
@@ -723,13 +744,13 @@ def finding_pose_touch(records: dict) -> Finding:
             compare(tp, x, delta=NON_INFERIORITY, claim=f"{o}: touch+pose >= {name}")
             for x, name in ((t, "touch"), (p, "pose"))
         ]
-        ok, why = above_chance(records, o)
-        claims += parts if ok else []
-        skipped += [] if ok else [o]
+        gates = [above_chance(records, o, v) for v in ("tactile", "pose")]
+        claims += [gated(c, ok, why) for c, (ok, why) in zip(parts, gates)]
+        skipped += [f"{o} ({why})" for ok, why in gates if not ok]
         rows.append(
             [o]
             + [estimate(r).text() for r in (t, p, tp)]
-            + [_counted(c, ok, why) for c in parts]
+            + [_counted(c, ok, why) for c, (ok, why) in zip(parts, gates)]
             + [floors(records, f"sim-pose-touch-{o}")]
         )
     return Finding(
@@ -739,7 +760,7 @@ def finding_pose_touch(records: dict) -> Finding:
         "In summary, visual and tactile data together led to at least as good classification rates as visual or "
         "tactile data alone. (4.3.3)",
         f"per object: score(touch+pose) >= score(touch) - {NON_INFERIORITY} and >= score(pose) - {NON_INFERIORITY} "
-        "(paired per fold), counted on the objects where touch alone and pose alone each beat chance",
+        "(paired per fold), each part counted where its single modality beats chance",
         combine(claims),
         _stat(claims),
         ["object", "touch", "pose", "touch + pose", "≥ touch", "≥ pose", FLOOR_COLUMN],
@@ -752,11 +773,11 @@ def finding_pose_touch(records: dict) -> Finding:
 
 def _gate_note(skipped: list[str]) -> str:
     rule = (
-        "A combination claim counts only on an object where touch alone and pose alone each beat chance "
-        "(floor-majority, paired per fold, one-sided 95 %): where one sits at or below chance, combining "
-        "with it is no test of the combination."
+        'A part "touch + pose against X" is tested only where X alone (touch or pose) beats chance '
+        "(floor-majority, paired per fold, one-sided 95 %): against a single modality at or below chance, "
+        "the combination is not tested, and the part stays undecided (the finding cannot hold on it)."
     )
-    return rule + (f" Not counted: {', '.join(skipped)}." if skipped else "")
+    return rule + (f" Not tested: {'; '.join(skipped)}." if skipped else "")
 
 
 def per_repeat(record: dict, fn) -> dict[int, float]:
@@ -812,9 +833,9 @@ def finding_pose_touch_roc(records: dict) -> Finding:
         t, p, tp = (_pt(records, o, v) for v in ("tactile", "pose", "tactile+pose"))
         pt, pp, ptp = (per_repeat(r, partial_auc) for r in (t, p, tp))  # once each: sklearn's pAUC is the cost
         parts = [pauc_claim(tp, x, f"{o}: pAUC(touch+pose) > pAUC({name})") for x, name in ((t, "touch"), (p, "pose"))]
-        ok, why = above_chance(records, o)
-        claims += parts if ok else []
-        skipped += [] if ok else [o]
+        gates = [above_chance(records, o, v) for v in ("tactile", "pose")]
+        claims += [gated(c, ok, why) for c, (ok, why) in zip(parts, gates)]
+        skipped += [f"{o} ({why})" for ok, why in gates if not ok]
         pa = [float(np.mean(list(v.values()))) for v in (pt, pp, ptp)]
         tpr = [np.mean(list(per_repeat(r, lambda y, q: _tpr_at(y, q, 0.05)).values())) for r in (t, p, tp)]
         pauc = lambda r: float(np.mean(list(per_repeat(r, partial_auc).values())))  # noqa: E731
@@ -822,7 +843,7 @@ def finding_pose_touch_roc(records: dict) -> Finding:
             [o]
             + [f"{e:.3f}" for e in pa]
             + [" / ".join(f"{x:.2f}" for x in tpr)]
-            + [_counted(c, ok, why) for c in parts]
+            + [_counted(c, ok, why) for c, (ok, why) in zip(parts, gates)]
             + [floors(records, f"sim-pose-touch-{o}", of=pauc)]
         )
     return Finding(
@@ -834,8 +855,7 @@ def finding_pose_touch_roc(records: dict) -> Finding:
         f"per object: the ROC of touch + pose lies above each single modality's where false positives are few: "
         f"standardised partial AUC up to FPR {MAX_FPR} of touch+pose > that of touch and > that of pose (each "
         "repeat's predictions pooled over its folds, the mean over repeats of the difference, with a stratified "
-        "bootstrap over the object's grasps), counted on the objects where touch alone and pose alone each beat "
-        "chance",
+        "bootstrap over the object's grasps), each part counted where its single modality beats chance",
         combine(claims),
         _stat(claims),
         [
@@ -856,9 +876,11 @@ def finding_pose_touch_roc(records: dict) -> Finding:
         "grasps, so their spread misses which grasps were drawn: the standard error is a stratified bootstrap over "
         "the grasps (2,000 resamples, the same for both models and every repeat), 0.9-2.7 times the per-repeat "
         "one on these records (2.7 on the box against touch, 1.8 on the spray bottle). "
-        "It takes the models' scores as fixed (retraining on other grasps is not in it) and runs a little small "
-        "at 40 grasps: a nominal one-sided 95 % bound covered the truth 93 % of the time in a simulation with a "
-        "known truth, where the per-repeat correction covered 70 % (tests/experiments/test_resampling.py). pAUC "
+        "It takes the models' scores as fixed (retraining on other grasps is not in it) and runs a little "
+        "small at 40 grasps: in a binormal world of fixed models with a small retraining jitter "
+        "(tests/experiments/test_resampling.py) a nominal one-sided 95 % bound covered the truth 93 % of the "
+        "time, the per-repeat correction 70 %; with retraining's own variation the bootstrap's coverage can "
+        "only be lower. pAUC "
         "0.5 is chance, 1 a perfect ranking in the region. " + _gate_note(skipped),
     )
 
@@ -895,10 +917,10 @@ def finding_confidence(records: dict) -> Finding:
             test_fraction=t["splits"]["test_fraction"],
             claim=f"{o}: separation(touch+pose) > separation(touch)",
         )
-        ok, why = above_chance(records, o)
-        if o in CONFIDENT_OBJECTS and ok:
-            claims.append(c)
-        skipped += [o] if o in CONFIDENT_OBJECTS and not ok else []
+        ok, why = above_chance(records, o, "tactile")  # the part compares with touch alone
+        if o in CONFIDENT_OBJECTS:
+            claims.append(gated(c, ok, why))
+        skipped += [f"{o} ({why})"] if o in CONFIDENT_OBJECTS and not ok else []
         tf = t["splits"]["test_fraction"]
         rows.append(
             [o]
@@ -1188,6 +1210,8 @@ def planner_table(planner) -> dict:
 
 
 CUPS = ("white_cup", "green_cup")  # table 3.11's small, light objects: simulation's labels matched the real ones
+# 3.4.3: "for the green cup, 2 out of 8 unstable and 1 out of 21 stable grasps in simulation" flipped on the robot
+CUP_AGREEMENT = {"green_cup": (8 - 2 + 21 - 1) / (8 + 21) - (1 - ANALYTIC_FAILED)}
 
 
 def finding_analytic(table: dict) -> Finding:
@@ -1210,13 +1234,13 @@ def finding_analytic(table: dict) -> Finding:
                 f"analytically stable grasps fail ({k} of {n})",
             )  # fmt: skip
             claims.append(replace(c, effect=thesis_rate - ANALYTIC_FAILED, grasps=grasps))
-        elif _object_name(name) in CUPS:
+        elif name in CUPS:
             c = statistics.proportion_above(
                 int(mine.sum()) - wrong, int(mine.sum()), 1 - ANALYTIC_FAILED,
                 claim=f"{_object_name(name)}: the analytic label agrees with the lift on more than "
                 f"{1 - ANALYTIC_FAILED:.0%} of its grasps ({int(mine.sum()) - wrong} of {int(mine.sum())})",
             )  # fmt: skip
-            claims.append(replace(c, grasps=grasps))
+            claims.append(replace(c, effect=CUP_AGREEMENT.get(name), grasps=grasps))
         else:
             c = None
         rows.append(
@@ -1239,7 +1263,8 @@ def finding_analytic(table: dict) -> Finding:
         "heavier than the cups, 22.2% of the stable grasp hypotheses were labeled as unstable in the real "
         "experiments. This rate was 38.4% for the pink bottle ... and 30.0% for the spray bottle (3.4)",
         f"per bottle, more than {ANALYTIC_FAILED:.0%} of its analytically stable grasps (thesis 3.2.1's thresholds) "
-        f"fail when lifted ({ANALYTIC_FAILED:.0%}: the least of the thesis' three rates); per cup, the analytic "
+        f"fail when lifted ({ANALYTIC_FAILED:.0%}: below the least of the thesis' three rates, 22.2 %); per cup, the "
+        "analytic "
         f'label and the lift agree on more than {1 - ANALYTIC_FAILED:.0%} of its grasps ("in general similar": '
         f"closer than the bottles' least disagreement); each an exact binomial test, one-sided 95 %",
         combine(claims),
@@ -1255,8 +1280,11 @@ def finding_analytic(table: dict) -> Finding:
         ],
         rows,
         note=f"{grasps} planner grasps of {table['dataset']} recorded as they came (no balance), seed 0. A bottle "
-        "with no analytically stable grasp cannot be tested (inconclusive). The thesis' effect of a bottle is its "
-        "real rate minus the tested fifth; the cups' sentence gives no number.",
+        "with no analytically stable grasp cannot be tested (inconclusive), so on these trials the finding cannot "
+        "hold. The thesis' effect of a bottle is its real rate minus the tested fifth (the salt bottle's 22.2 % "
+        "leaves 0.022: its part holds only where the simulation drops more than the real robot did); the green "
+        "cup's is the thesis' own count, 26 of 29 grasps agreeing (89.7 %), whose exact lower bound (75.4 %) "
+        "would not pass the test either; the white cup's sentence gives no number.",
     )
 
 
@@ -1268,25 +1296,22 @@ def _thesis_failed(object_id: str) -> float | None:
 
 
 def power_summary(claims: list[Comparison]) -> str:
-    """One sentence on what a finding's sub-claims could detect against the thesis' effects."""
-    known = [c for c in claims if c.effect is not None and np.isfinite(c.se)]
-    if not known and not any(c.effect is not None for c in claims):
+    """One sentence on what a finding's undecided sub-claims could detect against the thesis' effects."""
+    if not any(c.effect is not None for c in claims):
         return "The thesis gives no effect size for these sub-claims: their power is stated, not judged."
-    weak = [c for c in known if c.mdd() > 2 * c.room()]
+    undecided = [c for c in claims if c.verdict == statistics.INCONCLUSIVE and c.effect is not None]
+    weak = [c for c in undecided if c.underpowered()]
+    excluded = [c for c in undecided if np.isfinite(c.se) and c.high < c.effect]
     text = (
-        f"{len(weak)} of the {len(known)} sub-claims with a thesis effect could not detect it (detectable "
-        f"difference above twice the thesis' effect beyond the threshold)"
+        f"{len(claims)} sub-claims, {sum(c.effect is not None for c in claims)} with a thesis effect; of the "
+        f"{len(undecided)} of those undecided, {len(weak)} could not have detected it (power below about a third "
+        f"at the thesis' effect) and {len(excluded)} exclude it (their upper bound is below it)"
     )
-    need = [c.grasps_needed() for c in weak if c.grasps_needed() is not None]
-    finite = [n for n in need if np.isfinite(n)]
-    if finite:
-        text += f"; the most data-hungry of them would need about {max(finite):,.0f} grasps"
-    empty = sum(not np.isfinite(c.se) for c in claims)
-    unknown = len(claims) - len(known) - empty
-    if unknown:
-        text += f"; {unknown} more {'has' if unknown == 1 else 'have'} no thesis number"
-    if empty:
-        text += f"; {empty} had nothing to test"
+    need = [c.grasps_needed() for c in weak]
+    if any(n is not None for n in need):
+        text += f"; the most data-hungry would need about {max(n for n in need if n is not None):,.0f} grasps"
+    if any(n is None for n in need):
+        text += "; tests between objects need more objects, not grasps"
     return text + "."
 
 

@@ -12,8 +12,9 @@ What it does not cover: the models' out-of-fold scores are taken as fixed. A mod
 draw of grasps would score the same grasp differently; that variation is not in the bootstrap (the folds'
 reshuffling enters only as the average over the repeats that were run). It is a standard error of these
 scores' ranking on a new sample of grasps, not of the training procedure. And at 20 + 20 grasps it runs
-a little small (about 6 %: a nominal one-sided 95 % bound covered the truth 93 % of the time in the
-binormal world of ``tests/experiments/test_resampling.py``).
+a little small: a nominal one-sided 95 % bound covered the truth 93 % of the time in the binormal world
+of fixed models of ``tests/experiments/test_resampling.py`` (an upper bound for a world where retraining
+varies the scores more).
 
 :func:`partial_auc_counts` is the work: a resample changes only the grasps' weights, never the
 thresholds (the original sample's distinct scores), so all replicates share one sort and are

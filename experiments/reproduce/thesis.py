@@ -14,8 +14,6 @@ HIERARCHY_ADABOOST = {
     "L2": {"cylinder": 0.735, "box": 0.792, "sphere": 0.770},
     "L3": {"cylinder-side": 0.807, "cylinder-top": 0.676, "box-side": 0.835, "sphere-side": 0.785},
 }
-# Table 3.4's level means as the text of 3.3.2 gives them (the root's is its one node).
-HIERARCHY_LEVELS = {"L1": 0.753, "L2": 0.765, "L3": 0.775}
 HIERARCHY_HMM = {
     "L1": {"root": (0.649, 0.646)},
     "L2": {"cylinder": (0.702, 0.702), "box": (0.621, 0.590), "sphere": (0.774, 0.769)},

@@ -99,18 +99,23 @@ class Comparison:
         return None if self.effect is None else self.effect - self.threshold
 
     def underpowered(self, power: float = 0.8) -> bool:
-        """Undecided, and its detectable difference is more than twice the thesis' effect (beyond the threshold)."""
+        """Undecided, its detectable difference more than twice the thesis' effect beyond the threshold (the
+        power at the thesis' effect is then below about a third), and the data do not already exclude that
+        effect (its upper bound is not below it). Never where the thesis' own effect fails the claim."""
         room = self.room()
-        return self.verdict == INCONCLUSIVE and room is not None and np.isfinite(self.se) and self.mdd(power) > 2 * room
+        if self.verdict != INCONCLUSIVE or room is None or room <= 0 or not np.isfinite(self.se):
+            return False
+        return self.high >= self.effect and self.mdd(power) > 2 * room
 
     def grasps_needed(self, power: float = 0.8) -> float | None:
         """The dataset size that would bring the detectable difference under the thesis' effect, from the
-        measured variance: a standard error shrinks as one over the root of the grasps (the fractions of the
-        splits kept); infinite where the thesis' effect is not beyond the threshold at all."""
+        measured variance, for a test on splits of one dataset (``grasps`` set): its standard error shrinks
+        as one over the root of the grasps, the fractions of the splits kept. A test between objects or
+        groups (``grasps`` None) shrinks with more objects, not grasps: no number."""
         room = self.room()
-        if room is None or self.grasps is None:
+        if room is None or room <= 0 or self.grasps is None:
             return None
-        return float("inf") if room <= 0 else self.grasps * max(1.0, (self.mdd(power) / room) ** 2)
+        return self.grasps * max(1.0, (self.mdd(power) / room) ** 2)
 
     def text(self) -> str:
         bounds = f"one-sided 95 % bounds {self.low:+.3f} / {self.high:+.3f}, df {self.df}"
@@ -121,13 +126,13 @@ class Comparison:
             power += "; the thesis gives no effect"
         else:
             power += f"; the thesis' effect {self.effect:+.3f}"
-            if self.underpowered():
+            if self.verdict == INCONCLUSIVE and self.high < self.effect:
+                power += ", above the upper bound: the data exclude it"
+            elif self.underpowered():
                 need = self.grasps_needed()
                 power += (
-                    ", underpowered"
+                    ", underpowered (a test between objects: more objects, not grasps, would decide it)"
                     if need is None
-                    else ", underpowered: no dataset size detects it"
-                    if need == float("inf")
                     else f", underpowered: about {need:,.0f} grasps (now {self.grasps:,}) would detect it"
                 )
         return f"{self.claim}: Δ = {self.diff:+.3f} ({bounds}; {power})"
@@ -169,7 +174,8 @@ def from_standard_error(diff: float, se: float, df: int, *, threshold: float = 0
 def proportion_above(k: int, n: int, rate: float, *, claim: str) -> Comparison:
     """Is the share k / n above ``rate``? Exact binomial p-values (scipy's ``binomtest``) and one-sided
     95 % Clopper-Pearson bounds; the standard error (for the detectable difference) is the binomial one
-    at ``rate``. No trials: inconclusive, with nothing to detect."""
+    at ``rate``, so that difference is a normal approximation (the exact test's, in steps of 1 / n, can
+    be larger at small n). No trials: inconclusive, with nothing to detect."""
     if n == 0:
         return Comparison(
             claim, float("nan"), float("inf"), 0, float("-inf"), float("inf"), INCONCLUSIVE, 0.0, 1.0, 1.0

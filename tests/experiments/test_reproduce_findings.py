@@ -70,12 +70,9 @@ def test_the_pose_touch_verdicts_follow_their_per_object_parts(klr_records):
         f = finding(klr_records)
         assert f.verdict in verdicts and len(f.rows) == len(OBJECTS)
         parts = [v for row in f.rows for v in row[-3:-1]]  # each object's two parts, before its floors
-        counted = [v for v in parts if v in verdicts]  # the rest: "(...; not counted: touch not above chance)"
-        assert all(v in counted or "not counted" in v for v in parts)
-        if counted:
-            _follows(f.verdict, counted)
-        else:
-            assert f.verdict == INCONCLUSIVE
+        counted = [v for v in parts if v in verdicts]  # the rest: "(...; not tested: touch not above chance)"
+        assert all(v in counted or "not tested" in v for v in parts)
+        _follows(f.verdict, counted + [INCONCLUSIVE] * (len(parts) - len(counted)))  # an untested part: undecided
     f = finding_pose_touch(klr_records)
     joints = estimate(klr_records["sim-pose-touch-box-floor-joints"]).mean
     assert f.rows[0][-1] == f"0.500 / {joints:.3f}"  # the floors beside the scores: balanced accuracy's chance is 0.5

@@ -98,7 +98,7 @@ def test_6_a_combination_claim_does_not_count_where_touch_alone_is_below_chance(
     for fn in (F.finding_pose_touch, F.finding_confidence):
         f = fn(records)
         assert f.verdict == INCONCLUSIVE, (fn.__name__, f.statistic)
-        assert "not counted" in " ".join(str(c) for row in f.rows for c in row)
+        assert "not tested" in " ".join(str(c) for row in f.rows for c in row)
 
 
 def test_7_level_means_weigh_objects_once_and_are_tested_between_objects():

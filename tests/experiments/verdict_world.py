@@ -144,7 +144,7 @@ class World:
                 "id": run.task,
                 "main_score": task.main_score,
                 "target": task.target,
-                "protocol": {"test_size": 0.2},
+                "protocol": {"test_size": 0.2, "kind": kind},
             },
             "predictor": {"name": run.predictor, "params": run.params},
             "dataset": {"episodes": 120, "fingerprint": "synthetic"},

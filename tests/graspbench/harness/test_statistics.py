@@ -160,6 +160,13 @@ def test_an_undecided_claim_is_underpowered_only_where_its_test_could_not_see_th
     assert combine([_with_effect(held, 0.001)]) == HELD
     c = _with_effect(noisy, 0.05, grasps=600)
     assert c.grasps_needed() == pytest.approx(600 * (c.mdd() / 0.05) ** 2) and "underpowered: about" in c.text()
+    between = _with_effect(noisy, 0.05, grasps=None)  # a test between objects: no grasp count makes sense
+    assert between.underpowered() and between.grasps_needed() is None and "more objects" in between.text()
+    # not underpowered where the thesis' own effect fails the claim, or where the data exclude it
+    assert not _with_effect(noisy, -0.01).underpowered()
+    below = _with_effect(greater(rng.normal(-0.05, 0.2, 10), np.zeros(10), test_fraction=0.0), 0.5)
+    assert below.verdict == INCONCLUSIVE and below.high < 0.5 and not below.underpowered()
+    assert "the data exclude it" in below.text()
     # a non-inferiority claim's room is the thesis' effect beyond its (negative) threshold
     ni = _with_effect(at_least(rng.normal(0, 0.2, 10), np.zeros(10), delta=0.02, test_fraction=0.0), 0.01)
     assert ni.room() == pytest.approx(0.03)

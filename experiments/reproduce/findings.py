@@ -193,8 +193,9 @@ def thesis_node(node: str) -> str:
 
 
 def node_of(task_id: str) -> tuple[str, str, str]:
-    """(level, object, node) of a hierarchy task: ``sim-hierarchy-L3-cylinder-top`` is (L3, cylinder, cylinder-top)."""
-    level, _, node = short(task_id).removeprefix("sim-hierarchy-").partition("-")
+    """(level, object, node) of a hierarchy task: ``sim-hierarchy-L3-cylinder-top`` (or ``sim-analytic-...``)
+    is (L3, cylinder, cylinder-top)."""
+    level, _, node = short(task_id).removeprefix("sim-hierarchy-").removeprefix("sim-analytic-").partition("-")
     return level, node.split("-")[0] if node else "", node or "root"
 
 
@@ -220,11 +221,11 @@ def episodes_of(record: dict) -> set[int]:
     return {int(i) for u in record["units"] for i in u["episode_index"]}
 
 
-def level_scores(records: dict, suffix: str) -> dict[str, dict[str, float]]:
+def level_scores(records: dict, suffix: str, label: str = "lift") -> dict[str, dict[str, float]]:
     """Per level, per object: the object's score (its level-3 nodes averaged first, so that an object
     with two level-3 nodes weighs as much as one with one); level 1 is the root classifier scored on each
     level-2 node's grasps (the same spherical grasps: level 2's nodes partition level 1's)."""
-    levels = hierarchy_tasks()
+    levels = hierarchy_tasks(label)
     out: dict[str, dict[str, list[float]]] = {"L2": {}, "L3": {}}
     for lv in ("L2", "L3"):
         for t in levels[lv]:
@@ -255,10 +256,12 @@ def thesis_level(lv: str) -> float:
     return float(np.mean([np.mean(v) for v in by.values()]))
 
 
-def finding_hierarchy(records: dict) -> Finding:
-    levels = hierarchy_tasks()
+def finding_hierarchy(records: dict, label: str = "lift") -> Finding:
+    """Table 3.4's trend, on the lift label (``label="lift"``, the benchmark's) or on the thesis' own
+    simulated label (``"analytic"``, 3.2.1: the analytic quality within its thresholds)."""
+    levels = hierarchy_tasks(label)
     rows, claims, keys = [], [], []
-    per = {p: level_scores(records, p) for p in (*ONE_SHOT, "floor-joints")}
+    per = {p: level_scores(records, p, label) for p in (*ONE_SHOT, "floor-joints")}
     root_grasps = records[f"{short(levels['L1'][0])}-svm"]["dataset"]["episodes"]
     for p in ONE_SHOT:
         claims += [
@@ -302,10 +305,11 @@ def finding_hierarchy(records: dict) -> Finding:
             + [f"**{level_mean(per[p][lv]).text()}**" for p in ONE_SHOT]
             + [f"— / {level_mean(per['floor-joints'][lv]).mean:.3f}"]
         )
+    analytic = label == "analytic"
     return Finding(
-        "hierarchy",
-        "More information raises the classification rate",
-        "table 3.4 (simulation)",
+        "hierarchy-analytic" if analytic else "hierarchy",
+        "More information raises the classification rate" + (" (the analytic label)" if analytic else ""),
+        "tables 3.4, 3.2.1's analytic label (simulation)" if analytic else "table 3.4 (simulation, the lift label)",
         "A trend that increasing knowledge increases classification rate appears, similar to the experiments "
         "with real data. However, the trend is significantly weaker compared to the real data. (3.3.2)",
         "level 1 < level 2 < level 3 (balanced accuracy), paired per object: level 1 is the root classifier "
@@ -317,8 +321,9 @@ def finding_hierarchy(records: dict) -> Finding:
         ["level", "node", "grasps", "thesis AdaBoost %", "AdaBoost", "SVM", FLOOR_COLUMN],
         rows,
         keys,
-        "hierarchy.png",
-        "Every level-2 and level-3 node of sim-hierarchy-v3 holds 120 grasps (96 in a training fold); the root "
+        None if analytic else "hierarchy.png",
+        (ANALYTIC_NOTE if analytic else "")
+        + "Every level-2 and level-3 node of sim-hierarchy-v3 holds 120 grasps (96 in a training fold); the root "
         f"holds {root_grasps} (480 in a training fold), the spherical grasps of all five level-2 nodes, so level 1 "
         "is trained on five times the grasps of level 2 on the same test grasps, as in the thesis (its root "
         "was subsampled to 12,000). A level's mean weighs every object once: the cylinder, the bottle and the "
@@ -334,6 +339,15 @@ def finding_hierarchy(records: dict) -> Finding:
         "joints-only floor, for "
         f"comparison (not a claim): {'; '.join(c.text() for c in context)}.",
     )
+
+
+ANALYTIC_NOTE = (
+    "The thesis labelled its simulated hierarchy analytically (3.2.1: stable when the grasp wrench space's force "
+    "and torque radii and the contacts' distance from the centre of mass are within thresholds, here "
+    "graspbench.data.analytic's), so this is its table 3.4's own target; "
+    "the same grasps as the lift-label finding, whose selection balances the lift, not this label (balanced "
+    "accuracy keeps chance at 0.5 whatever a node's balance). "
+)
 
 
 def finding_floors(records: dict) -> Finding:
@@ -1198,7 +1212,8 @@ def finding_selection(selection: dict) -> Finding:
 
 # --- table 3.11 ------------------------------------------------------------------------------------
 def planner_table(planner) -> dict:
-    """What table 3.11 needs of the unselected planner trials: per grasp, object, analytic label, outcome."""
+    """What table 3.11 needs of the unselected planner trials: per grasp, object, analytic label, outcome,
+    and the three quality numbers the label is read from (for the thresholds' sensitivity)."""
     from graspbench.data.analytic import analytic_labels
 
     return {
@@ -1206,6 +1221,7 @@ def planner_table(planner) -> dict:
         "object_id": [str(x) for x in planner.episode_field("object_id")],
         "analytic": [int(x) for x in analytic_labels(planner.episode_field("quality"))],
         "held": [int(x) for x in planner.labels],
+        "quality": [[round(float(v), 6) for v in q] for q in planner.episode_field("quality")],
     }
 
 
@@ -1214,7 +1230,31 @@ CUPS = ("white_cup", "green_cup")  # table 3.11's small, light objects: simulati
 CUP_AGREEMENT = {"green_cup": (8 - 2 + 21 - 1) / (8 + 21) - (1 - ANALYTIC_FAILED)}
 
 
-def finding_analytic(table: dict) -> Finding:
+SCALINGS = (0.5, 0.75, 1.0, 1.5, 2.0)  # each quality threshold times these: table 3.11's verdict over them
+
+
+def threshold_sensitivity(table: dict) -> str:
+    """Table 3.11's verdict with each analytic threshold scaled in turn (the other two as they are), from the
+    planner trials' recorded quality; empty where the table has none (older records)."""
+    from dataclasses import replace as with_field
+
+    from graspbench.data.analytic import QualityThresholds, analytic_labels
+
+    if "quality" not in table:
+        return ""
+    base = QualityThresholds()
+    cells = []
+    for name in ("min_force", "min_torque", "max_cmc"):
+        verdicts = []
+        for k in SCALINGS:
+            t = with_field(base, **{name: getattr(base, name) * k})
+            relabelled = dict(table, analytic=analytic_labels(table["quality"], t).tolist())
+            verdicts.append(f"×{k:g} {finding_analytic(relabelled, sensitivity=False).verdict}")
+        cells.append(f"{name} ({getattr(base, name):g}): " + ", ".join(verdicts))
+    return "Sensitivity of the verdict to the thresholds, each scaled with the others kept: " + "; ".join(cells) + "."
+
+
+def finding_analytic(table: dict, *, sensitivity: bool = True) -> Finding:
     """Table 3.11 per object, as the thesis gives it: each bottle's rate of analytically stable grasps that
     fail, and each cup's agreement of the analytic label with the lift."""
     analytic, held = np.asarray(table["analytic"]), np.asarray(table["held"]) == 1
@@ -1284,7 +1324,8 @@ def finding_analytic(table: dict) -> Finding:
         "hold. The thesis' effect of a bottle is its real rate minus the tested fifth (the salt bottle's 22.2 % "
         "leaves 0.022: its part holds only where the simulation drops more than the real robot did); the green "
         "cup's is the thesis' own count, 26 of 29 grasps agreeing (89.7 %), whose exact lower bound (75.4 %) "
-        "would not pass the test either; the white cup's sentence gives no number.",
+        "would not pass the test either; the white cup's sentence gives no number. "
+        + (threshold_sensitivity(table) if sensitivity else ""),
     )
 
 
@@ -1319,6 +1360,7 @@ def all_findings(records: dict, episodes: dict, selection: dict) -> list[Finding
     return [
         finding_floors(records),
         finding_hierarchy(records),
+        finding_hierarchy(records, "analytic"),
         finding_joints(records),
         finding_known_unknown(records, episodes),
         finding_real_set(records, episodes),

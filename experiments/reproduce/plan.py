@@ -129,12 +129,18 @@ def short(task_id: str) -> str:
     return task_id.removeprefix("graspbench/").rsplit("-v", 1)[0]
 
 
-def hierarchy_tasks() -> dict[str, list[str]]:
-    """The task ids of each level of table 3.4's information hierarchy (on the balanced data)."""
-    levels: dict[str, list[str]] = {"L1": [tid("sim-hierarchy-L1")], "L2": [], "L3": []}
-    for t in TASKS:
+HIERARCHY_LABELS = {"lift": "sim-hierarchy", "analytic": "sim-analytic"}  # the label a node predicts: its tasks' prefix
+
+
+def hierarchy_tasks(label: str = "lift") -> dict[str, list[str]]:
+    """The task ids of each level of table 3.4's information hierarchy (on the balanced data), predicting
+    the lift (the leaderboard's v2 tasks) or the analytic label (the reproduction's own, :data:`TASK_FILE`)."""
+    prefix = HIERARCHY_LABELS[label]
+    pool, version = (TASKS, "-v2") if label == "lift" else (own_tasks(), "-v1")
+    levels: dict[str, list[str]] = {"L1": [tid(f"{prefix}-L1")], "L2": [], "L3": []}
+    for t in pool:
         for level in ("L2", "L3"):
-            if t.startswith(f"graspbench/sim-hierarchy-{level}-") and t.endswith("-v2"):
+            if t.startswith(f"graspbench/{prefix}-{level}-") and t.endswith(version):
                 levels[level].append(t)
     return levels
 
@@ -192,6 +198,10 @@ def thesis_runs(scale: str) -> list[Run]:
             add(name, p, "oneshot")
             if name in REAL_SET_TASKS:  # table 3.2's columns without the joints
                 add(name, p, "oneshot", f"{p}-nojoints", params={"joints": False})
+        floors(name, "oneshot")
+    for name in (short(t) for t in sum(hierarchy_tasks("analytic").values(), [])):  # table 3.4 on 3.2.1's label
+        for p in ("svm", "adaboost"):
+            add(name, p, "oneshot")
         floors(name, "oneshot")
     for topology, tag in HMM_TOPOLOGIES.items():  # table 3.9: left-to-right vs ergodic
         for name in HMM_NODES:

@@ -80,7 +80,7 @@ class Task:
     thesis: str = ""  # where in the thesis this track comes from
     revision: str | None = None  # dataset fingerprint the task is pinned to (None: any, splits stored per fingerprint)
     deprecated: str | None = None  # why a newer version replaces this one
-    target: str = "label"  # what is predicted: the stability label, or a task label of schema.TASK_NAMES
+    target: str = "label"  # what is predicted: the stability label, a task label of schema.TASK_NAMES, or "analytic"
     track: str = ""  # the leaderboard table it belongs to (a [track] id)
     partial_modalities: tuple[str, ...] = ()  # also score predict_proba_partial shown only these (chapter 5)
     sensor_shift: SensorShift | None = None
@@ -215,10 +215,18 @@ class Track:
     source: str = ""  # the file that declared it
 
 
+ANALYTIC = "analytic"  # thesis 3.2.1's label: stable when the grasp's analytic quality clears its thresholds
+
+
 def task_label(episodes: GraspDataset, name: str) -> np.ndarray:
-    """One task label of every episode (``schema.TASK_NAMES``): 1 good, 0 bad, -1 not recorded."""
+    """One task label of every episode (``schema.TASK_NAMES``), or the analytic label (``ANALYTIC``, from
+    the recorded quality, :func:`graspbench.data.analytic.analytic_labels`): 1 good, 0 bad, -1 not recorded."""
+    if name == ANALYTIC:
+        from graspbench.data.analytic import analytic_labels
+
+        return analytic_labels(episodes.episode_field("quality"))
     if name not in TASK_NAMES:
-        raise TaskError(f"target {name!r}: expected 'label' or one of {', '.join(TASK_NAMES)}")
+        raise TaskError(f"target {name!r}: expected 'label', {ANALYTIC!r} or one of {', '.join(TASK_NAMES)}")
     return np.asarray(episodes.episode_field("task_labels"))[:, TASK_NAMES.index(name)].astype(int)
 
 

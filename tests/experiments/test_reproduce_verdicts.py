@@ -102,6 +102,7 @@ def _cases():
             lambda w: setall(w, lambda k: "floor-joints" in k and "-L3-" in k, 0.9, 0.15),
         ),
         "hierarchy": (F.finding_hierarchy, level3(0.7), level3(0.8, 0.2)),
+        "hierarchy-analytic": (lambda r: F.finding_hierarchy(r, "analytic"), level3(0.7), level3(0.8, 0.2)),
         "joints": (F.finding_joints, joints(-0.1), joints(0.02, 0.2)),
         "known-unknown": (F.finding_known_unknown, unknown(0.95), unknown(0.85, 0.1)),
         "real-set": (

@@ -358,3 +358,36 @@ def test_a_task_label_target_selects_labelled_episodes_and_is_what_is_scored(tmp
         assert unit["y"] == [wanted[e] for e in unit["episode_index"]]
     with pytest.raises(TaskError, match="target 'juggling'"):
         Task("bad", 1, "tasks", target="juggling").select(ds)
+
+
+def test_the_analytic_target_is_the_label_of_the_recorded_quality(tmp_path):
+    """target="analytic" (thesis 3.2.1): y is the analytic label of each episode's quality; an episode
+    without a quality (NaN) is not part of the task."""
+    from dataclasses import replace
+
+    from graspbench.data.analytic import analytic_labels
+    from graspbench.data.synthetic import synthetic_episodes
+    from graspbench.data.writer import GraspDatasetWriter
+
+    hand = graspbench.sdh_hand()
+    rng = np.random.default_rng(4)
+    with GraspDatasetWriter.create(tmp_path / "analytic", hand, repo_id="local/analytic") as writer:
+        for i, (frames, meta) in enumerate(synthetic_episodes(30, 4, hand)):
+            quality = (
+                np.full(3, np.nan, np.float32)
+                if i % 6 == 0
+                else np.array([rng.uniform(0, 0.4), 0.01, rng.uniform(0, 0.05)], np.float32)
+            )
+            for frame in frames:
+                writer.add_frame(**frame)
+            writer.save_episode(replace(meta, quality=quality))
+    ds = graspbench.load(tmp_path / "analytic")
+    task = Task("an", 1, "analytic", protocol={"kind": "holdout", "repeats": 2, "test_size": 0.3, "inner": 2},
+                target="analytic")  # fmt: skip
+    episodes = task.select(ds)
+    labels = analytic_labels(ds.episode_field("quality"))
+    assert len(episodes) == (labels >= 0).sum() == 25
+    np.testing.assert_array_equal(task.targets(episodes), labels[labels >= 0])
+    assert not np.array_equal(task.targets(episodes), episodes.labels)  # not the lift
+    record = evaluate(Pressure(), task, ds)
+    assert record["failed"] == [] and record["task"]["target"] == "analytic"

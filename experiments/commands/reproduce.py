@@ -12,10 +12,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("name", choices=("thesis",), help="what to reproduce")
     parser.add_argument(
         "--scale",
-        default="small",
         choices=("small", "medium", "full"),
         help="small: few repeats (<= 45 min on 2 cores); medium: the thesis' repeats where they fit "
-        "(<= 100 min); full: every stored repeat at the thesis' dataset sizes, on Dask",
+        "(<= 100 min); full: every stored repeat at the thesis' dataset sizes, on Dask (default: the scale "
+        "of the reproduction already in --out, else small)",
     )
     parser.add_argument(
         "--out",
@@ -35,7 +35,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from experiments.reproduce import check, reproduce
+    from experiments.reproduce import check, reproduce, scale_for
+    from graspbench.errors import GraspbenchError
 
     if args.check:
         differ = check(args.out)
@@ -46,9 +47,14 @@ def run(args) -> int:
             return 1
         print(f"{args.out}: the page is what its records give, byte for byte")
         return 0
+    try:
+        scale = scale_for(args.out, args.scale)
+    except GraspbenchError as exc:
+        print(f"graspbench reproduce: {exc}")
+        return 2
     path = reproduce(
         args.name,
-        scale=args.scale,
+        scale=scale,
         out=args.out,
         jobs=args.jobs,
         backend=args.backend,

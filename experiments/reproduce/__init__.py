@@ -80,6 +80,16 @@ def reproduce(
     return report.write(findings, runs, records, meta, out)
 
 
+def scale_for(out: str | Path, given: str | None) -> str:
+    """The scale to run in ``out``: ``given``, else that of the reproduction already there, else small. A
+    scale other than the one ``out`` holds is refused: its records would be replaced by another plan's."""
+    meta = Path(out) / "records" / "meta.json"
+    held = json.loads(meta.read_text()).get("scale") if meta.exists() else None
+    if given and held and given != held:
+        raise TaskError(f"{out}: holds a {held}-scale reproduction; pass --scale {held}, or another --out for {given}")
+    return given or held or "small"
+
+
 PAGE = ("README.md", "findings.json")  # what a rebuild from the committed records must reproduce byte for byte
 
 

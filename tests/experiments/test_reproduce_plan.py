@@ -88,3 +88,22 @@ def test_an_out_that_is_a_file_is_refused_before_anything_runs(tmp_path, capsys)
     taken.write_text("mine")
     assert main(["reproduce", "thesis", "--out", str(taken), "--quiet"]) == 2
     assert "exists and is not a folder" in capsys.readouterr().err and taken.read_text() == "mine"
+
+
+def test_the_scale_of_a_reproduction_folder_is_kept_and_another_refused(tmp_path):
+    """`graspbench reproduce thesis --out docs/thesis` reruns the medium page it finds there; a --scale
+    other than the folder's is refused before anything runs (its records would be another plan's)."""
+    import json
+
+    from experiments.reproduce import scale_for
+    from graspbench.errors import TaskError
+
+    assert scale_for(tmp_path, None) == "small" and scale_for(tmp_path, "full") == "full"
+    (tmp_path / "records").mkdir()
+    (tmp_path / "records" / "meta.json").write_text(json.dumps({"scale": "medium"}))
+    assert scale_for(tmp_path, None) == scale_for(tmp_path, "medium") == "medium"
+    with pytest.raises(TaskError, match="holds a medium-scale reproduction; pass --scale medium"):
+        scale_for(tmp_path, "small")
+    from pathlib import Path
+
+    assert scale_for(Path(__file__).parents[2] / "docs" / "thesis", None) == "medium"  # the committed page

@@ -35,8 +35,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from experiments.reproduce import check, reproduce, scale_for
-    from graspbench.errors import GraspbenchError
+    from experiments.reproduce import check, reproduce
 
     if args.check:
         differ = check(args.out)
@@ -47,14 +46,9 @@ def run(args) -> int:
             return 1
         print(f"{args.out}: the page is what its records give, byte for byte")
         return 0
-    try:
-        scale = scale_for(args.out, args.scale)
-    except GraspbenchError as exc:
-        print(f"graspbench reproduce: {exc}")
-        return 2
-    path = reproduce(
+    path = reproduce(  # a --scale other than the one --out holds is refused there, before anything runs
         args.name,
-        scale=scale,
+        scale=args.scale,
         out=args.out,
         jobs=args.jobs,
         backend=args.backend,

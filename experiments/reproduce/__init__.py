@@ -23,7 +23,7 @@ REPRODUCTIONS = ("thesis",)
 def reproduce(
     name: str = "thesis",
     *,
-    scale: str = "small",
+    scale: str | None = None,
     out: str | Path = "reproduce-thesis",
     jobs: int = 2,
     backend: str | None = None,
@@ -31,7 +31,8 @@ def reproduce(
     progress: bool = True,
     draw: bool = True,
 ) -> Path:
-    """Run the reproduction ``name`` at ``scale`` into ``out``; returns the report's path.
+    """Run the reproduction ``name`` at ``scale`` into ``out``; returns the report's path. ``scale``
+    defaults to the one ``out`` already holds (:func:`scale_for`), else small; another is refused.
 
     ``backend`` defaults to ``loky`` at the small scale and ``dask`` (``scheduler``, or a local
     cluster of ``jobs`` workers) at the full one. ``draw=False`` leaves the PNG figures as they are
@@ -48,6 +49,9 @@ def reproduce(
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise DatasetError(f"{out}: exists and is not a folder; pass another --out")
+    scale = scale_for(out, scale)
+    (out / "records").mkdir(parents=True, exist_ok=True)
+    (out / "records" / SCALE_FILE).write_text(scale + "\n")  # before any record: an interrupted run keeps it
     backend = backend or ("dask" if scale == "full" else "loky")
     prov = provenance()  # before anything is written: the report names the code as it was when it started
     runs = thesis_runs(scale)
@@ -80,13 +84,23 @@ def reproduce(
     return report.write(findings, runs, records, meta, out)
 
 
+SCALE_FILE = "scale"  # <out>/records/scale: the scale a reproduction folder was started at
+
+
 def scale_for(out: str | Path, given: str | None) -> str:
-    """The scale to run in ``out``: ``given``, else that of the reproduction already there, else small. A
-    scale other than the one ``out`` holds is refused: its records would be replaced by another plan's."""
-    meta = Path(out) / "records" / "meta.json"
-    held = json.loads(meta.read_text()).get("scale") if meta.exists() else None
+    """The scale to run in ``out``: ``given``, else that of the reproduction already there (the scale file
+    written before its first record, or a finished page's meta.json), else small. A scale other than the
+    one ``out`` holds is refused: its records would be replaced by another plan's."""
+    records = Path(out) / "records"
+    held = None
+    if (records / SCALE_FILE).exists():
+        held = (records / SCALE_FILE).read_text().strip()
+    elif (records / "meta.json").exists():
+        held = json.loads((records / "meta.json").read_text()).get("scale")
     if given and held and given != held:
-        raise TaskError(f"{out}: holds a {held}-scale reproduction; pass --scale {held}, or another --out for {given}")
+        raise DatasetError(
+            f"{out}: holds a {held}-scale reproduction; pass --scale {held}, or another --out for {given}"
+        )
     return given or held or "small"
 
 

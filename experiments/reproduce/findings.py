@@ -345,8 +345,11 @@ ANALYTIC_NOTE = (
     "The thesis labelled its simulated hierarchy analytically (3.2.1: stable when the grasp wrench space's force "
     "and torque radii and the contacts' distance from the centre of mass are within thresholds, here "
     "graspbench.data.analytic's), so this is its table 3.4's own target; "
-    "the same grasps as the lift-label finding, whose selection balances the lift, not this label (balanced "
-    "accuracy keeps chance at 0.5 whatever a node's balance). "
+    "the same grasps as the lift-label finding, whose selection balances the lift, not this label: a node's "
+    "share of analytically stable grasps runs from 0.21 (the bottle) to 0.63 (the sphere). Balanced accuracy "
+    "keeps chance at 0.5 whatever the balance, but the baselines are not class-weighted and cut at P = 0.5, "
+    "so part of a level's difference is its nodes' balance, not what is known; the records' ROC AUC (which "
+    "no cut-off moves) is the check the next pass should run. "
 )
 
 
@@ -810,9 +813,8 @@ def partial_auc(y: np.ndarray, p: np.ndarray) -> float:
     return roc_auc_score(y, p, max_fpr=MAX_FPR)
 
 
-def repeat_matrix(record: dict) -> tuple[np.ndarray, np.ndarray, dict[int, np.ndarray]]:
-    """(episodes, labels, {repeat: P(stable) of each episode}): each repeat's out-of-fold predictions, one
-    column per episode in the order of ``episodes`` (the episodes every stored repeat scored)."""
+def repeat_scores(record: dict) -> tuple[dict[int, dict[int, float]], dict[int, int]]:
+    """({repeat: {episode: P(stable)}}, {episode: label}): each repeat's out-of-fold predictions (ok units)."""
     by: dict[int, dict[int, float]] = {}
     label: dict[int, int] = {}
     for u in record["units"]:
@@ -820,9 +822,7 @@ def repeat_matrix(record: dict) -> tuple[np.ndarray, np.ndarray, dict[int, np.nd
             row = by.setdefault(u["repeat"], {})
             for e, y, q in zip(u["episode_index"], u["y"], u["p"]):
                 row[int(e)], label[int(e)] = float(q), int(y)
-    episodes = np.array(sorted(set.intersection(*(set(r) for r in by.values()))), int)
-    scores = {k: np.array([r[e] for e in episodes]) for k, r in by.items()}
-    return episodes, np.array([label[e] for e in episodes]), scores
+    return by, label
 
 
 def pauc_claim(a: dict, b: dict, claim: str, seed: int = 0) -> Comparison:
@@ -831,13 +831,14 @@ def pauc_claim(a: dict, b: dict, claim: str, seed: int = 0) -> Comparison:
     the repeats re-use the grasps, so their spread is not the estimate's), t on n_grasps - 1 df."""
     from experiments.reproduce.resampling import bootstrap_pauc_difference
 
-    ea, ya, ra = repeat_matrix(a)
-    eb, _, rb = repeat_matrix(b)
-    if not np.array_equal(ea, eb):
-        raise ValueError(f"{a['task']['id']}: {a['predictor']['name']} and {b['predictor']['name']}: other grasps")
-    reps = sorted(set(ra) & set(rb))
-    xa, xb = np.array([ra[k] for k in reps]), np.array([rb[k] for k in reps])
-    boot = bootstrap_pauc_difference(ya, xa, xb, max_fpr=MAX_FPR, seed=seed)
+    (ra, label), (rb, _) = repeat_scores(a), repeat_scores(b)
+    reps = sorted(set(ra) & set(rb))  # a failed fold loses its grasps from that repeat only
+    grasps = sorted(set.intersection(*(set(ra[k]) & set(rb[k]) for k in reps))) if reps else []
+    y = np.array([label[e] for e in grasps], int)
+    if min(np.bincount(y, minlength=2), default=0) < 2:  # the bootstrap needs two grasps of each class
+        return gated(statistics.from_standard_error(0.0, 1.0, 1, claim=claim), False, "too few scored grasps")
+    xa, xb = (np.array([[r[k][e] for e in grasps] for k in reps]) for r in (ra, rb))
+    boot = bootstrap_pauc_difference(y, xa, xb, max_fpr=MAX_FPR, seed=seed)
     return statistics.from_standard_error(boot["diff"], boot["se"], boot["n"] - 1, claim=claim)
 
 
@@ -1248,7 +1249,9 @@ def threshold_sensitivity(table: dict) -> str:
         verdicts = []
         for k in SCALINGS:
             t = with_field(base, **{name: getattr(base, name) * k})
-            relabelled = dict(table, analytic=analytic_labels(table["quality"], t).tolist())
+            # x1 is the headline itself (the stored quality is rounded to 6 decimals)
+            labels = table["analytic"] if k == 1 else analytic_labels(table["quality"], t).tolist()
+            relabelled = dict(table, analytic=labels)
             verdicts.append(f"×{k:g} {finding_analytic(relabelled, sensitivity=False).verdict}")
         cells.append(f"{name} ({getattr(base, name):g}): " + ", ".join(verdicts))
     return "Sensitivity of the verdict to the thresholds, each scaled with the others kept: " + "; ".join(cells) + "."
@@ -1352,7 +1355,7 @@ def power_summary(claims: list[Comparison]) -> str:
     if any(n is not None for n in need):
         text += f"; the most data-hungry would need about {max(n for n in need if n is not None):,.0f} grasps"
     if any(n is None for n in need):
-        text += "; tests between objects need more objects, not grasps"
+        text += "; tests that more grasps alone do not sharpen (between objects, fixed training sizes) have no count"
     return text + "."
 
 

@@ -14,7 +14,8 @@ reproduction's own tasks (:data:`TASK_FILE`, not leaderboard tasks). Beside ever
 floors of its task: ``floor-majority`` (chance, measured) and ``floor-joints`` (the strongest model
 without touch).
 
-- ``small``: a few repeats of everything (within 45 minutes on two cores once the datasets are here).
+- ``small``: a few repeats of everything (within 45 minutes on two cores once the datasets are here, measured
+  before the analytic-label hierarchy's 56 runs were added).
 - ``medium``: the thesis' 100 repeats for chapter 4's KLR and its 50 hold-outs for chapter 5's three
   tasks; fewer where a fit is slow (one-shot 20, floors 5, HMMs 2 on the nodes and 6 on the learning
   curve, the BN on the 1,560-grasp stability task 5); within 100 minutes on two cores.
@@ -39,7 +40,7 @@ from pathlib import Path
 from graspbench.errors import TaskError
 from graspbench.harness.tasks import TASKS, TASKS_ENV, Task, read_task_file
 
-TASK_FILE = Path(__file__).with_name("tasks.toml")  # the reproduction's own tasks (the real set), not the leaderboard's
+TASK_FILE = Path(__file__).with_name("tasks.toml")  # the reproduction's own tasks, not the leaderboard's
 
 SCALES = ("small", "medium", "full")
 POSE_NOISE = (5.0, 10.0, 20.0, 30.0)  # mm (= degrees) of figure 4.14's axis, up to 30 mm / 30 deg

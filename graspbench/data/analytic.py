@@ -23,6 +23,9 @@ import numpy as np
 
 @dataclass(frozen=True)
 class QualityThresholds:
+    """The thresholds of the analytic label. The defaults define every task whose target is "analytic"
+    (experiments/reproduce/tasks.toml): changing one changes those tasks' targets, so bump their version."""
+
     min_force: float = 0.2
     min_torque: float = 0.004  # N.m per unit normal force, with torques about the centre of mass (m)
     max_cmc: float = 0.025  # m

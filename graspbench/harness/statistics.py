@@ -131,7 +131,7 @@ class Comparison:
             elif self.underpowered():
                 need = self.grasps_needed()
                 power += (
-                    ", underpowered (a test between objects: more objects, not grasps, would decide it)"
+                    ", underpowered (no grasp count: this design's spread does not shrink with more grasps alone)"
                     if need is None
                     else f", underpowered: about {need:,.0f} grasps (now {self.grasps:,}) would detect it"
                 )
@@ -208,7 +208,8 @@ def holm(pvalues, alpha: float = 1 - ONE_SIDED) -> np.ndarray:
 
 def combine(comparisons) -> str:
     """One verdict from a finding's sub-claims (per object, per task; see the module docstring):
-    held if every one holds, not held if Holm across them rejects at least one, else inconclusive.
+    held if every one holds, not held if Holm across them rejects at least one, underpowered if every
+    one that does not hold is :meth:`Comparison.underpowered`, else inconclusive.
 
     A borderline loss (p 0.038) fails one claim, but not a family of ten:
 

@@ -151,7 +151,7 @@ class Task:
         if not len(picked):
             raise DatasetError(
                 f"{dataset.root}: no episode matches task {self.id}'s selection {self.selection}"
-                + ("" if self.target == "label" else f" with a {self.target} label")
+                + ("" if self.target == "label" else f" with a label for {self.target!r}")
             )
         return picked
 

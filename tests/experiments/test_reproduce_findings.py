@@ -76,8 +76,7 @@ def test_the_pose_touch_verdicts_follow_their_per_object_parts(klr_records):
     f = finding_pose_touch(klr_records)
     joints = estimate(klr_records["sim-pose-touch-box-floor-joints"]).mean
     assert f.rows[0][-1] == f"0.500 / {joints:.3f}"  # the floors beside the scores: balanced accuracy's chance is 0.5
-    counted = [row[0] for row in f.rows if row[-2] in verdicts]
-    assert all(f"{o}: touch+pose >= pose" in f.statistic for o in counted)
+    assert all(f"{o}: touch+pose >= pose" in f.statistic for o in OBJECTS)  # an untested part is stated too
 
 
 def test_figure_4_13s_separation_is_read_from_the_stored_probabilities(klr_records):

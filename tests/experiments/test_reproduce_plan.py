@@ -95,15 +95,22 @@ def test_the_scale_of_a_reproduction_folder_is_kept_and_another_refused(tmp_path
     other than the folder's is refused before anything runs (its records would be another plan's)."""
     import json
 
-    from experiments.reproduce import scale_for
-    from graspbench.errors import TaskError
+    from experiments.reproduce import SCALE_FILE, reproduce, scale_for
+    from graspbench.errors import DatasetError
 
     assert scale_for(tmp_path, None) == "small" and scale_for(tmp_path, "full") == "full"
     (tmp_path / "records").mkdir()
     (tmp_path / "records" / "meta.json").write_text(json.dumps({"scale": "medium"}))
     assert scale_for(tmp_path, None) == scale_for(tmp_path, "medium") == "medium"
-    with pytest.raises(TaskError, match="holds a medium-scale reproduction; pass --scale medium"):
+    with pytest.raises(DatasetError, match="holds a medium-scale reproduction; pass --scale medium"):
         scale_for(tmp_path, "small")
+    with pytest.raises(DatasetError, match="pass --scale medium"):  # refused before anything is written
+        reproduce(scale="small", out=tmp_path, progress=False, draw=False)
+    assert sorted(p.name for p in (tmp_path / "records").iterdir()) == ["meta.json"]
+    interrupted = tmp_path / "interrupted"  # a run stopped before its page: the scale file it wrote first
+    (interrupted / "records").mkdir(parents=True)
+    (interrupted / "records" / SCALE_FILE).write_text("medium\n")
+    assert scale_for(interrupted, None) == "medium"
     from pathlib import Path
 
     assert scale_for(Path(__file__).parents[2] / "docs" / "thesis", None) == "medium"  # the committed page

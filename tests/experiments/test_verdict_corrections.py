@@ -162,3 +162,18 @@ def test_5_figure_4_12s_partial_auc_is_bootstrapped_over_grasps_not_over_repeats
     f = F.finding_pose_touch_roc(records)
     touch_verdicts = [row[5] for row in f.rows]
     assert touch_verdicts == [INCONCLUSIVE] * len(OBJECTS), f.statistic
+
+
+def test_8_the_analytic_hierarchy_reads_its_own_records_not_the_lift_labels():
+    """Level 3 falls below level 2 on the analytic label only: the analytic finding fails, the lift's holds."""
+    from experiments.reproduce.plan import hierarchy_tasks as tasks
+
+    assert [short(t) for t in tasks("analytic")["L1"]] == ["sim-analytic-L1"]
+    assert sum(len(v) for v in tasks("analytic").values()) == sum(len(v) for v in tasks().values()) == 14
+    w = World()
+    for t in tasks("analytic")["L3"]:
+        for p in ("svm", "adaboost"):
+            w.mean[f"{short(t)}-{p}"] = 0.7
+    records = w.records()
+    assert F.finding_hierarchy(records, "analytic").verdict == NOT_HELD
+    assert F.finding_hierarchy(records).verdict == HELD

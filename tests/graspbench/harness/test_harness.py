@@ -360,7 +360,7 @@ def test_a_task_label_target_selects_labelled_episodes_and_is_what_is_scored(tmp
         Task("bad", 1, "tasks", target="juggling").select(ds)
 
 
-def test_the_analytic_target_is_the_label_of_the_recorded_quality(tmp_path):
+def test_the_analytic_target_is_the_label_of_the_recorded_quality(tmp_path, seed):
     """target="analytic" (thesis 3.2.1): y is the analytic label of each episode's quality; an episode
     without a quality (NaN) is not part of the task."""
     from dataclasses import replace
@@ -370,9 +370,9 @@ def test_the_analytic_target_is_the_label_of_the_recorded_quality(tmp_path):
     from graspbench.data.writer import GraspDatasetWriter
 
     hand = graspbench.sdh_hand()
-    rng = np.random.default_rng(4)
+    rng = np.random.default_rng(seed)
     with GraspDatasetWriter.create(tmp_path / "analytic", hand, repo_id="local/analytic") as writer:
-        for i, (frames, meta) in enumerate(synthetic_episodes(30, 4, hand)):
+        for i, (frames, meta) in enumerate(synthetic_episodes(30, seed, hand)):
             quality = (
                 np.full(3, np.nan, np.float32)
                 if i % 6 == 0
@@ -389,5 +389,5 @@ def test_the_analytic_target_is_the_label_of_the_recorded_quality(tmp_path):
     assert len(episodes) == (labels >= 0).sum() == 25
     np.testing.assert_array_equal(task.targets(episodes), labels[labels >= 0])
     assert not np.array_equal(task.targets(episodes), episodes.labels)  # not the lift
-    record = evaluate(Pressure(), task, ds)
+    record = evaluate(Pressure(), task, ds, split_store=tmp_path / "splits")
     assert record["failed"] == [] and record["task"]["target"] == "analytic"

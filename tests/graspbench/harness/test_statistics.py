@@ -141,8 +141,8 @@ def _with_effect(c: Comparison, effect: float, grasps: int = 100) -> Comparison:
     return replace(c, effect=effect, grasps=grasps)
 
 
-def test_an_undecided_claim_is_underpowered_only_where_its_test_could_not_see_the_thesis_effect():
-    rng = np.random.default_rng(0)
+def test_an_undecided_claim_is_underpowered_only_where_its_test_could_not_see_the_thesis_effect(seed):
+    rng = np.random.default_rng(seed)
     noisy = greater(rng.normal(0.01, 0.2, 10), np.zeros(10), test_fraction=0.0)  # mdd ~0.2
     tight = greater(rng.normal(0.0, 0.01, 10), np.zeros(10), test_fraction=0.0)  # mdd ~0.01
     assert noisy.verdict == tight.verdict == INCONCLUSIVE
@@ -160,8 +160,8 @@ def test_an_undecided_claim_is_underpowered_only_where_its_test_could_not_see_th
     assert combine([_with_effect(held, 0.001)]) == HELD
     c = _with_effect(noisy, 0.05, grasps=600)
     assert c.grasps_needed() == pytest.approx(600 * (c.mdd() / 0.05) ** 2) and "underpowered: about" in c.text()
-    between = _with_effect(noisy, 0.05, grasps=None)  # a test between objects: no grasp count makes sense
-    assert between.underpowered() and between.grasps_needed() is None and "more objects" in between.text()
+    between = _with_effect(noisy, 0.05, grasps=None)  # a test between objects: no grasp count says it
+    assert between.underpowered() and between.grasps_needed() is None and "no grasp count" in between.text()
     # not underpowered where the thesis' own effect fails the claim, or where the data exclude it
     assert not _with_effect(noisy, -0.01).underpowered()
     below = _with_effect(greater(rng.normal(-0.05, 0.2, 10), np.zeros(10), test_fraction=0.0), 0.5)

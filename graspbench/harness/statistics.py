@@ -18,9 +18,10 @@ every sub-claim holds at one-sided 5 % (an intersection-union test, which needs 
 them at family-wise 5 % (so ten borderline failures do not add up to a false "not held"); else
 inconclusive. A sub-claim may carry the thesis' own effect (``effect``, the thesis' A - B): an
 undecided finding whose every sub-claim that does not hold is undecided on its own, with a thesis
-effect and a minimal detectable difference more than twice the distance of that effect from the
-claim's threshold, is **underpowered**: the data could not have detected what the thesis reports. "Underpowered"
-replaces only "inconclusive", never "held" or "not held".
+effect beyond the claim's threshold, bounds that do not exclude it, and a minimal detectable
+difference more than twice that effect's distance from the threshold, is **underpowered**: the data
+could not have detected what the thesis reports. "Underpowered" replaces only "inconclusive", never
+"held" or "not held".
 
 Examples
 --------

@@ -322,7 +322,12 @@ def finding_hierarchy(records: dict, label: str = "lift") -> Finding:
         rows,
         keys,
         None if analytic else "hierarchy.png",
-        (ANALYTIC_NOTE if analytic else "")
+        (
+            ANALYTIC_NOTE
+            if analytic
+            else "The thesis' column is on its own, analytic label (3.2.1; see the "
+            "analytic-label finding below), not the lift. "
+        )
         + "Every level-2 and level-3 node of sim-hierarchy-v3 holds 120 grasps (96 in a training fold); the root "
         f"holds {root_grasps} (480 in a training fold), the spherical grasps of all five level-2 nodes, so level 1 "
         "is trained on five times the grasps of level 2 on the same test grasps, as in the thesis (its root "

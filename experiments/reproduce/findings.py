@@ -204,14 +204,15 @@ def per_episodes(record: dict, groups: dict[str, set[int]], metric: str | None =
     from graspbench.harness.metrics import METRICS
 
     m = METRICS[metric or record["task"]["main_score"]]
+    arrays = {g: np.fromiter(members, int) for g, members in groups.items()}
     out: dict[str, list[float]] = {}
     for u in record["units"]:
         if u["status"] != "ok":
             continue
         idx, y = np.asarray(u["episode_index"]), np.asarray(u["y"])
         x = np.asarray(u["pred"]) if m.needs == "label" else np.asarray(u["p"], float)
-        for g, members in groups.items():
-            mine = np.isin(idx, list(members))
+        for g, members in arrays.items():
+            mine = np.isin(idx, members)
             if len(np.unique(y[mine])) == 2:
                 out.setdefault(g, []).append(m.fn(y[mine], x[mine]))
     return {g: float(np.mean(v)) for g, v in out.items()}
@@ -438,20 +439,8 @@ def finding_joints(records: dict) -> Finding:
 
 def per_class_scores(record: dict, classes: np.ndarray, metric: str | None = None) -> dict[str, float]:
     """Per object class, the mean over units of ``metric`` on that class's test episodes."""
-    from graspbench.harness.metrics import METRICS
-
-    m = METRICS[metric or record["task"]["main_score"]]
-    out: dict[str, list[float]] = {}
-    for u in record["units"]:
-        if u["status"] != "ok":
-            continue
-        idx, y = np.asarray(u["episode_index"]), np.asarray(u["y"])
-        x = np.asarray(u["pred"]) if m.needs == "label" else np.asarray(u["p"], float)
-        for c in np.unique(classes[idx]):
-            mine = classes[idx] == c
-            if len(np.unique(y[mine])) == 2:
-                out.setdefault(str(c), []).append(m.fn(y[mine], x[mine]))
-    return {c: float(np.mean(v)) for c, v in sorted(out.items())}
+    groups = {str(c): set(np.flatnonzero(classes == c).tolist()) for c in np.unique(classes)}
+    return dict(sorted(per_episodes(record, groups, metric).items()))
 
 
 def per_group(record: dict) -> dict[str, float]:

@@ -68,7 +68,15 @@ def balance(ds) -> pd.DataFrame:
 
 
 def _describe(section: dict) -> str:
-    lines = [f"- {k}: `{v}`" for k, v in section.items() if k != "environment"]
+    lines = [f"- {k}: `{v}`" for k, v in section.items() if k not in ("environment", "kernels")]
+    kernels = section.get("kernels")
+    if kernels:  # the numeric kernels the trials ran on (a rig pins them so that any CPU gives the same bytes)
+        how = "; ".join(f"{k}={v}" for k, v in kernels.get("environment", {}).items())
+        lines.append(
+            f"- numeric kernels: pinned ({how})"
+            if kernels.get("pinned")
+            else f"- numeric kernels: not pinned ({kernels.get('why')})"
+        )
     if section.get("outcome_test") in STABLE_FROM:  # the one rule labels follow (validate checks them)
         lines.append(f"- labels: {rule_text(section['outcome_test'])}")
     env = section.get("environment")

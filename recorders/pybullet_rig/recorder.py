@@ -37,6 +37,7 @@ from graspbench.data.writer import EpisodeMeta, GraspDatasetWriter
 from graspbench.errors import DatasetError, GraspbenchError
 from graspbench.rigs import RecordRequest, work_folder
 from graspbench.utils.provenance import recording_environment
+from recorders.pybullet_rig import kernels
 from recorders.pybullet_rig.recipes import FILE_SUFFIXES, Recipe, get_recipe
 from recorders.pybullet_rig.sim_hand import hand_description
 from recorders.pybullet_rig.strategies import plan_grasp
@@ -58,8 +59,13 @@ def _client(gui: bool = False) -> int:
     return _CLIENT[key]
 
 
-def simulate(recipe: Recipe, seed: int, index: int, *, gui: bool = False, settings=None):
-    """Run trial ``index`` of ``recipe`` with ``seed``; returns the :class:`TrialResult`."""
+def simulate(recipe: Recipe, seed: int, index: int, *, gui: bool = False, settings=None, perturb_m: float = 0.0):
+    """Run trial ``index`` of ``recipe`` with ``seed``; returns the :class:`TrialResult`.
+
+    ``perturb_m`` moves the planned wrist by that much along x before the trial starts: the chaos
+    ceiling's perturbation (:mod:`recorders.pybullet_rig.hold_rates`), a recording never sets it."""
+    import dataclasses
+
     import pybullet as p
 
     from recorders.pybullet_rig.trial import run_trial
@@ -68,6 +74,8 @@ def simulate(recipe: Recipe, seed: int, index: int, *, gui: bool = False, settin
     plan = plan_grasp(
         strategy, obj, obj.mesh().vertices, rng, trial_round=recipe.round(index), options=recipe.options.get(strategy)
     )
+    if perturb_m:
+        plan = dataclasses.replace(plan, wrist_position=np.asarray(plan.wrist_position, float) + [perturb_m, 0.0, 0.0])
     return run_trial(
         p, _client(gui), obj, plan, settings or recipe.settings, rng=rng, seed=int(seed) * 1_000_003 + index
     )
@@ -110,6 +118,7 @@ def load_trial(path: Path) -> tuple[list[dict], EpisodeMeta, dict]:
 
 def run_and_save(recipe: Recipe, seed: int, index: int, trials_dir: str) -> tuple[int, str, bool, float]:
     """Worker entry point: one trial, checkpointed. Returns (index, label, contact, seconds)."""
+    kernels.require()
     start = time.perf_counter()
     try:
         result = simulate(recipe, seed, index)
@@ -317,6 +326,8 @@ def _manifest(recipe: Recipe, request: RecordRequest, n: int, balanced: bool) ->
         "episodes": n,
         "balanced": balanced,
         "settings": repr(recipe.settings),
+        # checkpoints made on other kernels would mix two computations in one dataset
+        "kernels": kernels.environment(),
     }
 
 
@@ -403,7 +414,15 @@ def _short_group(done, n, prefix, recipe, groups) -> str:
 
 
 def _run(recipe, request, config, n, balanced, trials, done, progress, workers) -> list[int]:
+    # The trials run on the pinned kernels (recorders/pybullet_rig/kernels.py): in this process where it
+    # already computes on them (any AVX2 CPU), otherwise in worker processes started with the pins.
+    with kernels.pins():
+        return _run_pinned(recipe, request, config, n, balanced, trials, done, progress, workers)
+
+
+def _run_pinned(recipe, request, config, n, balanced, trials, done, progress, workers) -> list[int]:
     groups = balance_groups(recipe)
+    inline = workers == 1 and (config.gui or kernels.pinned() or not kernels.supported())
     per_group = balanced and recipe.selection == "per_group"
     executor = None
     client = None
@@ -446,7 +465,7 @@ def _run(recipe, request, config, n, balanced, trials, done, progress, workers) 
                 from distributed import as_completed as dask_completed
 
                 results = (f.result() for f in dask_completed(futures))
-            elif workers > 1:
+            elif not inline:
                 if executor is None:
                     executor = ProcessPoolExecutor(workers, mp_context=get_context("spawn"))
                 futures = [executor.submit(run_and_save, recipe, request.seed, i, str(trials)) for i in batch]
@@ -503,6 +522,7 @@ def _write(
         "graspbench": __version__,
         "outcome_test": recipe.settings.outcome.kind,
         "environment": recording_environment(),
+        "kernels": kernels.trials_ran_on(gui=config.gui),
         "about": recipe.description,
     }
     with GraspDatasetWriter.create(

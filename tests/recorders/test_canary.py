@@ -1,14 +1,20 @@
 """The canary: a recording of a few seconds whose bytes are pinned, so that any change of the
-simulation's output (a package version, the physics, the sensor model, the writer) fails every CI
-run rather than surfacing as a regenerated dataset that no longer matches its published one.
+simulation's output (a package version, the physics, the sensor model, the writer, the numeric
+kernels) fails every CI run rather than surfacing as a regenerated dataset that no longer matches
+its published one.
 
-The pinned fingerprint is what the locked recording environment
-(``recorders/pybullet_rig/recording-constraints.txt``, installed by ``./dev``) computes on the
-2-core box. When it changes on purpose, re-pin it together with ``graspbench/hub/references.json``
-and run the full check before publishing a dataset version: ``./dev test --slow -k published``.
+The pinned fingerprint (:data:`recorders.pybullet_rig.canary.PINNED`) is what the locked recording
+environment (``recorders/pybullet_rig/recording-constraints.txt``, installed by ``./dev``) computes on
+the pinned kernels (``recorders/pybullet_rig/kernels.py``), one value for every x86-64-v3 CPU. When it
+changes on purpose, re-pin it together with ``graspbench/hub/references.json`` and run the full check
+before publishing a dataset version: ``./dev test --slow -k published``.
 """
 
 from __future__ import annotations
+
+import os
+import subprocess
+import sys
 
 import pytest
 
@@ -16,27 +22,52 @@ from tests import NO_PYBULLET
 
 pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
-from graspbench.data.fingerprint import fingerprint  # noqa: E402
-from graspbench.rigs import record  # noqa: E402
-from graspbench.utils.provenance import recording_environment  # noqa: E402
+from recorders.pybullet_rig import kernels  # noqa: E402
+from recorders.pybullet_rig.canary import PINNED  # noqa: E402
 
-# Six unselected trials of sim-hierarchy-v3, seed 0, per CPU: the same locked packages write other bytes
-# on the two machines of this project (measured 2026-12-17: the AMD EPYC box records 1799f811bbf9eab5,
-# both at this commit and at the one that pinned bf074f028d393c9e on the Intel Xeon box, 2026-12-15).
-# The cause is not identified: not numpy's SIMD dispatch (turning its AVX2 kernels off on the EPYC
-# changes nothing); the Xeon has AVX-512, the EPYC not. graspbench/hub/references.json holds the Xeon's.
-PINNED = {"Intel(R) Xeon(R) Processor": "bf074f028d393c9e", "AMD EPYC": "1799f811bbf9eab5"}
+# OpenBLAS's AVX kernels: the trial's numbers differ on them (the next test), as on the Intel Xeon's
+# AVX-512 ones; every x86-64 CPU of this project can load them, unlike SkylakeX on the AMD EPYC.
+OTHER_KERNELS = {"OPENBLAS_CORETYPE": "Sandybridge"}
 
 
-def test_the_canary_recording_has_the_pinned_bytes(tmp_path):
-    out = record(
-        "pybullet", tmp_path / "canary", episodes=6, seed=0, progress=False, recipe="sim-hierarchy-v3", balanced=False
+def _canary(tmp_path, *args, **env):
+    return subprocess.run(
+        [sys.executable, "-m", "recorders.pybullet_rig.canary", *args],
+        env={**os.environ, **env},
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
-    got = fingerprint(out)
-    env = recording_environment()
-    cpu = env["cpu"]["model"]
-    assert cpu in PINNED, f"no canary is pinned for CPU {cpu!r} ({env['cpu']}); it records {got} here"
-    assert got == PINNED[cpu], (
-        f"the simulation's output changed: fingerprint {got}, pinned {PINNED[cpu]} for this CPU; environment "
-        f"{env['packages']}, Python {env['python']}, CPU {env['cpu']['model']}, BLAS {env['blas']}"
+
+
+def test_the_canary_records_the_pinned_bytes_from_a_process_on_other_kernels(tmp_path):
+    """The command the other CPU runs (docs/datasets.md), started on kernels whose numbers differ: the
+    recorder runs its trials in a worker on the pinned ones, and the bytes are the pinned bytes."""
+    assert kernels.supported(), "the canary is pinned for CPUs with AVX2 and FMA (x86-64-v3)"
+    done = _canary(tmp_path, **OTHER_KERNELS)
+    assert done.returncode == 0, done.stdout + done.stderr[-3000:]
+    assert f"canary {PINNED} (pinned {PINNED})" in done.stdout
+
+
+@pytest.mark.slow
+def test_the_trials_numbers_depend_on_the_blas_kernels_so_the_pin_is_not_idle(tmp_path):
+    pinned = _canary(tmp_path, "--raw", "2", **kernels.environment())
+    other = _canary(tmp_path, "--raw", "2", **OTHER_KERNELS)
+    assert pinned.returncode == 0 and other.returncode == 0, pinned.stderr[-2000:] + other.stderr[-2000:]
+    assert pinned.stdout.splitlines()[-1] != other.stdout.splitlines()[-1]
+
+
+def test_a_process_on_other_kernels_is_not_pinned_and_a_trial_there_is_refused(tmp_path):
+    code = (
+        "from recorders.pybullet_rig import kernels\n"
+        "print(kernels.pinned())\n"
+        "with kernels.pins() as env: import os; print(os.environ['OPENBLAS_CORETYPE'])\n"
+        "import os; print(os.environ['OPENBLAS_CORETYPE'])\n"
+        "kernels.require()\n"
     )
+    done = subprocess.run(
+        [sys.executable, "-c", code], env={**os.environ, **OTHER_KERNELS}, capture_output=True, text=True, timeout=120
+    )
+    assert done.stdout.split() == ["False", "Haswell", "Sandybridge"]  # the user's own setting comes back
+    assert done.returncode == 1 and "start it with OPENBLAS_CORETYPE='Haswell'" in done.stderr

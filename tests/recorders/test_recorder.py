@@ -158,6 +158,7 @@ def test_the_card_of_a_fresh_recording_counts_what_is_in_it(reference):
         stable = int((group.label == "stable").sum())
         expected[(obj, strategy)] = (stable, len(group) - stable, len(group))
     assert _card_balance(card) == expected and sum(v[2] for v in expected.values()) == EPISODES
+    assert "- numeric kernels: pinned (OPENBLAS_CORETYPE=Haswell; NPY_DISABLE_CPU_FEATURES=" in card
     assert f"- episodes: {EPISODES} ({EPISODES // 2} stable, {EPISODES // 2} unstable)" in card
     assert "- recipe: `sim-hierarchy-v1`" in card and f"- seed: `{SEED}`" in card
 

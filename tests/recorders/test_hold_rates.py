@@ -7,6 +7,7 @@ import json
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests import NO_PYBULLET
@@ -48,3 +49,28 @@ def test_every_cell_of_the_balanced_recipe_holds_both_labels_in_equal_numbers(tm
     ds = graspbench.load(out)
     cells = Counter(zip(ds.episode_field("object_id"), ds.episode_field("strategy"), ds.episode_field("label")))
     assert len(cells) == 12 and set(cells.values()) == {1}
+
+
+def test_the_chaos_ceiling_counts_a_trial_whose_outcome_a_nanometre_flips_and_not_one_it_does_not():
+    recipe = get_recipe("sim-hierarchy-v3")
+    # cell 15 (box 0.75, box grasp): its first trial holds, and does not with the wrist 1e-9 m over
+    # (docs/recipes/chaos-sim-hierarchy-v3.md); cell 0's first trial is the same either way
+    flipped, steady = hold_rates(recipe, 1, 0, workers=1, cells=[15, 0], perturb_m=1e-9)
+    assert (flipped.object, flipped.strategy, flipped.flips) == ("box", "box", 1)
+    assert steady.flips == 0 and hold_rates(recipe, 1, 0, workers=1, cells=[15])[0].flips == -1  # not measured
+
+
+def test_the_outcome_margin_is_in_units_of_the_thresholds():
+    from recorders.pybullet_rig.hold_rates import margin
+
+    recipe = get_recipe("sim-hierarchy-v3")  # 2 cm of drift, 20 degrees of rotation
+    assert margin(0.0, 0.0, recipe) == 1.0
+    assert margin(0.01, 0.0, recipe) == pytest.approx(0.5)
+    assert margin(0.0, np.deg2rad(30), recipe) == pytest.approx(-0.5)  # past the rotation threshold
+    assert margin(1e3, 1e3, recipe) == -1.0  # dropped: the episode stores 1e3
+
+
+def test_the_committed_chaos_table_covers_every_cell():
+    committed = json.loads((ROOT / "docs" / "recipes" / "chaos-sim-hierarchy-v3.json").read_text())
+    assert committed["perturb_m"] == 1e-9 and len(committed["cells"]) == 39
+    assert all(0 <= c["flips"] <= c["trials"] for c in committed["cells"])

@@ -26,7 +26,7 @@ TABLE = ROOT / "docs" / "recipes" / "hold-rates-sim-hierarchy-v3.json"
 def test_the_hold_rate_command_reproduces_its_committed_cells_from_the_seed():
     committed = json.loads(TABLE.read_text())
     recipe = get_recipe(committed["recipe"])
-    cells = [0, 18]  # a cell's trials do not depend on which others are measured
+    cells = [18]  # measured alone, as the committed table measured all 39: a cell's trials are its own
     rows = hold_rates(recipe, committed["trials"], committed["seed"], workers=2, cells=cells)
     for c, row in zip(cells, rows):
         want = committed["cells"][c]

@@ -22,7 +22,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
-from sklearn.metrics import roc_auc_score
 
 from experiments.reproduce import thesis
 from experiments.reproduce.plan import (
@@ -803,8 +802,16 @@ def per_repeat(record: dict, fn) -> dict[int, float]:
 
 
 def partial_auc(y: np.ndarray, p: np.ndarray) -> float:
-    """McClish's standardised partial AUC up to FPR MAX_FPR (scikit-learn's ``max_fpr``): 0.5 is chance."""
-    return roc_auc_score(y, p, max_fpr=MAX_FPR)
+    """McClish's standardised partial AUC up to FPR MAX_FPR (scikit-learn's ``max_fpr``): 0.5 is chance.
+
+    The bootstrap's own count-weighted version on every grasp once (scikit-learn's within 1e-12,
+    tests/experiments/test_resampling.py), without the input validation that made scikit-learn's
+    1,620 calls 8 s of the thesis page's rebuild."""
+    from experiments.reproduce.resampling import partial_auc as counted
+
+    if len(np.unique(y)) < 2:
+        raise ValueError("partial AUC needs both classes")  # as scikit-learn refuses it
+    return counted(y, p, MAX_FPR)
 
 
 def repeat_scores(record: dict) -> tuple[dict[int, dict[int, float]], dict[int, int]]:

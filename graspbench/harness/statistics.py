@@ -200,11 +200,19 @@ def at_least(a, b, *, delta: float = 0.02, test_fraction: float | None = None, c
 
 
 def holm(pvalues, alpha: float = 1 - ONE_SIDED) -> np.ndarray:
-    """Holm's step-down rejections at family-wise level ``alpha`` (statsmodels' ``multipletests``)."""
-    from statsmodels.stats.multitest import multipletests
+    """Holm's step-down rejections at family-wise level ``alpha``: the i-th smallest of m p-values is
+    rejected while every smaller one was and it is at most alpha / (m - i).
 
+    Written out (four lines) rather than called from statsmodels' ``multipletests``, whose Holm branch
+    runs ``gc.collect()`` on every call: 0.15 s each in a process holding the reproduction's records,
+    5.3 s of the thesis page's 34 s rebuild. The same rejections as statsmodels' on random families
+    (tests/graspbench/harness/test_statistics.py)."""
     p = np.asarray(list(pvalues), float)
-    return multipletests(p, alpha=alpha, method="holm")[0] if len(p) else np.zeros(0, bool)
+    order = np.argsort(p, kind="stable")
+    passed = p[order] <= alpha / np.arange(len(p), 0, -1)
+    reject = np.zeros(len(p), bool)
+    reject[order] = np.cumprod(passed).astype(bool)  # step-down: stop at the first p that fails
+    return reject
 
 
 def combine(comparisons) -> str:

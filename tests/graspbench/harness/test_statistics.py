@@ -96,6 +96,18 @@ def test_holm_steps_down():
     assert holm([0.02] * 3).tolist() == [False] * 3
 
 
+def test_holm_rejects_what_statsmodels_rejects_on_random_families():
+    from statsmodels.stats.multitest import multipletests
+
+    rng = np.random.default_rng(0)
+    for _ in range(500):
+        m = int(rng.integers(1, 12))
+        p = rng.choice([rng.uniform(0, 0.1, m), rng.uniform(0, 1, m), np.round(rng.uniform(0, 0.05, m), 2)])
+        alpha = float(rng.choice([0.05, 0.1]))
+        assert holm(p, alpha).tolist() == multipletests(p, alpha=alpha, method="holm")[0].tolist(), (p, alpha)
+    assert holm([]).tolist() == []
+
+
 def test_wilson_matches_the_textbook_values():
     assert wilson(0, 20) == pytest.approx((0.0, 0.1611), abs=1e-4)
     assert wilson(5, 20) == pytest.approx((0.1119, 0.4687), abs=1e-4)

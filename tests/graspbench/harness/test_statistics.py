@@ -96,9 +96,12 @@ def test_holm_steps_down():
     assert holm([0.02] * 3).tolist() == [False] * 3
 
 
-def test_holm_rejects_what_statsmodels_rejects_on_random_families():
+def test_holm_rejects_what_statsmodels_rejects_on_random_families(monkeypatch):
+    import gc
+
     from statsmodels.stats.multitest import multipletests
 
+    monkeypatch.setattr(gc, "collect", lambda *a: 0)  # statsmodels' Holm collects on every call (why holm is ours)
     rng = np.random.default_rng(0)
     for _ in range(500):
         m = int(rng.integers(1, 12))

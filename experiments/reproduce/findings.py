@@ -704,7 +704,7 @@ def finding_hmm_topology(records: dict) -> Finding:
     return Finding(
         "hmm-topology",
         "Left-to-right HMMs do at least as well as ergodic ones",
-        f"table 3.9 on {len(HMM_NODES)} of the hierarchy's 8 level-3 nodes (the quote is table 3.7's, real objects)",
+        f"table 3.9 on the hierarchy's {len(HMM_NODES)} level-3 nodes (the quote is table 3.7's, real objects)",
         "LR seems to outperform ERG slightly in both cases but the difference is not significant. (3.3.3)",
         f"score(left-to-right) >= score(ergodic) - {NON_INFERIORITY}, per level-3 node (paired per fold)",
         combine(claims),

@@ -52,7 +52,11 @@ HMM_NODES = (
     "sim-hierarchy-L3-cylinder-side",
     "sim-hierarchy-L3-sphere-sphere",
     "sim-hierarchy-L3-bottle-side",
-)  # table 3.9's level-3 nodes (an HMM fit is ~15 s per fold)
+    "sim-hierarchy-L3-cylinder-top",
+    "sim-hierarchy-L3-bottle-top",
+    "sim-hierarchy-L3-sauce_bottle-side",
+    "sim-hierarchy-L3-sauce_bottle-top",
+)  # table 3.9 on every level-3 node of the hierarchy (an HMM fit is ~15 s per fold)
 FLOORS = ("floor-majority", "floor-joints")  # beside every model: chance (measured) and the best model without touch
 # Repeats per kind of run and scale (None: every stored repeat). Measured per unit (fold) on 2 cores:
 # SVM 0.1-1.7 s, AdaBoost 0.3-1.2 s, floor-joints 0.6-1.7 s, KLR 0.06 s on chapter 4's 40 grasps,

@@ -809,9 +809,7 @@ def partial_auc(y: np.ndarray, p: np.ndarray) -> float:
     1,620 calls 8 s of the thesis page's rebuild."""
     from experiments.reproduce.resampling import partial_auc as counted
 
-    if len(np.unique(y)) < 2:
-        raise ValueError("partial AUC needs both classes")  # as scikit-learn refuses it
-    return counted(y, p, MAX_FPR)
+    return counted(np.asarray(y) == 1, p, MAX_FPR)  # NaN without both classes, as scikit-learn 1.9 gives
 
 
 def repeat_scores(record: dict) -> tuple[dict[int, dict[int, float]], dict[int, int]]:
@@ -847,7 +845,7 @@ def finding_pose_touch_roc(records: dict) -> Finding:
     claims, rows, skipped = [], [], []
     for o in OBJECTS:
         t, p, tp = (_pt(records, o, v) for v in ("tactile", "pose", "tactile+pose"))
-        pt, pp, ptp = (per_repeat(r, partial_auc) for r in (t, p, tp))  # once each: sklearn's pAUC is the cost
+        pt, pp, ptp = (per_repeat(r, partial_auc) for r in (t, p, tp))  # once each, reused below
         parts = [pauc_claim(tp, x, f"{o}: pAUC(touch+pose) > pAUC({name})") for x, name in ((t, "touch"), (p, "pose"))]
         gates = [above_chance(records, o, v) for v in ("tactile", "pose")]
         claims += [gated(c, ok, why) for c, (ok, why) in zip(parts, gates)]

@@ -206,7 +206,8 @@ def holm(pvalues, alpha: float = 1 - ONE_SIDED) -> np.ndarray:
     Written out (four lines) rather than called from statsmodels' ``multipletests``, whose Holm branch
     runs ``gc.collect()`` on every call: 0.15 s each in a process holding the reproduction's records,
     5.3 s of the thesis page's 34 s rebuild. The same rejections as statsmodels' on random families
-    (tests/graspbench/harness/test_statistics.py)."""
+    (tests/graspbench/harness/test_statistics.py), but for a NaN p-value, which this never rejects
+    (statsmodels rejects it once every smaller one is)."""
     p = np.asarray(list(pvalues), float)
     order = np.argsort(p, kind="stable")
     passed = p[order] <= alpha / np.arange(len(p), 0, -1)

@@ -109,6 +109,7 @@ def test_holm_rejects_what_statsmodels_rejects_on_random_families(monkeypatch):
         alpha = float(rng.choice([0.05, 0.1]))
         assert holm(p, alpha).tolist() == multipletests(p, alpha=alpha, method="holm")[0].tolist(), (p, alpha)
     assert holm([]).tolist() == []
+    assert holm([0.01, float("nan")]).tolist() == [True, False]  # an undefined p is never a rejection
 
 
 def test_wilson_matches_the_textbook_values():

@@ -59,6 +59,7 @@ def _cpu_flags() -> set[str]:
     return {"avx2"} * bool(features.get("AVX2")) | {"fma"} * bool(features.get("FMA3"))
 
 
+@functools.cache  # the CPU and the BLAS numpy loaded do not change in a process (require() asks per trial)
 def supported() -> bool:
     """Whether this machine can run the pinned kernels: an x86-64 CPU with AVX2 and FMA, and a numpy
     on OpenBLAS (another BLAS, e.g. MKL, picks its kernels by the CPU as well, and is not pinned)."""

@@ -26,7 +26,7 @@ EPISODES = 6
 # kernels. Measured on the AMD EPYC (2026-12-18); the Intel Xeon must give the same (issue 36).
 PINNED = "1799f811bbf9eab5"
 
-# name -> environment of a bisection worker; "" unsets a variable. The first is the reference.
+# name -> environment of a bisection worker ("pinned": kernels.environment()); the first is the reference.
 SETTINGS = {
     "pinned (OpenBLAS Haswell, numpy without AVX-512)": "pinned",
     "unpinned (what each library picks)": {},

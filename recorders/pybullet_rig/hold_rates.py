@@ -106,7 +106,7 @@ def hold_rates(
     indices = [j * n + c for c in chosen for j in range(trials)]
     args = ([recipe] * len(indices), [seed] * len(indices), indices, [perturb_m] * len(indices))
     with kernels.pins():
-        if workers > 1 or not kernels.pinned():
+        if not kernels.in_process(workers):
             with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
                 results = list(pool.map(_one, *args, chunksize=4))
         else:

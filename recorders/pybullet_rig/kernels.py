@@ -126,6 +126,13 @@ def pins():
                 os.environ[k] = v
 
 
+def in_process(workers: int, *, gui: bool = False) -> bool:
+    """Whether a run of ``workers`` may simulate in this process: one worker, and this process already
+    on the pinned kernels (or nothing can pin them here, or a GUI needs this process); otherwise its
+    trials go to spawned workers started within :func:`pins`."""
+    return workers == 1 and (gui or pinned() or not supported())
+
+
 def require() -> None:
     """Refuse to run a trial on other kernels than the pinned ones (a Dask worker started without
     :func:`environment`), where the CPU can run them at all."""

@@ -422,7 +422,7 @@ def _run(recipe, request, config, n, balanced, trials, done, progress, workers) 
 
 def _run_pinned(recipe, request, config, n, balanced, trials, done, progress, workers) -> list[int]:
     groups = balance_groups(recipe)
-    inline = workers == 1 and (config.gui or kernels.pinned() or not kernels.supported())
+    inline = kernels.in_process(workers, gui=config.gui)
     per_group = balanced and recipe.selection == "per_group"
     executor = None
     client = None

@@ -35,8 +35,10 @@ from graspbench.errors import TaskError
 from graspbench.sensing.tactile_model import (
     TactileModel,
     contact_loads,
+    foundation_load,
     indentation,
     pad_load,
+    proximity,
     share_force,
 )
 
@@ -186,20 +188,28 @@ class _Resampler:
         return tuple(self.rot.T @ (np.array([x, y]) - self.shift))
 
 
-def _loads(frame: PadContacts, src_pads, dst_pads, resamplers, skin_m: float) -> list[np.ndarray]:
+def _loads(frame: PadContacts, src_pads, dst_pads, resamplers, model: TactileModel) -> list[np.ndarray]:
+    skin_m = model.skin_m
     if resamplers is None:
-        return contact_loads(frame, src_pads, skin_m)
+        return contact_loads(frame, src_pads, skin_m, model)
     out = []
     for k, (src, dst, rs) in enumerate(zip(src_pads, dst_pads, resamplers)):
         force = frame.forces[k]
         if force <= 0:
             out.append(np.zeros(dst.shape))
             continue
+        points = [(*rs.point(x, y), f) for x, y, f in frame.points[k]]
+        if model.pressure == "foundation":  # the object's surface resampled, then the skin compressed
+            # shifted so that texels of the new pad outside the recorded one (0 from field) read unreached
+            floor = proximity(np.array([np.nan]), skin_m)[0]
+            near = rs.field(proximity(frame.gaps[k], skin_m).reshape(src.shape) - floor) + floor
+            out.append(foundation_load(dst, force, near, points, model))
+            continue
         indent = rs.field(indentation(frame.gaps[k], skin_m).reshape(src.shape))
         if indent.sum() > 0:
             out.append(share_force(force, indent))
         else:
-            out.append(pad_load(dst, force, indent, [(*rs.point(x, y), f) for x, y, f in frame.points[k]]))
+            out.append(pad_load(dst, force, indent, points))
     return out
 
 
@@ -236,9 +246,7 @@ def render_episode(
                 rng.bit_generator.state = frame.noise_state
             else:
                 rng = np.random.default_rng([seed, t])
-        for k, image in enumerate(
-            model.render_all(dst_pads, _loads(frame, pads, dst_pads, resamplers, model.skin_m), rng)
-        ):
+        for k, image in enumerate(model.render_all(dst_pads, _loads(frame, pads, dst_pads, resamplers, model), rng)):
             images[k].append(image)
     return [
         np.stack(per_pad) if per_pad else np.zeros((0, *d.shape), np.float32) for per_pad, d in zip(images, dst_pads)

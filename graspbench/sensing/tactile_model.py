@@ -57,6 +57,20 @@ class TactileModel:
     exponent: float = 1.0  # transducer non-linearity: p -> top * (p / top) ** exponent (1: linear)
     dead_fraction: float = 0.0  # share of texels that read zero, drawn once per sensor from dead_seed
     dead_seed: int = 0
+    # How a pad's force is shared among its texels: "indentation" (v1-v3 recordings) in proportion to
+    # the geometric indentation, so the image is geometry times one number; "foundation" (v4) by the
+    # skin's compression as an elastic foundation (:func:`foundation_load`), so the patch grows with
+    # the force and the centre of pressure is the engine's.
+    pressure: str = "indentation"
+    # The skin as an elastic foundation (foundation pressure only): Young's modulus of the pad's
+    # rubber. No datasheet gives the DSA 9205's; 1.1 MPa is Gent's (1958) relation for a Shore A 30
+    # silicone rubber, a soft sensor skin (an assumption, stated in docs/datasets.md). The layer's
+    # thickness is skin_m.
+    modulus_pa: float = 1.1e6
+
+    def __post_init__(self):
+        if self.pressure not in ("indentation", "foundation"):
+            raise ValueError(f"tactile pressure {self.pressure!r}: expected 'indentation' or 'foundation'")
 
     def to_params(self) -> dict:
         """The parameters as a plain table (what a recording stores in ``contacts/sensor.json``)."""
@@ -173,11 +187,27 @@ def pad_load(pad: PadSpec, force_n: float, indent: np.ndarray, points) -> np.nda
     return load
 
 
-def contact_loads(contacts: PadContacts, pads, skin_m: float) -> list[np.ndarray]:
-    """Point forces at the texel centres of every pad (zeros for untouched pads) from one frame's contacts."""
+def contact_loads(contacts: PadContacts, pads, skin_m: float, model: TactileModel | None = None) -> list[np.ndarray]:
+    """Point forces at the texel centres of every pad (zeros for untouched pads) from one frame's contacts.
+
+    ``model`` chooses how a pad's force is shared (its ``pressure``); None: by indentation, as v1-v3.
+    """
+    foundation = model is not None and model.pressure == "foundation"
     out = []
     for k, pad in enumerate(pads):
-        if contacts.forces[k] > 0:
+        if contacts.forces[k] <= 0:
+            out.append(np.zeros(pad.shape))
+        elif foundation:
+            out.append(
+                foundation_load(
+                    pad,
+                    contacts.forces[k],
+                    proximity(contacts.gaps[k], skin_m).reshape(pad.shape),
+                    contacts.points[k],
+                    model,
+                )
+            )
+        else:
             out.append(
                 pad_load(
                     pad,
@@ -186,6 +216,98 @@ def contact_loads(contacts: PadContacts, pads, skin_m: float) -> list[np.ndarray
                     contacts.points[k],
                 )
             )
-        else:
-            out.append(np.zeros(pad.shape))
     return out
+
+
+RAY_REACH_M = 0.004  # how far beyond the pad surface the rig's rays look (sim_hand.sense)
+
+
+def proximity(gaps: np.ndarray, skin_m: float) -> np.ndarray:
+    """Where the undeformed skin surface would be crossed by the object, per texel: ``skin - gap`` (m;
+    positive: the object is inside the skin's outline). NaN gaps (nothing within the rays' reach)
+    read as just beyond that reach, so only an implausibly deep approach could compress them."""
+    return np.where(np.isfinite(gaps), skin_m - gaps, skin_m - RAY_REACH_M - 1e-3)
+
+
+def contact_centre(points, force_n: float) -> np.ndarray | None:
+    """The force-weighted centre of a pad's contact points (m, pad plane), None without points."""
+    if not points:
+        return None
+    pts = np.asarray(points, float)
+    w = pts[:, 2]
+    if w.sum() <= 0:
+        return None
+    return (pts[:, :2] * w[:, None]).sum(0) / w.sum()
+
+
+def foundation_load(
+    pad: PadSpec,
+    force_n: float,
+    proximity_m: np.ndarray,
+    points,
+    model: TactileModel,
+    *,
+    tilt_weight: float = 1e-3,
+) -> np.ndarray:
+    """Point forces (N) at the texel centres of one pad from the skin's compression (elastic foundation).
+
+    The skin is a layer of thickness ``model.skin_m`` and modulus ``model.modulus_pa`` on the rigid
+    link, each texel a spring of stiffness ``k = E A / h`` (the Winkler elastic foundation, Johnson,
+    *Contact Mechanics*, 1985, 5.9; the layer's Poisson stiffening is left out). A rigid engine
+    does not say how deep the object sinks into the skin, only the pad's total normal force and,
+    through its contact points, where it acts. So the object's surface is moved rigidly into the
+    skin, ``d + a x + b y`` (an approach and two small tilts), until the springs carry that force
+    with that centre of pressure: texel ``i`` compresses by ``max(0, proximity_i + d + a x_i + b y_i)``.
+    A light touch compresses the nearest texels only; a hard one spreads over the patch.
+
+    ``(d, a, b)`` minimises the springs' energy minus the work of the force, a convex piecewise
+    quadratic (the equations above are its gradient), by Newton's method with backtracking, written
+    here because it is 3 unknowns per pad and frame. A small penalty on the tilts keeps it bounded
+    when the contact centre lies outside the texels the object can reach (then the tilt grows only
+    so far, and the centre is matched as closely as the patch allows). The total force is always
+    conserved exactly; the centre of pressure to within a fraction of a millimetre on reachable
+    loads (tests/graspbench/sensing/test_foundation.py). Without any contact point the geometric
+    centre of the reachable texels stands for it; without any reachable texel each contact goes on
+    its nearest texel, as :func:`pad_load`.
+    """
+    s_all = np.asarray(proximity_m, float).reshape(-1) * 1000.0  # mm
+    reach = s_all > (model.skin_m - RAY_REACH_M - 1e-3) * 1000.0 + 1e-9  # texels whose ray saw the object
+    if not reach.any():
+        return pad_load(pad, force_n, np.zeros(pad.shape), points)
+    grid = texel_grid(pad).reshape(-1, 3)[reach, :2] * 1000.0  # mm
+    s = s_all[reach]
+    centre = contact_centre(points, force_n)
+    target = grid.mean(0) if centre is None else centre * 1000.0
+    k = model.modulus_pa * pad.texel_m**2 / model.skin_m / 1000.0  # N per mm of compression
+    v = np.column_stack([np.ones(len(s)), grid - target])  # moments about the target centre
+    reg = tilt_weight * len(s) * (pad.pitch_m * 1000.0) ** 2 * np.diag([0.0, 1.0, 1.0])
+    f = force_n / k  # mm of compression summed over texels
+
+    def energy(z):
+        u = np.maximum(s + v @ z, 0.0)
+        return 0.5 * (u @ u) - f * z[0] + 0.5 * z @ reg @ z
+
+    # Start: no tilt, the approach that carries the force with the n closest texels compressed,
+    # sum(s_i + d) = f over them, for the largest n whose last texel is compressed.
+    order = np.sort(s)[::-1]
+    approach = (f - np.cumsum(order)) / np.arange(1, len(order) + 1)
+    n = np.flatnonzero(order + approach > 0)[-1]
+    z = np.array([approach[n], 0.0, 0.0])
+    for _ in range(50):
+        u = s + v @ z
+        on = u > 0
+        grad = v[on].T @ u[on] - np.array([f, 0.0, 0.0]) + reg @ z
+        hess = v[on].T @ v[on] + reg + 1e-12 * np.eye(3)
+        step = np.linalg.solve(hess, grad)
+        if np.abs(step).max() < 1e-10:
+            break
+        e0, t = energy(z), 1.0
+        while energy(z - t * step) > e0 - 0.25 * t * (grad @ step) and t > 1e-6:
+            t *= 0.5
+        z = z - t * step
+    loads = np.zeros(pad.size)
+    loads[reach] = k * np.maximum(s + v @ z, 0.0)
+    total = loads.sum()
+    if total <= 0:
+        return pad_load(pad, force_n, np.zeros(pad.shape), points)
+    return (loads * (force_n / total)).reshape(pad.shape)  # exact to rounding: the d-equation holds

@@ -238,5 +238,8 @@ class SimHand:
         if felt is not None:
             felt.append(contacts)
         return dict(
-            zip(self.description.pad_names, model.render_all(pads, contact_loads(contacts, pads, model.skin_m), rng))
+            zip(
+                self.description.pad_names,
+                model.render_all(pads, contact_loads(contacts, pads, model.skin_m, model), rng),
+            )
         )

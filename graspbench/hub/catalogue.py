@@ -16,7 +16,7 @@ a lab catalogues its own archives. A name defined twice is an error, not a silen
 Examples
 --------
 >>> get_entry("sim-hierarchy").id  # a name alone: its newest version
-'sim-hierarchy-v3'
+'sim-hierarchy-v4'
 >>> get_entry("sim-hierarchy-v1").recipe["recipe"]
 'sim-hierarchy-v1'
 """
@@ -124,6 +124,15 @@ SHIPPED = (
                 "three scales with every strategy of 3.2.2, SDH finger torques, thin-walled masses, slip "
                 "measured at the fingers; balanced per object, scale and strategy (20 stable and 20 unstable in "
                 "each of the 39 cells). The dataset of the v2 hierarchy tasks.",
+            ),
+            (
+                "sim-hierarchy",
+                4,
+                11700,
+                "v3's objects, strategies and staged test on the v4 physics: per-trial grip set point, "
+                "friction, mass, centre of mass and placement; a pressure image from the skin's compression; "
+                "frames under load; 150 stable and 150 unstable in each of the 39 cells. Not yet published: "
+                "regenerated from its recipe (hours on two cores; issue 38).",
             ),
             (
                 "sim-real-set",

@@ -32,8 +32,10 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbench.sensing.tactile_model import TactileModel
 from recorders.pybullet_rig.objects import ObjectSpec, file_object, thesis_object
 from recorders.pybullet_rig.trial import OutcomeTest, TrialSettings
+from recorders.pybullet_rig.variation import Variation
 
 FILE_SUFFIXES = (".urdf", ".obj", ".stl", ".ply", ".off", ".glb")
 RECIPE_DIR = Path(__file__).with_name("recipes")
@@ -55,6 +57,8 @@ _KEYS = {
     "options",
     "objects_physics",
     "selection",
+    "variation",
+    "tactile",
 }
 # What a recipe may set of each object ([objects_physics.<name>]); unset keys keep objects.py's values.
 PHYSICS_KEYS = {"mass_kg", "mass_exponent", "friction", "spinning_friction"}
@@ -78,6 +82,7 @@ class Recipe:
     # v2); "per_group": from each balance group's own run, so a rare class in one group does not hold
     # back the others (recorder.select_per_group).
     selection: str = "prefix"
+    variation: Variation | None = None  # per-trial physics (v4's [variation]); None: only the plan varies
 
     @property
     def id(self) -> str:
@@ -132,7 +137,18 @@ def _settings(spec: dict, where: str) -> TrialSettings:
         )
     if "torques" in trial:
         trial["torques"] = tuple(trial["torques"])
-    return TrialSettings(outcome=OutcomeTest(**outcome), **trial)
+    tactile = spec.get("tactile", {})
+    tactile_fields = {f.name for f in fields(TactileModel)}
+    unknown = set(tactile) - tactile_fields
+    if unknown:
+        raise ValueError(
+            f"{where}: [tactile] has no field {sorted(unknown)[0]!r}; known: {', '.join(sorted(tactile_fields))}"
+        )
+    try:
+        model = TactileModel(**tactile)
+    except ValueError as exc:
+        raise ValueError(f"{where}: [tactile] {exc}") from None
+    return TrialSettings(outcome=OutcomeTest(**outcome), tactile=model, **trial)
 
 
 def parse_recipe(spec: dict, where: str = "recipe") -> Recipe:
@@ -197,6 +213,7 @@ def parse_recipe(spec: dict, where: str = "recipe") -> Recipe:
         source=where,
         physics=physics,
         selection=selection,
+        variation=Variation.from_table(spec["variation"], where) if "variation" in spec else None,
     )
 
 

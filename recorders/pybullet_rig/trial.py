@@ -89,6 +89,15 @@ class TrialSettings:
     tracker_noise_deg: float = 1.0
     sensor_noise: bool = True
     sense: bool = True  # False: physics only (no tactile, no tracker, no frames kept)
+    # Touch under load (v4): frames while the released object settles in the hand and through the
+    # first ``under_load_lift_m`` of the lift, kept apart from the pre-lift frames (TrialResult.load_frames).
+    under_load: bool = False
+    under_load_lift_m: float = 0.015
+    # Torsional friction from the contact patch (v4): when the fixture lets go, the object's spinning
+    # friction becomes a soft finger's, (2/3) mu a for a disc of radius a under uniform pressure
+    # (Howe & Cutkosky 1996), a from the touched texels' area of the last pre-lift frame, averaged
+    # over the touched pads. PyBullet has one spinning coefficient per body, so it is one per trial.
+    soft_finger: bool = False
 
 
 @dataclass
@@ -98,6 +107,10 @@ class TrialResult:
     analytic_stable: bool
     contact: bool
     felt: list = field(default_factory=list)  # one PadContacts per frame (graspbench.data.contacts stores them)
+    load_frames: list = field(default_factory=list)  # under load (TrialSettings.under_load), each with a "phase"
+    load_felt: list = field(default_factory=list)  # their PadContacts
+    physics: dict = field(default_factory=dict)  # the trial's drawn physics (variation.TrialPhysics), {} if none
+    spinning_friction: float = float("nan")  # the soft finger's coefficient (soft_finger), NaN if unset
     lift_poses: dict = field(
         default_factory=dict
     )  # tracked poses before and after the lift (graspbench.data.lift_poses)
@@ -120,6 +133,7 @@ class _Sim:
         plan: GraspPlan,
         settings: TrialSettings,
         object_orientation=(0.0, 0.0, 0.0, 1.0),
+        object_position=(0.0, 0.0, 0.0),
     ):
         self.p, self.c, self.settings = p, client, settings
         ph = settings.physics
@@ -131,10 +145,13 @@ class _Sim:
             physicsClientId=client,
         )
         p.setGravity(0, 0, -9.81, physicsClientId=client)
-        self.obj = create_body(p, client, obj, [0, 0, 0], list(object_orientation))
+        self.obj = create_body(p, client, obj, [float(x) for x in object_position], list(object_orientation))
         p.setCollisionFilterGroupMask(self.obj, -1, OBJECT_GROUP, 0xFFFF, physicsClientId=client)
         self.spec = obj
         mass = p.getDynamicsInfo(self.obj, -1, physicsClientId=client)[0]
+        # The fixture holds the body where it was created: its centre of mass, which a com_offset moves
+        # away from the geometric centre (at the origin for the v1-v3 recipes, so the same as before).
+        com = [0, 0, 0] if not any(obj.com_offset) and not any(object_position) else list(self.object_pose()[0])
         self.fixture = p.createConstraint(
             self.obj,
             -1,
@@ -143,7 +160,7 @@ class _Sim:
             p.JOINT_FIXED,
             [0, 0, 0],
             [0, 0, 0],
-            [0, 0, 0],
+            com,
             childFrameOrientation=list(object_orientation),
             physicsClientId=client,
         )
@@ -221,21 +238,29 @@ def run_trial(
     rng: np.random.Generator,
     seed: int,
     object_orientation=None,
+    object_position=(0.0, 0.0, 0.0),
 ) -> TrialResult:
     """Run one trial in ``client`` and return its frames and episode fields.
 
-    The object's centre of mass is at the origin, turned by ``object_orientation`` (a lying box;
+    The object's geometric centre is at ``object_position`` (the origin, where every plan assumes
+    it, unless a recipe's variation misplaces it), turned by ``object_orientation`` (a lying box;
     default: the plan's).
     """
     sim = _Sim(
-        p, client, obj, plan, settings, plan.object_orientation if object_orientation is None else object_orientation
+        p,
+        client,
+        obj,
+        plan,
+        settings,
+        plan.object_orientation if object_orientation is None else object_orientation,
+        object_position,
     )
     wrist = _approach_until_contact(sim, plan) if plan.approach_until_contact else _back_off(sim, plan)
     sensor_rng = rng if settings.sensor_noise else None
     tracker = settings.tracker_noise_m > 0 or settings.tracker_noise_deg > 0
     felt: list = []
 
-    def frame() -> dict:
+    def frame(into: list | None = None) -> dict:
         if not settings.sense:
             return {}
         pos, orn = sim.object_pose()
@@ -243,7 +268,12 @@ def run_trial(
             pos, orn = _tracked(pos, orn, rng, settings)
         return {
             "tactile": sim.hand.sense(
-                sim.obj, settings.tactile, sensor_rng, object_mask=OBJECT_GROUP, bound=sim.ray_bound, felt=felt
+                sim.obj,
+                settings.tactile,
+                sensor_rng,
+                object_mask=OBJECT_GROUP,
+                bound=sim.ray_bound,
+                felt=felt if into is None else into,
             ),
             "state": sim.hand.joint_angles(),
             "wrist_pose": sim.hand.wrist_pose(),
@@ -284,8 +314,27 @@ def run_trial(
     free_height = _free_height(sim, points, wrist) if settings.outcome.handover_free_m > 0 else np.inf
     manipulations: dict[str, bool] = {}  # which task manipulations held, filled by a "tasks" outcome test
     lift_poses: dict = {}
+    spinning = float("nan")
+    if settings.soft_finger and contact and frames and frames[-1]:
+        spinning = soft_finger_friction(frames[-1]["tactile"], sim.hand.description, obj.friction, settings.tactile)
+        p.changeDynamics(sim.obj, -1, spinningFriction=spinning, physicsClientId=client)
+    load_frames: list = []
+    load_felt: list = []
+
+    def under_load(phase: str) -> None:
+        load_frames.append({**frame(load_felt), "phase": phase})
+
     stage, drift, rotation = (
-        _outcome(sim, plan, wrist, settings.outcome, manipulations, lift_poses)
+        _outcome(
+            sim,
+            plan,
+            wrist,
+            settings.outcome,
+            manipulations,
+            lift_poses,
+            under_load if settings.under_load and settings.sense else None,
+            settings.under_load_lift_m,
+        )
         if contact
         else ("reached", np.inf, np.inf)
     )
@@ -315,7 +364,35 @@ def run_trial(
             else np.full(3, -1, np.int8)
         ),
     )
-    return TrialResult(frames, meta, analytic_stable, contact, felt, lift_poses)
+    return TrialResult(
+        frames,
+        meta,
+        analytic_stable,
+        contact,
+        felt,
+        load_frames=load_frames,
+        load_felt=load_felt,
+        spinning_friction=spinning,
+        lift_poses=lift_poses,
+    )
+
+
+def soft_finger_friction(tactile: dict, hand, friction: float, model: TactileModel) -> float:
+    """The spinning friction coefficient (m) of a soft finger, (2/3) mu a, from one frame's images.
+
+    a is the radius of a disc of the touched texels' area (texels reading above three times the
+    sensor noise), averaged over the pads that touch; mu is the object's coefficient times the
+    hand's (1.0). A frame that touches nothing gives v3's constant, 0.005 m.
+    """
+    floor = 3 * max(model.noise_kpa, 1e-6)
+    radii = []
+    for pad in hand.pads:
+        touched = int((np.asarray(tactile[pad.name]) > floor).sum())
+        if touched:
+            radii.append(np.sqrt(touched * pad.pitch_m**2 / np.pi))
+    if not radii:
+        return 0.005
+    return float(2.0 / 3.0 * friction * np.mean(radii))
 
 
 def _free_height(sim: _Sim, points: np.ndarray, wrist: np.ndarray) -> float:
@@ -369,20 +446,32 @@ def _outcome(
     test: OutcomeTest,
     manipulations: dict[str, bool] | None = None,
     lift_poses: dict | None = None,
+    record=None,
+    record_lift_m: float = 0.015,
 ) -> tuple[str, float, float]:
     """Run the outcome test; returns the highest stage held and the worst drift and rotation.
 
     A ``"tasks"`` test also records in ``manipulations`` which of Tr, R90 and R180 held; every test
-    records in ``lift_poses`` the object and wrist poses before and after the lift.
+    records in ``lift_poses`` the object and wrist poses before and after the lift. ``record(phase)``,
+    when given, is called at the recording's frame rate while the released object settles
+    (``"hang"``) and until the wrist has risen by ``record_lift_m`` (``"lift"``).
     """
     done = {} if manipulations is None else manipulations
     p, c, dt = sim.p, sim.c, sim.settings.physics.dt
     p.removeConstraint(sim.fixture, physicsClientId=c)
+    every = sim.steps_per_frame
     if test.settle_s > 0:
         # The thesis compares poses before and after the lift with the object resting on a table until
         # then; here it first settles in the hand as the fixture goes (torque-driven fingers push it until
         # they balance), so that settling is not counted as slip.
-        sim.step(int(test.settle_s / dt))
+        settle = int(test.settle_s / dt)
+        if record is None:
+            sim.step(settle)
+        else:
+            for i in range(1, settle + 1):
+                sim.step()
+                if i % every == 0:
+                    record("hang")
     hand_pose = sim.hand.wrist_pose()
     anchor = np.zeros(3)  # the object point whose motion in the hand is the drift, in the object's frame
     if test.drift_at == "grasp":
@@ -406,13 +495,15 @@ def _outcome(
         worst[1] = max(worst[1], quat.angle(quat.mul(quat.conj(ref_rot), rot)))
         return worst[0] <= test.max_drift_m and worst[1] <= np.deg2rad(test.max_rotation_deg)
 
-    def move(to_pos, to_rot: np.ndarray, seconds: float, start_pos, start_rot: np.ndarray) -> bool:
+    def move(to_pos, to_rot: np.ndarray, seconds: float, start_pos, start_rot: np.ndarray, lift=None) -> bool:
         n = max(1, int(seconds / dt))
         for i in range(1, n + 1):
             s = i / n
             s = s * s * (3 - 2 * s)  # smooth start and stop
             sim.hand.move_wrist(start_pos + (to_pos - start_pos) * s, quat.slerp(start_rot, to_rot, s))
             sim.step()
+            if lift is not None and i % every == 0 and (to_pos - start_pos)[2] * s <= record_lift_m + 1e-9:
+                lift("lift")
             if i % 10 == 0 and not held():
                 return False
         sim.step(int(0.15 / dt))  # settle
@@ -423,7 +514,7 @@ def _outcome(
 
     before = poses()
     up = wrist + np.array([0, 0, 0.05 if test.kind == "lift" else test.lift_m])
-    lifted = move(up, q0, 0.5, wrist, q0)
+    lifted = move(up, q0, 0.5, wrist, q0, record)
     if lift_poses is not None:
         after = poses()
         lift_poses.update(object_before=before[0], wrist_before=before[1], object_after=after[0], wrist_after=after[1])

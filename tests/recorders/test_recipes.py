@@ -41,7 +41,7 @@ def test_every_shipped_recipe_reads_and_names_resolve_to_the_newest_version():
         "sim-tasks-v2",
         "sim-hierarchy-v3",
     } <= set(recipes)
-    assert get_recipe("sim-hierarchy").id == "sim-hierarchy-v3" and get_recipe("sim-tasks").version == 2
+    assert get_recipe("sim-hierarchy").id == "sim-hierarchy-v4" and get_recipe("sim-tasks").version == 2
     for recipe in recipes.values():
         assert recipe.thesis_episodes and recipe.default_episodes <= recipe.thesis_episodes
         assert len({c[0] for c in recipe.combos}) >= 4  # the thesis' sets have four objects or more

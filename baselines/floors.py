@@ -7,7 +7,8 @@ floors are submitted, evaluated and ranked exactly as the baselines are (entry p
 - ``floor-majority`` reads nothing: the training folds' majority class, with their class frequency
   as P(stable). Under balanced accuracy it scores 0.5 whatever the class balance.
 - ``floor-joints`` reads only the final joint angles (the hand's closure, which encodes the
-  object's size), through the strongest of several learners, chosen per fold in the inner loop:
+  object's size) and, where a recording has it (v4), the closing torque set point, through the
+  strongest of several learners, chosen per fold in the inner loop:
   logistic regression, an RBF SVM and a random forest (:class:`ModalityProbe`).
 - ``floor-object-grasp`` reads only what is known before anything is sensed: the object's class and
   scale and the grasp strategy (a smoothed stable rate per combination). On a recording balanced
@@ -170,11 +171,20 @@ class ModalityProbe(ClassifierMixin, BaseEstimator):
         return set(_MODALITIES[self.modality][0])
 
     def _features(self, X) -> np.ndarray:
-        if self.modality == "joints":
-            return X.final_frame("observation.state").astype(float)
         if self.modality == "pose":
             return PoseFeatures().transform(X)
-        return MomentFeatures(joints=self.modality == "tactile+joints").transform(X)
+        if self.modality == "tactile":
+            return MomentFeatures(joints=False).transform(X)
+        F = (
+            X.final_frame("observation.state").astype(float)
+            if self.modality == "joints"
+            else MomentFeatures(joints=True).transform(X)
+        )
+        # What the robot commanded is known before anything is sensed: a v4 recording's closing torque
+        # set point goes with the joints, so that touch has to beat what the robot already knows.
+        if "grip_torque" in getattr(X, "optional_fields", ()):
+            F = np.column_stack([F, X.episode_field("grip_torque").astype(float)])
+        return F
 
     def fit(self, X, y):
         self.model_ = _learner(self.learner, self.random_state).fit(self._features(X), np.asarray(y))

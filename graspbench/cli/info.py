@@ -34,6 +34,8 @@ def summarise(ds) -> dict:
         "labels_by_object": _balance(eps, "object_id"),
         "labels_by_strategy": _balance(eps, "strategy"),
         "rigs": sorted(eps["rig"].unique().tolist()),
+        "saturation": saturation(ds),
+        "optional_fields": list(ds.optional_fields),
         "hand": {
             "name": ds.hand.name,
             "joints": list(ds.hand.joint_names),
@@ -41,6 +43,22 @@ def summarise(ds) -> dict:
             "urdf": ds.hand.urdf,
         },
     }
+
+
+TOUCHED_KPA = 1.0  # a texel reading above this is touched (the rig's noise is 0.3 kPa)
+
+
+def saturation(ds) -> dict:
+    """Of the touched texels of every final (pre-lift) frame, how many read the pad's full range.
+
+    A saturated texel says only "at least the range": where many are, the image has lost the force
+    it should carry (issue 38's goal for v4: at most 1 %)."""
+    touched = saturated = 0
+    for pad, images in ds.tactile().items():
+        top = next(p.range_kpa for p in ds.hand.pads if p.name == pad)
+        touched += int((images > TOUCHED_KPA).sum())
+        saturated += int((images >= top * (1 - 1e-6)).sum())
+    return {"touched": touched, "saturated": saturated, "fraction": saturated / touched if touched else 0.0}
 
 
 def _balance(eps, column: str) -> dict[str, dict[str, int]]:
@@ -100,6 +118,13 @@ def run(args) -> int:
     print("objects   " + _with_balance(summary["objects"], summary["labels_by_object"]) + "  (stable/unstable)")
     print("strategy  " + _with_balance(summary["strategies"], summary["labels_by_strategy"]))
     print("rigs      " + ", ".join(summary["rigs"]))
+    sat = summary["saturation"]
+    print(
+        f"touch     {sat['touched']} touched texels in the final frames, {sat['saturated']} at saturation "
+        f"({100 * sat['fraction']:.1f}%)"
+    )
+    if summary["optional_fields"]:
+        print("fields    also " + ", ".join(summary["optional_fields"]))
     hand = summary["hand"]
     print(f"hand      {hand['name']}: {len(hand['joints'])} joints ({', '.join(hand['joints'])})")
     for pad, desc in hand["pads"].items():

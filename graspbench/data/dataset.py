@@ -330,6 +330,11 @@ class GraspDataset:
         self._store.columns(keys)
         return {p: self.sequence(k) for p, k in zip(self.hand.pad_names, keys)}
 
+    @property
+    def optional_fields(self) -> tuple[str, ...]:
+        """The optional episode fields this recording has (:data:`graspbench.data.schema.OPTIONAL_FIELDS`)."""
+        return schema.present_optional(self._store.info)
+
     def episode_field(self, name: str) -> np.ndarray:
         """One per-episode field of every episode.
 
@@ -344,6 +349,8 @@ class GraspDataset:
             ``(n_episodes, *shape)``, e.g. ``(n_episodes, 3)`` for ``"approach"``.
         """
         self._require(episode_field_modality(name), f"episode field {name!r}")
+        if name in schema.OPTIONAL_FIELDS and name not in self.optional_fields:
+            raise DatasetError(f"{self.root}: recorded without episode field {name!r} (a v4 recipe records it)")
         return self._store.column(schema.EPISODE_PREFIX + name)[self._store.offsets[self._pos]]
 
     @property
@@ -355,7 +362,7 @@ class GraspDataset:
     def episodes(self) -> pd.DataFrame:
         """Episode metadata, one row per episode; vector fields hold one array per row."""
         data: dict[str, object] = {"episode_index": self.episode_index, "length": self.lengths}
-        for f in schema.episode_fields(self.hand):
+        for f in schema.episode_fields(self.hand, self.optional_fields):
             if episode_field_modality(f.name) not in self.modalities:
                 continue
             values = self.episode_field(f.name)
@@ -376,7 +383,7 @@ class GraspDataset:
             A view of the matching episodes, with this view's modalities.
         """
         mask = np.ones(len(self), dtype=bool)
-        names = {f.name for f in schema.episode_fields(self.hand)}
+        names = {f.name for f in schema.episode_fields(self.hand, self.optional_fields)}
         for name, wanted in criteria.items():
             name = "object_id" if name == "object" else name
             if name not in names:

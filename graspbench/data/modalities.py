@@ -5,7 +5,8 @@ A predictor declares the modalities it reads; a benchmark task declares the ones
 anything outside it, so a predictor cannot read what it did not declare.
 
 - ``tactile``: the pressure arrays ``observation.tactile.*`` (the thesis' H).
-- ``joints``: hand joint angles and commanded targets (``observation.state``, ``action``; fcon).
+- ``joints``: hand joint angles and commanded targets (``observation.state``, ``action``; fcon), and
+  where a recording has it the closing torque set point (``episode.grip_torque``, v4).
 - ``pose``: wrist and tracked object poses (chapter 4's vision).
 - ``object``: object identity, class and scale (the thesis' O).
 - ``grasp``: strategy, level, preshape and approach vector (the thesis' G).
@@ -53,6 +54,7 @@ _EPISODE_FIELDS = {
     "rotation_rad": OUTCOME,
     "quality": OUTCOME,
     "task_labels": OUTCOME,
+    "grip_torque": JOINTS,  # commanded, as the joint targets in ``action`` are
 }
 
 

@@ -64,8 +64,42 @@ class EpisodeField:
         return EPISODE_PREFIX + self.name
 
 
-def episode_fields(hand: HandDescription) -> tuple[EpisodeField, ...]:
-    """The per-episode fields, in storage order; ``preshape`` has one entry per hand joint."""
+# Fields a recording has only when its rig records them (declared in its meta/info.json): a v1-v3
+# dataset has none, so its bytes and fingerprint stay what they were.
+OPTIONAL_FIELDS = ("grip_torque",)
+
+
+def optional_fields(hand: HandDescription) -> dict[str, EpisodeField]:
+    """Every optional per-episode field by name."""
+    flexion = tuple(n for n in hand.joint_names if "preshape" not in n)
+    return {
+        "grip_torque": EpisodeField(
+            "grip_torque",
+            "float32",
+            (len(flexion),),
+            "closing torque set point per flexion joint, N.m: what the controller commanded (v4 recipes)",
+            flexion,
+        ),
+    }
+
+
+def present_optional(info: dict) -> tuple[str, ...]:
+    """The optional fields a dataset's parsed ``meta/info.json`` declares."""
+    features = info.get("features", {})
+    return tuple(n for n in OPTIONAL_FIELDS if EPISODE_PREFIX + n in features)
+
+
+def episode_fields(hand: HandDescription, optional: tuple[str, ...] = ()) -> tuple[EpisodeField, ...]:
+    """The per-episode fields, in storage order, with the ``optional`` ones named; ``preshape`` has one
+    entry per hand joint."""
+    unknown = set(optional) - set(OPTIONAL_FIELDS)
+    if unknown:
+        raise SchemaError(f"no optional episode field {sorted(unknown)[0]!r}; known: {', '.join(OPTIONAL_FIELDS)}")
+    extra = tuple(optional_fields(hand)[n] for n in OPTIONAL_FIELDS if n in optional)
+    return _required_fields(hand) + extra
+
+
+def _required_fields(hand: HandDescription) -> tuple[EpisodeField, ...]:
     return (
         EpisodeField("object_id", "string", (1,), "object instance, e.g. 'cylinder@1.25'"),
         EpisodeField("object_class", "string", (1,), "shape class, e.g. 'cylinder', 'bottle'"),
@@ -110,10 +144,10 @@ def frame_features(hand: HandDescription) -> dict[str, dict]:
     return feats
 
 
-def lerobot_features(hand: HandDescription) -> dict[str, dict]:
-    """All LeRobot feature specs of a graspbench dataset recorded with ``hand``."""
+def lerobot_features(hand: HandDescription, optional: tuple[str, ...] = ()) -> dict[str, dict]:
+    """All LeRobot feature specs of a graspbench dataset recorded with ``hand`` (and the ``optional`` fields)."""
     feats = frame_features(hand)
-    for f in episode_fields(hand):
+    for f in episode_fields(hand, optional):
         feats[f.key] = {"dtype": f.dtype, "shape": f.shape, "names": list(f.names) if f.names else None}
     return feats
 

@@ -106,7 +106,10 @@ def iter_problems(root: str | Path) -> Iterator[Problem]:
         yield Problem("meta/info.json", str(exc).split(": ", 1)[-1])
         return
 
-    expected = {k: (v["dtype"], tuple(v["shape"])) for k, v in schema.lerobot_features(hand).items()}
+    expected = {
+        k: (v["dtype"], tuple(v["shape"]))
+        for k, v in schema.lerobot_features(hand, schema.present_optional(info)).items()
+    }
     declared = info.get("features", {})
     for key in sorted(set(expected) - set(declared)):
         yield Problem("meta/info.json", "missing feature", field=key)
@@ -128,7 +131,7 @@ def iter_problems(root: str | Path) -> Iterator[Problem]:
     if not files:
         yield Problem("data", "no parquet files (dataset not finalized?)")
         return
-    fields = {f.key: f for f in schema.episode_fields(hand)}
+    fields = {f.key: f for f in schema.episode_fields(hand, schema.present_optional(info))}
     rows_per_episode: dict[int, int] = {}
     labels: set[str] = set()
     for path in files:

@@ -64,15 +64,16 @@ class EpisodeMeta:
     rotation_rad: float = float("nan")
     quality: np.ndarray = field(default_factory=lambda: np.full(3, np.nan, np.float32))
     task_labels: np.ndarray = field(default_factory=lambda: np.full(3, -1, np.int8))
+    grip_torque: np.ndarray | None = None  # optional (schema.OPTIONAL_FIELDS): the closing torque set point
 
 
 class GraspDatasetWriter:
     """Create a graspbench dataset and append episodes to it. Use :meth:`create`."""
 
-    def __init__(self, dataset, hand: HandDescription):
+    def __init__(self, dataset, hand: HandDescription, optional: tuple[str, ...] = ()):
         self._dataset = dataset
         self.hand = hand
-        self._fields = schema.episode_fields(hand)
+        self._fields = schema.episode_fields(hand, optional)
         self._frames: list[dict[str, np.ndarray]] = []
         self._finalized = False
         self._recorded: dict | None = None
@@ -88,10 +89,13 @@ class GraspDatasetWriter:
         fps: int = 30,
         robot_type: str | None = None,
         recorded: dict | None = None,
+        optional: tuple[str, ...] = (),
     ) -> GraspDatasetWriter:
         """Start a new dataset at ``root`` (which must not exist yet).
 
-        ``recorded`` (rig, recipe, seed, ...) goes into the dataset card :meth:`finalize` writes.
+        ``recorded`` (rig, recipe, seed, ...) goes into the dataset card :meth:`finalize` writes;
+        ``optional`` names the optional episode fields (:data:`graspbench.data.schema.OPTIONAL_FIELDS`)
+        every episode's meta then carries.
         """
         from graspbench.data.lerobot_api import dataset_class
 
@@ -103,10 +107,10 @@ class GraspDatasetWriter:
             fps=fps,
             root=root,
             robot_type=robot_type or hand.name,
-            features=schema.lerobot_features(hand),
+            features=schema.lerobot_features(hand, optional),
             use_videos=False,
         )
-        writer = cls(dataset, hand)
+        writer = cls(dataset, hand, optional)
         writer._recorded = recorded
         return writer
 
@@ -158,6 +162,8 @@ class GraspDatasetWriter:
         columns = {}
         for f in self._fields:
             value = getattr(meta, f.name)
+            if value is None:
+                raise SchemaError(f"episode {self._dataset.meta.total_episodes}: field {f.key}: missing")
             if f.dtype == "string":
                 value = str(value)
                 finding = check_episode_value(f, np.array([value]))

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from graspbench.data import contacts, lift_poses
+from graspbench.data import contacts, lift_poses, under_load
 from graspbench.data.validate import validate
 from graspbench.data.writer import EpisodeMeta, GraspDatasetWriter
 from graspbench.errors import DatasetError, GraspbenchError
@@ -76,9 +76,30 @@ def simulate(recipe: Recipe, seed: int, index: int, *, gui: bool = False, settin
     )
     if perturb_m:
         plan = dataclasses.replace(plan, wrist_position=np.asarray(plan.wrist_position, float) + [perturb_m, 0.0, 0.0])
-    return run_trial(
-        p, _client(gui), obj, plan, settings or recipe.settings, rng=rng, seed=int(seed) * 1_000_003 + index
+    settings = settings or recipe.settings
+    trial_seed = int(seed) * 1_000_003 + index
+    if recipe.variation is None:
+        return run_trial(p, _client(gui), obj, plan, settings, rng=rng, seed=trial_seed)
+    # The plan above was made for the nominal object at the nominal pose; the trial runs on this
+    # trial's physics, where the object really lies (recorders.pybullet_rig.variation).
+    physics = recipe.variation.sample(trial_seed)
+    position, orientation = physics.placement(plan.object_orientation)
+    result = run_trial(
+        p,
+        _client(gui),
+        physics.object(obj),
+        plan,
+        dataclasses.replace(settings, torques=physics.torques(settings.torques)),
+        rng=rng,
+        seed=trial_seed,
+        object_orientation=orientation,
+        object_position=position,
     )
+    result.physics = physics.to_dict()
+    result.meta = dataclasses.replace(
+        result.meta, grip_torque=np.asarray(physics.torques(settings.torques), np.float32)
+    )
+    return result
 
 
 def _save(path: Path, result) -> None:
@@ -88,6 +109,15 @@ def _save(path: Path, result) -> None:
         arrays[key] = np.stack([np.asarray(f[key], np.float32) for f in frames])
     arrays.update({f"felt.{k}": v for k, v in contacts.encode(result.felt).items()})
     arrays.update({f"lift.{k}": np.asarray(v, np.float64) for k, v in result.lift_poses.items()})
+    loaded = [f for f in result.load_frames if f]  # under load (v4): kept apart from the pre-lift frames
+    if loaded:
+        arrays.update(
+            {f"load.tactile.{pad}": np.stack([f["tactile"][pad] for f in loaded]) for pad in loaded[0]["tactile"]}
+        )
+        arrays["load.state"] = np.stack([np.asarray(f["state"], np.float32) for f in loaded])
+        arrays["load.phase"] = np.array([f["phase"] for f in loaded])
+    if result.physics:
+        arrays["physics"] = np.array(json.dumps(result.physics))
     meta = {k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v) for k, v in asdict(result.meta).items()}
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as fh:
@@ -95,6 +125,18 @@ def _save(path: Path, result) -> None:
         fh.flush()
         os.fsync(fh.fileno())
     tmp.replace(path)
+
+
+def _load_frames(z) -> list[dict]:
+    """The under-load frames of a checkpoint (none before v4)."""
+    if "load.state" not in z.files:
+        return []
+    tactile = {k[len("load.tactile.") :]: z[k] for k in z.files if k.startswith("load.tactile.")}
+    state, phase = z["load.state"], z["load.phase"]
+    return [
+        {"phase": str(phase[t]), "state": state[t], "tactile": {pad: arr[t] for pad, arr in tactile.items()}}
+        for t in range(len(state))
+    ]
 
 
 def load_trial(path: Path) -> tuple[list[dict], EpisodeMeta, dict]:
@@ -108,6 +150,8 @@ def load_trial(path: Path) -> tuple[list[dict], EpisodeMeta, dict]:
             "contact": bool(z["contact"]),
             "felt": {k[len("felt.") :]: z[k] for k in z.files if k.startswith("felt.")},
             "lift_poses": {k[len("lift.") :]: z[k] for k in z.files if k.startswith("lift.")},
+            "physics": json.loads(str(z["physics"])) if "physics" in z.files else {},
+            "load_frames": _load_frames(z),
         }
     frames = [
         {"tactile": {pad: arr[t] for pad, arr in tactile.items()}, **{key: arr[t] for key, arr in series.items()}}
@@ -532,10 +576,12 @@ def _write(
         recorded=recorded,
         fps=recipe.settings.physics.fps,
         robot_type="graspbench_sdh_pybullet",
+        optional=("grip_torque",) if recipe.variation is not None else (),
     ) as writer:
         contacts.write_sensor(tmp, recipe.settings.tactile.to_params())
         without_contacts = 0
         poses = {}
+        loaded, physics = {}, {}
         with writer.batched() if batched else contextlib.nullcontext():
             for episode, index in enumerate(
                 tqdm(kept, desc="writing episodes", unit="ep", disable=not request.progress)
@@ -543,6 +589,10 @@ def _write(
                 frames, meta, extra = load_trial(trials / f"{index:07d}.npz")
                 if extra["lift_poses"]:
                     poses[episode] = extra["lift_poses"]
+                if extra["load_frames"]:
+                    loaded[episode] = extra["load_frames"]
+                if extra["physics"]:
+                    physics[episode] = extra["physics"]
                 for frame in frames:
                     writer.add_frame(**frame)
                 writer.save_episode(meta)
@@ -552,6 +602,8 @@ def _write(
                     without_contacts += 1
     if poses:
         lift_poses.write(tmp, poses)
+    if loaded or physics:
+        under_load.write(tmp, loaded, physics)
     if without_contacts:
         log.warning(
             "%s: %d trials were checkpointed without contacts; the dataset keeps none, so the "

@@ -82,7 +82,12 @@ class _RenderedStore(_Store):
         store.key = key
         recorded_pads = base.hand.pads
         store.hand = replace(base.hand, pads=preset_pads(preset, recorded_pads))
-        recorded_model(base.root)  # a dataset without contacts fails here, naming the file
+        recorded = recorded_model(base.root)  # a dataset without contacts fails here, naming the file
+        # How the force is shared among texels is the recording's mechanics, not the sensor's: a v4
+        # recording is rendered through every sensor by its skin's compression (foundation pressure).
+        preset = replace(
+            preset, model=replace(preset.model, pressure=recorded.pressure, modulus_pa=recorded.modulus_pa)
+        )
         lengths = np.diff(base.offsets)
         per_pad: list[list[np.ndarray]] = [[] for _ in recorded_pads]
         for episode, n in zip(base.episode_index, lengths):

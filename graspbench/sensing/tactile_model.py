@@ -247,7 +247,7 @@ def foundation_load(
     points,
     model: TactileModel,
     *,
-    tilt_weight: float = 1e-3,
+    tilt_weight: float = 1e-2,
 ) -> np.ndarray:
     """Point forces (N) at the texel centres of one pad from the skin's compression (elastic foundation).
 
@@ -267,8 +267,9 @@ def foundation_load(
     so far, and the centre is matched as closely as the patch allows). The total force is always
     conserved exactly; the centre of pressure to within a fraction of a millimetre on reachable
     loads (tests/graspbench/sensing/test_foundation.py). Without any contact point the geometric
-    centre of the reachable texels stands for it; without any reachable texel each contact goes on
-    its nearest texel, as :func:`pad_load`.
+    centre of the reachable texels stands for it; where no texel is within the skin's thickness
+    of the object (an edge grazing the pad between rays) each contact goes on its nearest texel,
+    as :func:`pad_load`.
     """
     s_all = np.asarray(proximity_m, float).reshape(-1) * 1000.0  # mm
     reach = s_all > (model.skin_m - RAY_REACH_M - 1e-3) * 1000.0 + 1e-9  # texels whose ray saw the object
@@ -276,12 +277,16 @@ def foundation_load(
         return pad_load(pad, force_n, np.zeros(pad.shape), points)
     grid = texel_grid(pad).reshape(-1, 3)[reach, :2] * 1000.0  # mm
     s = s_all[reach]
+    if s.max() < 0:  # no texel where the object is within the skin (an edge grazing between rays): as pad_load
+        return pad_load(pad, force_n, np.zeros(pad.shape), points)
     centre = contact_centre(points, force_n)
     target = grid.mean(0) if centre is None else centre * 1000.0
-    k = model.modulus_pa * pad.texel_m**2 / model.skin_m / 1000.0  # N per mm of compression
+    k = model.modulus_pa * pad.pitch_m**2 / model.skin_m / 1000.0  # N per mm: each spring carries pitch^2 of skin
     v = np.column_stack([np.ones(len(s)), grid - target])  # moments about the target centre
-    reg = tilt_weight * len(s) * (pad.pitch_m * 1000.0) ** 2 * np.diag([0.0, 1.0, 1.0])
     f = force_n / k  # mm of compression summed over texels
+    # the penalty grows with the force, so the centre of pressure's error (penalty x tilt / force) does not
+    # grow as the force falls: at most tilt_weight x pitch x tilt
+    reg = tilt_weight * f * (pad.pitch_m * 1000.0) * np.diag([0.0, 1.0, 1.0])
 
     def energy(z):
         u = np.maximum(s + v @ z, 0.0)

@@ -22,11 +22,12 @@ def centre_of(load: np.ndarray) -> np.ndarray:
     return (load[..., None] * GRID).sum((0, 1)) / load.sum()
 
 
-def sphere_proximity(centre, radius: float) -> np.ndarray:
-    """A sphere touching the pad surface at ``centre``: where it crosses the undeformed skin."""
+def sphere_proximity(centre, radius: float, depth: float = 0.5) -> np.ndarray:
+    """A sphere ``depth`` skin thicknesses inside the undeformed skin at ``centre`` (a rigid engine
+    lets the object sink into the skin's outline; how far is what the force then decides)."""
     r2 = ((GRID - np.asarray(centre)) ** 2).sum(-1)
     gap = np.where(r2 < radius**2, radius - np.sqrt(np.maximum(radius**2 - r2, 0.0)), np.nan)
-    return proximity(gap + MODEL.skin_m, MODEL.skin_m)
+    return proximity(gap + (1 - depth) * MODEL.skin_m, MODEL.skin_m)
 
 
 @pytest.mark.parametrize("force", [0.5, 3.0, 15.0, 40.0])
@@ -80,6 +81,15 @@ def test_a_centre_out_of_reach_stays_finite_and_keeps_the_force():
     assert np.isfinite(load).all() and load.sum() == pytest.approx(5.0)
     assert load[3:].sum() == 0.0
     assert centre_of(load)[1] == pytest.approx(GRID[2, 0, 1], abs=1e-3)  # as far towards it as the patch allows
+
+
+def test_an_object_seen_only_beyond_the_skin_puts_each_contact_on_its_nearest_texel():
+    # the rays see the object 2.5 mm beyond the skin at row 0 only while the engine's contact is at
+    # row 11: compressing row 0 would take more than the skin's thickness, so the contact stays put
+    prox = np.full(PAD.shape, proximity(np.array([np.nan]), MODEL.skin_m)[0])
+    prox[0, :] = -0.0025
+    load = foundation_load(PAD, 3.0, prox, [(GRID[11, 3, 0], GRID[11, 3, 1], 3.0)], MODEL)
+    assert load[11, 3] == pytest.approx(3.0) and load.sum() == pytest.approx(3.0)
 
 
 def test_nothing_within_reach_puts_each_contact_on_its_nearest_texel():

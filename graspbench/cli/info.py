@@ -54,6 +54,8 @@ def saturation(ds) -> dict:
     A saturated texel says only "at least the range": where many are, the image has lost the force
     it should carry (issue 38's goal for v4: at most 1 %)."""
     touched = saturated = 0
+    if "tactile" not in ds.modalities:  # a blind copy without touch
+        return {"touched": 0, "saturated": 0, "fraction": 0.0}
     for pad, images in ds.tactile().items():
         top = next(p.range_kpa for p in ds.hand.pads if p.name == pad)
         touched += int((images > TOUCHED_KPA).sum())

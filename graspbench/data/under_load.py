@@ -21,7 +21,7 @@ Examples
 >>> root = tempfile.mkdtemp()
 >>> frames = [{"phase": "hang", "state": np.zeros(7), "tactile": {"p": np.ones((2, 3))}}]
 >>> write(root, {4: frames}, {4: {"grip": 0.5, "offset_m": (0.01, 0.0)}})
->>> read(root)[["episode_index", "phase"]].values.tolist(), read_physics(root).loc[4, "grip"]
+>>> read(root)[["episode_index", "phase"]].values.tolist(), float(read_physics(root).loc[4, "grip"])
 ([[4, 'hang']], 0.5)
 """
 

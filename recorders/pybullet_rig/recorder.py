@@ -82,12 +82,12 @@ def simulate(recipe: Recipe, seed: int, index: int, *, gui: bool = False, settin
         return run_trial(p, _client(gui), obj, plan, settings, rng=rng, seed=trial_seed)
     # The plan above was made for the nominal object at the nominal pose; the trial runs on this
     # trial's physics, where the object really lies (recorders.pybullet_rig.variation).
-    physics = recipe.variation.sample(trial_seed)
+    physics = recipe.variation.sample(trial_seed, recipe.combos[index % len(recipe.combos)][0])
     position, orientation = physics.placement(plan.object_orientation)
     result = run_trial(
         p,
         _client(gui),
-        physics.object(obj),
+        physics.object(obj, orientation),
         plan,
         dataclasses.replace(settings, torques=physics.torques(settings.torques)),
         rng=rng,
@@ -109,14 +109,15 @@ def _save(path: Path, result) -> None:
         arrays[key] = np.stack([np.asarray(f[key], np.float32) for f in frames])
     arrays.update({f"felt.{k}": v for k, v in contacts.encode(result.felt).items()})
     arrays.update({f"lift.{k}": np.asarray(v, np.float64) for k, v in result.lift_poses.items()})
-    loaded = [f for f in result.load_frames if f]  # under load (v4): kept apart from the pre-lift frames
+    # under load (v4): kept apart from the pre-lift frames; a teleoperated trial has none
+    loaded = [f for f in getattr(result, "load_frames", ()) if f]
     if loaded:
         arrays.update(
             {f"load.tactile.{pad}": np.stack([f["tactile"][pad] for f in loaded]) for pad in loaded[0]["tactile"]}
         )
         arrays["load.state"] = np.stack([np.asarray(f["state"], np.float32) for f in loaded])
         arrays["load.phase"] = np.array([f["phase"] for f in loaded])
-    if result.physics:
+    if getattr(result, "physics", None):
         arrays["physics"] = np.array(json.dumps(result.physics))
     meta = {k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v) for k, v in asdict(result.meta).items()}
     tmp = path.with_name(path.name + ".tmp")
@@ -370,6 +371,7 @@ def _manifest(recipe: Recipe, request: RecordRequest, n: int, balanced: bool) ->
         "episodes": n,
         "balanced": balanced,
         "settings": repr(recipe.settings),
+        **({"variation": repr(recipe.variation)} if recipe.variation is not None else {}),
         # checkpoints made on other kernels would mix two computations in one dataset
         "kernels": kernels.environment(),
     }

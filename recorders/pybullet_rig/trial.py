@@ -29,7 +29,7 @@ import numpy as np
 from graspbench.data.analytic import QualityThresholds
 from graspbench.data.outcome import label_of
 from graspbench.data.writer import EpisodeMeta
-from graspbench.sensing.tactile_model import TactileModel
+from graspbench.sensing.tactile_model import TactileModel, contact_loads
 from recorders.pybullet_rig import quat
 from recorders.pybullet_rig.grasp_plan import GraspPlan
 from recorders.pybullet_rig.objects import ObjectSpec, create_body
@@ -182,7 +182,16 @@ class _Sim:
         return bool(self.p.getContactPoints(self.hand.id, self.obj, physicsClientId=self.c))
 
     def object_pose(self):
+        """The body's pose as PyBullet keeps it: at its centre of mass."""
         return self.p.getBasePositionAndOrientation(self.obj, physicsClientId=self.c)
+
+    def seen_pose(self):
+        """The object's pose at its geometric centre, where a tracker sees it: the centre of mass of a
+        partly filled container (a v4 variation) is not visible, so it must not show in the pose."""
+        pos, orn = self.object_pose()
+        if not any(self.spec.com_offset):
+            return pos, orn  # v1-v3: the same numbers, untouched
+        return tuple(np.asarray(pos) - quat.rotate(np.asarray(orn), np.asarray(self.spec.com_offset))), orn
 
 
 def _place(sim: _Sim, wrist: np.ndarray, orientation) -> None:
@@ -263,7 +272,7 @@ def run_trial(
     def frame(into: list | None = None) -> dict:
         if not settings.sense:
             return {}
-        pos, orn = sim.object_pose()
+        pos, orn = sim.seen_pose()
         if tracker:
             pos, orn = _tracked(pos, orn, rng, settings)
         return {
@@ -315,8 +324,8 @@ def run_trial(
     manipulations: dict[str, bool] = {}  # which task manipulations held, filled by a "tasks" outcome test
     lift_poses: dict = {}
     spinning = float("nan")
-    if settings.soft_finger and contact and frames and frames[-1]:
-        spinning = soft_finger_friction(frames[-1]["tactile"], sim.hand.description, obj.friction, settings.tactile)
+    if settings.soft_finger and contact and felt:
+        spinning = soft_finger_friction(felt[-1], sim.hand.description, obj.friction, settings.tactile)
         p.changeDynamics(sim.obj, -1, spinningFriction=spinning, physicsClientId=client)
     load_frames: list = []
     load_felt: list = []
@@ -377,17 +386,17 @@ def run_trial(
     )
 
 
-def soft_finger_friction(tactile: dict, hand, friction: float, model: TactileModel) -> float:
-    """The spinning friction coefficient (m) of a soft finger, (2/3) mu a, from one frame's images.
+def soft_finger_friction(contacts, hand, friction: float, model: TactileModel) -> float:
+    """The spinning friction coefficient (m) of a soft finger, (2/3) mu a, from one frame's contacts.
 
-    a is the radius of a disc of the touched texels' area (texels reading above three times the
-    sensor noise), averaged over the pads that touch; mu is the object's coefficient times the
-    hand's (1.0). A frame that touches nothing gives v3's constant, 0.005 m.
+    a is the radius of a disc of the compressed skin's area (the texels that carry load in the
+    pressure model, before the sensor's response blurs them and its noise is added), averaged over
+    the pads that touch; mu is the object's coefficient times the hand's (1.0). A frame that
+    touches nothing gives v3's constant, 0.005 m.
     """
-    floor = 3 * max(model.noise_kpa, 1e-6)
     radii = []
-    for pad in hand.pads:
-        touched = int((np.asarray(tactile[pad.name]) > floor).sum())
+    for pad, load in zip(hand.pads, contact_loads(contacts, hand.pads, model.skin_m, model)):
+        touched = int((load > 0).sum())
         if touched:
             radii.append(np.sqrt(touched * pad.pitch_m**2 / np.pi))
     if not radii:
@@ -397,7 +406,7 @@ def soft_finger_friction(tactile: dict, hand, friction: float, model: TactileMod
 
 def _free_height(sim: _Sim, points: np.ndarray, wrist: np.ndarray) -> float:
     """How much of the object's height (its own z) the hand leaves uncovered, above or below it."""
-    pos, orn = sim.object_pose()
+    pos, orn = sim.seen_pose()  # the mesh's z is about its geometric centre
     inv = quat.conj(np.asarray(orn))
     covered = np.array([quat.rotate(inv, np.asarray(q) - pos)[2] for q in [*points, wrist]])
     z = sim.spec.mesh().vertices[:, 2] if sim.spec.shape != "urdf" else covered
@@ -510,7 +519,7 @@ def _outcome(
         return held()
 
     def poses() -> tuple[np.ndarray, np.ndarray]:
-        return np.concatenate(sim.object_pose()), sim.hand.wrist_pose()
+        return np.concatenate(sim.seen_pose()), sim.hand.wrist_pose()  # as the tracker sees it
 
     before = poses()
     up = wrist + np.array([0, 0, 0.05 if test.kind == "lift" else test.lift_m])

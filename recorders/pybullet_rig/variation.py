@@ -13,14 +13,17 @@ varies in what the robot does not see:
 - ``mass`` a factor on the object's mass, and ``com_drop`` how far below its geometric centre the
   centre of mass sits, as a fraction of the object's height: a container's fill level. A partly
   filled bottle's contents settle at its bottom, so mass and centre of mass move together: the
-  drop is drawn as ``com_drop * (1 - fill)`` where ``fill`` places the mass factor in its range.
+  drop is drawn as ``com_drop * (1 - fill)`` where ``fill`` places the mass factor in its range,
+  downwards in the world as the object lies (a lying box's contents settle on its side).
+  ``no_fill`` names the objects without contents (the ball): neither varies for them.
 - ``place_m``, ``yaw_deg``, ``tilt_deg`` where the object really lies against where the plan
   assumes it (the nominal pose): a normal position offset in the horizontal plane, a uniform yaw
   about the vertical and a normal tilt, as an object set down by hand on a fixture. The tracked
   pose in the frames is the real one seen through the tracker's noise.
 
-Each is drawn from a generator of its own (``default_rng([trial seed, 2])``), so the plan and the
-sensor noise of a trial are those of the same trial without variation. The ranges and their
+Each is drawn from a generator of its own (``default_rng([trial seed, 2, 38])``: three words, so it
+cannot be the two-word stream of any trial's plan), so the plan and the sensor noise of a trial
+are those of the same trial without variation. The ranges and their
 sources are in the recipe files.
 """
 
@@ -45,6 +48,7 @@ class Variation:
     place_m: float = 0.0  # standard deviation of the horizontal placement offset per axis
     yaw_deg: float = 0.0  # yaw uniform in [-yaw_deg, yaw_deg]
     tilt_deg: float = 0.0  # standard deviation of the tilt about a random horizontal axis
+    no_fill: tuple[str, ...] = ()  # objects (recipe names) whose mass and centre of mass do not vary
 
     @classmethod
     def from_table(cls, table: dict, where: str) -> Variation:
@@ -52,20 +56,25 @@ class Variation:
         bad = sorted(set(table) - known)
         if bad:
             raise ValueError(f"{where}: [variation] has no key {bad[0]!r}; known: {', '.join(sorted(known))}")
-        values = {k: tuple(float(x) for x in v) if isinstance(v, list) else float(v) for k, v in table.items()}
+        values = {
+            k: (tuple(v) if k == "no_fill" else tuple(float(x) for x in v)) if isinstance(v, list) else float(v)
+            for k, v in table.items()
+        }
         for name in ("grip", "friction", "mass"):
             lo, hi = values.get(name, (1.0, 1.0))
             if not 0 < lo <= hi:
                 raise ValueError(f"{where}: [variation] {name} = [{lo}, {hi}]: expected 0 < low <= high")
         return cls(**values)
 
-    def sample(self, trial_seed: int) -> TrialPhysics:
-        rng = np.random.default_rng([int(trial_seed), 2])
+    def sample(self, trial_seed: int, object_name: str = "") -> TrialPhysics:
+        rng = np.random.default_rng([int(trial_seed), 2, 38])
         grip = rng.uniform(*self.grip)
         friction = rng.uniform(*self.friction)
         mass = rng.uniform(*self.mass)
         lo, hi = self.mass
         fill = (mass - lo) / (hi - lo) if hi > lo else 1.0
+        if object_name in self.no_fill:
+            mass, fill = 1.0, 1.0
         offset = rng.normal(0.0, self.place_m, 2)
         yaw = rng.uniform(-self.yaw_deg, self.yaw_deg)
         tilt = rng.normal(0.0, self.tilt_deg)
@@ -98,10 +107,14 @@ class TrialPhysics:
     def to_dict(self) -> dict:
         return asdict(self)
 
-    def object(self, spec: ObjectSpec) -> ObjectSpec:
-        """The object with this trial's mass, friction and centre of mass (in its own frame)."""
-        height = float(np.ptp(spec.mesh().vertices[:, 2])) if spec.shape != "urdf" else 0.0
-        com = np.asarray(spec.com_offset, float) + [0.0, 0.0, -self.com_drop * height]
+    def object(self, spec: ObjectSpec, orientation=(0.0, 0.0, 0.0, 1.0)) -> ObjectSpec:
+        """The object with this trial's mass, friction and centre of mass (in its own frame), the
+        contents settled downwards in the world for the object lying at ``orientation``."""
+        com = np.asarray(spec.com_offset, float)
+        if self.com_drop and spec.shape != "urdf":  # a URDF carries its own inertia: left as it is
+            down = quat.rotate(quat.conj(np.asarray(orientation, float)), np.array([0.0, 0.0, -1.0]))
+            height = float(np.ptp(spec.mesh().vertices @ down))  # the object's extent along the vertical
+            com = com + self.com_drop * height * down
         return replace(
             spec, mass=spec.mass * self.mass, friction=spec.friction * self.friction, com_offset=tuple(com.tolist())
         )

@@ -30,6 +30,8 @@ PINNED = "1799f811bbf9eab5"
 SETTINGS = {
     "pinned (OpenBLAS Haswell, numpy without AVX-512)": "pinned",
     "unpinned (what each library picks)": {},
+    # the pinned BLAS with numpy's own dispatch: on an AVX-512 CPU, numpy's AVX-512 kernels alone
+    "OpenBLAS Haswell, numpy as it dispatches": {"OPENBLAS_CORETYPE": "Haswell"},
     "OpenBLAS Sandybridge (AVX)": {"OPENBLAS_CORETYPE": "Sandybridge"},
     "OpenBLAS Prescott (SSE3)": {"OPENBLAS_CORETYPE": "Prescott"},
     "numpy baseline (no AVX2/FMA3 dispatch)": {"NPY_DISABLE_CPU_FEATURES": "AVX2 FMA3 X86_V3"},
@@ -51,7 +53,8 @@ def record_canary(folder: Path) -> str:
 
 def raw_trials(n: int) -> dict:
     """The first ``n`` trials of the recipe run in this process as it is, unselected: a digest of
-    every number they produce (frames, contacts, lift poses) and their labels."""
+    every number they produce (frames, lift poses, the outcome test's drift, rotation and stage) and
+    their labels."""
     import numpy as np
 
     from recorders.pybullet_rig import kernels
@@ -73,6 +76,9 @@ def raw_trials(n: int) -> dict:
                 digest.update(np.asarray(f[key], np.float64).tobytes())
         for key in sorted(r.lift_poses):
             digest.update(np.asarray(r.lift_poses[key], np.float64).tobytes())
+        # and what the test after the lift measured (transport, rotation, push: slerp's sin, cos and
+        # arccos), which the frames and lift poses do not show
+        digest.update(np.array([r.meta.drift_m, r.meta.rotation_rad], np.float64).tobytes() + r.meta.stage.encode())
         labels.append(r.meta.label if r.contact else "no contact")
     return {"digest": digest.hexdigest()[:16], "labels": labels, "kernels": kernels.describe()}
 

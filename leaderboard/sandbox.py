@@ -176,6 +176,10 @@ def bwrap_argv(argv: list[str], *, scratch: Path, read_only: list[Path] = (), en
         "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS", "1"),
         "TMPDIR": "/tmp",
     }
+    # The scorer's numeric kernels (a pinned OpenBLAS core, numpy's AVX-512 off; ./dev test and the
+    # recorder set them): a submission computes as the scorer does, so an honest predictor scores the
+    # same inside and outside, to the last bit, on an AVX-512 CPU too. Nothing secret: kernel names.
+    base.update({k: os.environ[k] for k in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES") if k in os.environ})
     for key, value in {**base, **(env or {})}.items():
         args += ["--setenv", key, str(value)]
     return [*args, "--", *argv]

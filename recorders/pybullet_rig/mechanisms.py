@@ -180,7 +180,9 @@ FAST_SETS = (
 def _fast_learner():
     from sklearn.ensemble import HistGradientBoostingClassifier
 
-    return HistGradientBoostingClassifier(class_weight="balanced", max_iter=200, random_state=0)
+    # early stopping on a tenth of the training folds: 200 full rounds took 11-14 s a fit on 1,900
+    # trials x 108 features here
+    return HistGradientBoostingClassifier(class_weight="balanced", max_iter=200, early_stopping=True, random_state=0)
 
 
 def _learner():

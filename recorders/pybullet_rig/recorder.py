@@ -84,21 +84,20 @@ def simulate(recipe: Recipe, seed: int, index: int, *, gui: bool = False, settin
     # trial's physics, where the object really lies (recorders.pybullet_rig.variation).
     physics = recipe.variation.sample(trial_seed, recipe.combos[index % len(recipe.combos)][0])
     position, orientation = physics.placement(plan.object_orientation)
+    torques = physics.torques(settings.torques)
     result = run_trial(
         p,
         _client(gui),
         physics.object(obj, orientation),
         plan,
-        dataclasses.replace(settings, torques=physics.torques(settings.torques)),
+        dataclasses.replace(settings, torques=torques),
         rng=rng,
         seed=trial_seed,
         object_orientation=orientation,
         object_position=position,
     )
     result.physics = physics.to_dict()
-    result.meta = dataclasses.replace(
-        result.meta, grip_torque=np.asarray(physics.torques(settings.torques), np.float32)
-    )
+    result.meta = dataclasses.replace(result.meta, grip_torque=np.asarray(torques, np.float32))
     return result
 
 

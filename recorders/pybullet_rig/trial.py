@@ -95,8 +95,9 @@ class TrialSettings:
     under_load_lift_m: float = 0.015
     # Torsional friction from the contact patch (v4): when the fixture lets go, the object's spinning
     # friction becomes a soft finger's, (2/3) mu a for a disc of radius a under uniform pressure
-    # (Howe & Cutkosky 1996), a from the touched texels' area of the last pre-lift frame, averaged
-    # over the touched pads. PyBullet has one spinning coefficient per body, so it is one per trial.
+    # (Howe & Cutkosky 1996), a from the compressed skin's area in the last pre-lift frame's contacts,
+    # averaged over the touched pads (soft_finger_friction). PyBullet has one spinning coefficient per
+    # body, so it is one per trial.
     soft_finger: bool = False
 
 

@@ -12,7 +12,10 @@ unselected trials (trial ``j`` of cell ``c`` is index ``j * n_cells + c``, as
 - ``full``: the recipe as it is;
 - ``fixed-grip``: the grip set point at its range's middle for every trial;
 - ``fixed-object``: friction, mass and centre of mass at their nominal values (the placement still varies);
-- ``none``: no variation at all (v3's trials on v4's sensor).
+- ``none``: no variation at all (v3's trials on v4's sensor);
+- ``transmission`` (a candidate, asked for by name): the recipe plus a drive that delivers 60-100 %
+  of the commanded torque (:class:`~recorders.pybullet_rig.variation.Variation`'s ``transmission``),
+  unknown to the robot.
 
 and from every run's stored contacts two images: the recipe's (foundation) pressure and v1-v3's
 geometric share (``geometric image``), and two frame choices: the last frame before the lift (the
@@ -47,6 +50,7 @@ from recorders.pybullet_rig import kernels
 from recorders.pybullet_rig.recipes import Recipe, get_recipe
 
 VARIANTS = ("full", "fixed-grip", "fixed-object", "none")
+EXTRA_VARIANTS = ("transmission",)  # candidates not in the recipe yet: run with --variants
 FEATURE_SETS = {
     # name: (blocks, what it stands for)
     "joints + set point": (("joints", "grip"), "the floor: what the robot already knows"),
@@ -77,7 +81,9 @@ def variant_recipe(recipe: Recipe, variant: str) -> Recipe:
         )
     if variant == "none":
         return dataclasses.replace(recipe, variation=None)
-    raise ValueError(f"unknown variant {variant!r}; known: {', '.join(VARIANTS)}")
+    if variant == "transmission":
+        return dataclasses.replace(recipe, variation=dataclasses.replace(v, transmission=(0.6, 1.0)))
+    raise ValueError(f"unknown variant {variant!r}; known: {', '.join(VARIANTS + EXTRA_VARIANTS)}")
 
 
 def _moments(tactile: dict, hand) -> np.ndarray:
@@ -113,7 +119,7 @@ def _features(result, recipe: Recipe, cell: int) -> dict:
         np.random.default_rng([result.meta.seed, 3]),
     )
     drawn = result.physics or {}
-    hidden = [drawn.get(k, 1.0) for k in ("friction", "mass")] + [
+    hidden = [drawn.get(k, 1.0) for k in ("friction", "mass", "transmission")] + [
         drawn.get("com_drop", 0.0),
         drawn.get("yaw_deg", 0.0),
         drawn.get("tilt_deg", 0.0),
@@ -335,11 +341,13 @@ def page(report: dict) -> str:
         "",
         f"Made by `python -m recorders.pybullet_rig.mechanisms --recipe {report['recipe']} --trials "
         f"{report['trials_per_cell']} --cells {_span(report['cells'])} --repeats {report['repeats']}"
-        f"{' --fast' if report.get('fast') else ''}` on {report['cpu'] or 'this machine'}. Each cell's own "
+        f"{' --fast' if report.get('fast') else ''} --variants {','.join(variants)}` on "
+        f"{report['cpu'] or 'this machine'}. Each cell's own "
         "unselected trials (not balanced; the score is balanced accuracy), stratified 5-fold cross-validation "
         "repeated, "
         + ("gradient boosting alone. " if report.get("fast") else "the learner chosen on the training folds. ")
-        + "Columns: the variants (each re-runs the same trials with one mechanism off).",
+        + "Columns: the variants (each re-runs the same trials with one mechanism off, or a candidate "
+        "mechanism added).",
         "",
         "| feature set | " + " | ".join(variants) + " |",
         "|---|" + "---|" * len(variants),

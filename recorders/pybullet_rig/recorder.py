@@ -84,13 +84,13 @@ def simulate(recipe: Recipe, seed: int, index: int, *, gui: bool = False, settin
     # trial's physics, where the object really lies (recorders.pybullet_rig.variation).
     physics = recipe.variation.sample(trial_seed, recipe.combos[index % len(recipe.combos)][0])
     position, orientation = physics.placement(plan.object_orientation)
-    torques = physics.torques(settings.torques)
+    torques = physics.torques(settings.torques)  # commanded: the episode stores them
     result = run_trial(
         p,
         _client(gui),
         physics.object(obj, orientation),
         plan,
-        dataclasses.replace(settings, torques=torques),
+        dataclasses.replace(settings, torques=physics.delivered(torques)),
         rng=rng,
         seed=trial_seed,
         object_orientation=orientation,

@@ -8,6 +8,10 @@ varies in what the robot does not see:
 - ``grip`` the closing torque as a fraction of the recipe's torques (the SDH's rated ones), drawn
   per trial as a controller's current set point is chosen per task. It is *commanded*, so the
   episode stores it (``TrialPhysics.grip``) and a floor may read it with the joints.
+- ``transmission`` the fraction of the commanded torque the finger's drive delivers: one current set
+  point gives a joint torque that varies with the gear train's friction (its efficiency under partial
+  load, and stiction that depends on how the finger came to rest). The robot does not know it, so
+  it is *not* stored in the episode (only in the outcomes' physics table); the pads feel its result.
 - ``friction`` a factor on the object's friction coefficient: the surface's condition (dust, a
   film of grease, moisture) changes a rubber-on-plastic coefficient by tens of per cent.
 - ``mass`` a factor on the object's mass, and ``com_drop`` how far below its geometric centre the
@@ -42,6 +46,7 @@ class Variation:
     """The ranges a recipe draws each trial's physics from (``[variation]``; unset: no variation)."""
 
     grip: tuple[float, float] = (1.0, 1.0)  # uniform, fraction of the recipe's torques
+    transmission: tuple[float, float] = (1.0, 1.0)  # uniform, delivered / commanded torque
     friction: tuple[float, float] = (1.0, 1.0)  # uniform factor on the object's friction
     mass: tuple[float, float] = (1.0, 1.0)  # uniform factor on the object's mass (the fill level)
     com_drop: float = 0.0  # centre of mass below the centre at the lowest fill, fraction of the height
@@ -60,7 +65,7 @@ class Variation:
             k: (tuple(v) if k == "no_fill" else tuple(float(x) for x in v)) if isinstance(v, list) else float(v)
             for k, v in table.items()
         }
-        for name in ("grip", "friction", "mass"):
+        for name in ("grip", "transmission", "friction", "mass"):
             lo, hi = values.get(name, (1.0, 1.0))
             if not 0 < lo <= hi:
                 raise ValueError(f"{where}: [variation] {name} = [{lo}, {hi}]: expected 0 < low <= high")
@@ -79,6 +84,7 @@ class Variation:
         yaw = rng.uniform(-self.yaw_deg, self.yaw_deg)
         tilt = rng.normal(0.0, self.tilt_deg)
         tilt_axis = rng.uniform(0.0, 2 * np.pi)
+        transmission = rng.uniform(*self.transmission)  # drawn last: the draws above stay v4's
         return TrialPhysics(
             grip=float(grip),
             friction=float(friction),
@@ -88,6 +94,7 @@ class Variation:
             yaw_deg=float(yaw),
             tilt_deg=float(tilt),
             tilt_axis_rad=float(tilt_axis),
+            transmission=float(transmission),
         )
 
 
@@ -103,6 +110,7 @@ class TrialPhysics:
     yaw_deg: float = 0.0
     tilt_deg: float = 0.0
     tilt_axis_rad: float = 0.0
+    transmission: float = 1.0
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -120,7 +128,12 @@ class TrialPhysics:
         )
 
     def torques(self, torques) -> tuple[float, ...]:
+        """The commanded torques: the set point ``grip`` times the recipe's (stored in the episode)."""
         return tuple(float(t) * self.grip for t in torques)
+
+    def delivered(self, commanded) -> tuple[float, ...]:
+        """What the joints really apply for ``commanded`` (not stored: the robot does not know it)."""
+        return tuple(float(t) * self.transmission for t in commanded)
 
     def placement(self, nominal_orientation) -> tuple[np.ndarray, np.ndarray]:
         """Where the object's centre really is and how it is turned, from its nominal pose at the origin."""

@@ -59,6 +59,20 @@ def test_a_draw_applies_to_torques_friction_and_placement():
     np.testing.assert_allclose(orientation, [0, 0, np.sin(np.pi / 4), np.cos(np.pi / 4)], atol=1e-12)
 
 
+def test_the_drive_delivers_its_fraction_of_the_commanded_torque_and_leaves_the_other_draws_alone():
+    wide = dataclasses.replace(V4.variation, transmission=(0.6, 1.0))
+    drawn = [wide.sample(seed) for seed in range(3000)]
+    x = np.array([d.transmission for d in drawn])
+    assert stats.kstest(x, stats.uniform(0.6, 0.4).cdf).pvalue > 1e-3
+    assert stats.kstest(x, stats.uniform(0.6, 0.36).cdf).pvalue < 1e-6  # the check can fail
+    # drawn after every other quantity: a recipe that adds it keeps each trial's other physics
+    assert [dataclasses.replace(d, transmission=1.0) for d in drawn] == DRAWS
+    assert {d.transmission for d in DRAWS} == {1.0}  # the shipped v4 recipe does not vary it
+    d = TrialPhysics(grip=0.5, transmission=0.8)
+    commanded = d.torques((2.0, 1.0))
+    assert commanded == (1.0, 0.5) and d.delivered(commanded) == pytest.approx((0.8, 0.4))
+
+
 def test_a_recipe_without_variation_draws_nothing_and_bad_tables_are_refused():
     assert get_recipe("sim-hierarchy-v3").variation is None
     spec = {"name": "x", "version": 1, "objects": ["box"], "strategies": ["spherical"], "episodes": 2}
@@ -137,3 +151,18 @@ def test_the_joints_floor_reads_the_set_point_where_a_recording_has_it(v4_tiny, 
         old.episode_field("grip_torque")
     with pytest.raises(Exception, match="joints"):  # the set point is joints, not a way round the modalities
         graspbench.load(v4_tiny).restrict({"grasp"}).episode_field("grip_torque")
+
+
+def test_the_mechanisms_tool_switches_one_mechanism_at_a_time():
+    from recorders.pybullet_rig.mechanisms import variant_recipe
+
+    assert variant_recipe(V4, "full") is V4
+    assert variant_recipe(V4, "fixed-grip").variation.grip == (0.5, 0.5)
+    assert variant_recipe(V4, "fixed-object").variation.friction == (1.0, 1.0)
+    assert variant_recipe(V4, "none").variation is None
+    candidate = variant_recipe(V4, "transmission").variation
+    assert (
+        candidate.transmission == (0.6, 1.0) and dataclasses.replace(candidate, transmission=(1.0, 1.0)) == V4.variation
+    )
+    with pytest.raises(ValueError, match="known: full, fixed-grip, fixed-object, none, transmission"):
+        variant_recipe(V4, "geometric")

@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from tests import NO_PYBULLET, SCRIPTED_STREAM_HZ
+from tests import NO_PYBULLET
 
 pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
@@ -37,7 +37,7 @@ def trial(*decision: str) -> list[str]:
 def _run(tmp_path, bridge, steps, *, timeout=2.0):
     robot = GraspRigRobot(
         GraspRigRobotConfig(
-            rig=NetRig(f"{bridge.address[0]}:{bridge.address[1]}", token=TOKEN, timeout=timeout, hz=SCRIPTED_STREAM_HZ),
+            rig=NetRig(f"{bridge.address[0]}:{bridge.address[1]}", token=TOKEN, timeout=timeout),
             calibration_dir=tmp_path / "cal",
         )
     )

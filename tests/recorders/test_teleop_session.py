@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests import NO_PYBULLET, SCRIPTED_STREAM_HZ
+from tests import NO_PYBULLET
 
 pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
@@ -55,7 +55,7 @@ def bridge():
 def test_a_scripted_teleoperator_records_five_labelled_trials_over_the_bridge(bridge, tmp_path):
     address = f"{bridge.address[0]}:{bridge.address[1]}"
     steps = trial("k") + trial("x") + trial("k") + trial("g") + trial("k") + trial("k") + trial("k") + ["q"]
-    out, screens = _session(tmp_path, steps, rig=NetRig(address, token=TOKEN, hz=SCRIPTED_STREAM_HZ))
+    out, screens = _session(tmp_path, steps, rig=NetRig(address, token=TOKEN))
     assert validate(out) == []
     ds = graspbench.load(out)
     eps = ds.episodes

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests import NO_PYBULLET, SCRIPTED_STREAM_HZ
+from tests import NO_PYBULLET
 
 pytest.importorskip("pybullet", reason=NO_PYBULLET)
 
@@ -33,8 +33,7 @@ def _teleoperated(tmp_path):
     with Bridge(_rig("pybullet", 100, RECIPE), token=TOKEN) as bridge:
         robot = GraspRigRobot(
             GraspRigRobotConfig(
-                rig=NetRig(f"{bridge.address[0]}:{bridge.address[1]}", token=TOKEN, hz=SCRIPTED_STREAM_HZ),
-                calibration_dir=tmp_path / "cal",
+                rig=NetRig(f"{bridge.address[0]}:{bridge.address[1]}", token=TOKEN), calibration_dir=tmp_path / "cal"
             )
         )
         teleop = ScriptedKeysTeleop(ScriptedKeysTeleopConfig(steps=steps, calibration_dir=tmp_path / "cal"))

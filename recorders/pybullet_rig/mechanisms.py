@@ -64,7 +64,10 @@ FEATURE_SETS = {
     "joints under load + set point": (("joints", "joints_hang", "joints_lift", "grip"), "the floor under load"),
     # Diagnostics, not floors or probes: what no sensor reads.
     "touch, unsaturated (diagnostic)": (("touch_unsaturated",), "the same contacts on a pad without a range"),
-    "joints + set point + hidden physics (diagnostic)": (("joints", "grip", "hidden"), "friction, mass, placement"),
+    "joints + set point + hidden physics (diagnostic)": (
+        ("joints", "grip", "hidden"),
+        "friction, mass, transmission, placement",
+    ),
 }
 
 
@@ -293,7 +296,13 @@ def main(argv=None) -> int:
                 test_fraction=0.2,
                 claim="touch only > joints + set point",
             )
-            entry["touch_vs_joints"] = {"diff": c.diff, "low": c.low, "verdict": c.verdict, "mdd": c.mdd()}
+            entry["touch_vs_joints"] = {
+                "diff": c.diff,
+                "low": c.low,
+                "high": c.high,
+                "verdict": c.verdict,
+                "mdd": c.mdd(),
+            }
         report["variants"][variant] = entry
         print(
             f"{variant}: {len(rows)} trials with contact, {sum(labels)} stable, simulated in {sim_s:.0f} s", flush=True
@@ -374,7 +383,10 @@ def page(report: dict) -> str:
     rows = []
     for v in variants:
         c = report["variants"][v].get("touch_vs_joints")
-        rows.append(f"{c['diff']:+.3f}, bound {c['low']:+.3f}, MDD {c['mdd']:.3f}: {c['verdict']}" if c else "-")
+        bounds = (
+            f"bounds {c['low']:+.3f} / {c['high']:+.3f}" if c and "high" in c else f"bound {c['low']:+.3f}" if c else ""
+        )
+        rows.append(f"{c['diff']:+.3f}, {bounds}, MDD {c['mdd']:.3f}: {c['verdict']}" if c else "-")
     lines.append("| touch only - (joints + set point), one-sided 95 % (corrected) | " + " | ".join(rows) + " |")
     return "\n".join(lines) + "\n"
 

@@ -65,8 +65,20 @@ def test_the_drive_delivers_its_fraction_of_the_commanded_torque_and_leaves_the_
     x = np.array([d.transmission for d in drawn])
     assert stats.kstest(x, stats.uniform(0.6, 0.4).cdf).pvalue > 1e-3
     assert stats.kstest(x, stats.uniform(0.6, 0.36).cdf).pvalue < 1e-6  # the check can fail
-    # drawn after every other quantity: a recipe that adds it keeps each trial's other physics
+    # drawn after every other quantity: a recipe that adds it keeps each trial's other physics, the
+    # values v4 drew before the field existed (recorded at b860ada)
     assert [dataclasses.replace(d, transmission=1.0) for d in drawn] == DRAWS
+    before = TrialPhysics(
+        grip=0.5903466902145469,
+        friction=0.7933109821505935,
+        mass=0.42655116630446377,
+        com_drop=0.19557480561592272,
+        offset_m=(0.006061602957676352, -0.0010548878921134977),
+        yaw_deg=13.238783707019003,
+        tilt_deg=-4.594291584822726,
+        tilt_axis_rad=3.4023743025208395,
+    )
+    assert dataclasses.replace(wide.sample(0, "bottle"), transmission=1.0) == before == V4.variation.sample(0, "bottle")
     assert {d.transmission for d in DRAWS} == {1.0}  # the shipped v4 recipe does not vary it
     d = TrialPhysics(grip=0.5, transmission=0.8)
     commanded = d.torques((2.0, 1.0))
@@ -166,3 +178,21 @@ def test_the_mechanisms_tool_switches_one_mechanism_at_a_time():
     )
     with pytest.raises(ValueError, match="known: full, fixed-grip, fixed-object, none, transmission"):
         variant_recipe(V4, "geometric")
+
+
+def test_a_trial_runs_on_the_delivered_torques_and_its_episode_stores_the_commanded_ones(monkeypatch):
+    from recorders.pybullet_rig import recorder, trial
+
+    weak = dataclasses.replace(V4, variation=dataclasses.replace(V4.variation, transmission=(0.6, 0.6)))
+    applied = []
+    real = trial.run_trial  # simulate imports it from the trial module when it runs
+
+    def spy(*args, **kwargs):
+        applied.append(args[4].torques)  # run_trial(p, client, obj, plan, settings, ...)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(trial, "run_trial", spy)
+    result = recorder.simulate(weak, 0, 5)
+    commanded = weak.variation.sample(5, weak.combos[5 % len(weak.combos)][0]).torques(V4.settings.torques)
+    np.testing.assert_allclose(result.meta.grip_torque, commanded, rtol=1e-6)
+    np.testing.assert_allclose(applied[0], np.multiply(commanded, 0.6), rtol=1e-12)

@@ -2,6 +2,7 @@
 torques and the placement, and independent of the plan and the sensor noise of the same trial."""
 
 import dataclasses
+import importlib.util
 
 import numpy as np
 import pytest
@@ -10,6 +11,10 @@ from scipy import stats
 from recorders.pybullet_rig.objects import thesis_object
 from recorders.pybullet_rig.recipes import get_recipe, parse_recipe
 from recorders.pybullet_rig.variation import TrialPhysics, Variation
+from tests import NO_PYBULLET
+
+# The draws need numpy only and run in both environments; a trial needs pybullet (Python 3.11 only).
+needs_pybullet = pytest.mark.skipif(importlib.util.find_spec("pybullet") is None, reason=NO_PYBULLET)
 
 V4 = get_recipe("sim-hierarchy-v4")
 DRAWS = [V4.variation.sample(seed) for seed in range(3000)]
@@ -99,6 +104,7 @@ def test_a_recipe_without_variation_draws_nothing_and_bad_tables_are_refused():
     )  # the neutral table varies nothing
 
 
+@needs_pybullet
 def test_a_v4_trial_is_sensed_under_load_on_its_own_physics_with_the_plan_of_its_index():
     from recorders.pybullet_rig.recorder import simulate
 
@@ -125,6 +131,7 @@ def v4_tiny(tmp_path_factory):
     return record("pybullet", out, episodes=4, seed=0, progress=False, recipe="sim-hierarchy-v4", balanced=False)
 
 
+@needs_pybullet
 def test_a_v4_recording_stores_the_set_point_the_load_frames_and_the_physics(v4_tiny):
     import graspbench
     from graspbench.cli.info import saturation
@@ -150,6 +157,7 @@ def test_a_v4_recording_stores_the_set_point_the_load_frames_and_the_physics(v4_
     assert "episode.grip_torque" in ds.lerobot.features
 
 
+@needs_pybullet
 def test_the_joints_floor_reads_the_set_point_where_a_recording_has_it(v4_tiny, mixed):
     import graspbench
     from baselines.floors import JointsFloor
@@ -180,6 +188,7 @@ def test_the_mechanisms_tool_switches_one_mechanism_at_a_time():
         variant_recipe(V4, "geometric")
 
 
+@needs_pybullet
 def test_a_trial_runs_on_the_delivered_torques_and_its_episode_stores_the_commanded_ones(monkeypatch):
     from recorders.pybullet_rig import recorder, trial
 

@@ -360,6 +360,10 @@ def page(report: dict) -> str:
         "",
         "| feature set | " + " | ".join(variants) + " |",
         "|---|" + "---|" * len(variants),
+        # balanced accuracy gives any constant prediction 0.5 whatever the hold rate: the majority floor
+        "| majority class (floor, by construction of balanced accuracy) | "
+        + " | ".join(["0.500"] * len(variants))
+        + " |",
     ]
     for name, (_, what) in FEATURE_SETS.items():
         if report.get("fast") and name not in FAST_SETS:

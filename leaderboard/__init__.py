@@ -15,3 +15,14 @@ Data, beside the code::
 
 Imports graspbench only; graspbench finds its commands through entry points.
 """
+
+from pathlib import Path as _Path
+
+# The shipped records' folder: `submit` never files there by default, and there only records on the
+# reference data of their task's dataset (graspbench/hub/references.json).
+SHIPPED_BOARD = _Path(__file__).resolve().parent
+
+
+def is_shipped_board(folder) -> bool:
+    """Whether ``folder`` is the shipped leaderboard's folder (this package's own)."""
+    return _Path(folder).resolve() == SHIPPED_BOARD

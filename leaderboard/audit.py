@@ -16,8 +16,10 @@ import tempfile
 from pathlib import Path
 
 from graspbench.data.fingerprint import fingerprint
-from graspbench.harness.results import load, main_score
+from graspbench.harness.results import data_generation, load, main_score
 from graspbench.harness.tasks import Task
+from graspbench.hub.download import cached_copy, describe_generation
+from leaderboard import is_shipped_board
 from leaderboard.signing import trusted_keys, verify_record
 from leaderboard.submit import submit, task_definitions
 
@@ -63,8 +65,11 @@ def verify_leaderboard(
 ):
     """One line per problem, ``<record file>: <problem>``; empty when everything verifies.
 
-    With ``report``, also what was checked: ``(problems, {"records", "keys", "fingerprints", "rescored"})``.
-    ``local_data=False`` leaves out the comparison with a local copy at a record's dataset path (a copy
+    With ``report``, also what was checked: ``(problems, {"records", "keys", "fingerprints", "rescored",
+    "other data"})``, the last the lines of records scored on a copy that is not their dataset's
+    reference data (a problem in the shipped folder, which files reference data only; elsewhere
+    labelled, never ranked among reference entries).
+    ``local_data=False`` leaves out the comparison with the local copy of a record's dataset (a copy
     regenerated on another CPU has other bytes: the records cannot be checked against it).
     ``rescore="one per task"`` recomputes the scores of each task's first record only (about 1 s a
     record, sklearn's metrics on every fold); every record's signed parts are checked either way.
@@ -76,21 +81,35 @@ def verify_leaderboard(
     keys = trusted_keys(folder)
     given = fingerprint(data) if data else None
     out, fingerprints, files, rescored, n_rescored = [], 0, record_files(folder), set(), 0
+    other_data, shipped = [], is_shipped_board(folder)
     for path in files:
         record = load(path)
         scores_too = rescore == "all" or record["task"]["id"] not in rescored
         rescored.add(record["task"]["id"])
         n_rescored += scores_too
-        claimed = Path(record["dataset"]["path"])
-        fp = (
-            given
-            if given is not None
-            else (fingerprint(claimed) if local_data and (claimed / "meta" / "info.json").is_file() else None)
-        )
+        name = record["dataset"].get("name") or record["task"]["dataset"]
+        claimed = cached_copy(name)  # the local copy of the record's dataset, if this machine has one
+        fp = given if given is not None else (fingerprint(claimed) if local_data and claimed is not None else None)
         fingerprints += fp is not None
         problems = verify_record(record, tasks=tasks, fingerprint=fp, keys=keys, rescore_scores=scores_too)
+        generation = data_generation(record)
+        if "content" in record["dataset"] and (record["dataset"]["reference"] is None) != (generation is None):
+            problems.append(
+                f"the record says it was scored on {describe_generation(name, record['dataset']['reference'])}, "
+                f"but references.json now makes its copy {describe_generation(name, generation)}"
+            )
+        if generation is None:
+            line = (
+                f"scored on {describe_generation(name, None)} (fingerprint {record['dataset']['fingerprint']}"
+                f"{', content ' + record['dataset']['content'] if record['dataset'].get('content') else ''}): "
+                "no page ranks it among reference entries"
+            )
+            if shipped:
+                problems.append(line + "; the shipped leaderboard files reference data only")
+            else:
+                other_data.append(f"{path}: {line}")
         if rerun and not problems:
-            fresh = _rerun(record, data or claimed)
+            fresh = _rerun(record, data or claimed)  # None: the task's own resolution finds the copy
             if not _reproduces(record, fresh):
                 problems.append(
                     f"re-run main score {main_score(fresh)['mean']:.4f} is not within the protocol's noise "
@@ -98,7 +117,13 @@ def verify_leaderboard(
                 )
         out += [f"{path}: {p}" for p in problems]
     if report:
-        return out, {"records": len(files), "keys": len(keys), "fingerprints": fingerprints, "rescored": n_rescored}
+        return out, {
+            "records": len(files),
+            "keys": len(keys),
+            "fingerprints": fingerprints,
+            "rescored": n_rescored,
+            "other data": other_data,
+        }
     return out
 
 

@@ -64,6 +64,8 @@ def _parts(record: dict) -> dict[str, str]:
         "metrics": record.get("metrics"),
         "summary": record["summary"],
     }
+    if "content" in record["dataset"]:  # records filed since they name their copy: its name, content and standing
+        parts["dataset.identity"] = {k: record["dataset"].get(k) for k in ("name", "content", "reference")}
     out = {k: part_digest(v) for k, v in parts.items()}
     out.update({f"units[{i}]": part_digest(u) for i, u in enumerate(record["units"])})
     return out

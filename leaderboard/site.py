@@ -29,9 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbench.harness.results import data_generation, main_score, paired
 from graspbench.harness.results import load as load_record
-from graspbench.harness.results import main_score, paired
 from graspbench.harness.tasks import all_tasks, tracks
+from graspbench.hub.download import describe_generation
 
 OTHER = "Other tasks"
 
@@ -111,6 +112,35 @@ def _marks(records: list[dict]) -> dict[int, str]:
     return out
 
 
+def _standing(record: dict) -> str:
+    name = record["dataset"].get("name") or record["task"]["dataset"]
+    return describe_generation(name, data_generation(record))
+
+
+def _ranked_copy(records: list[dict]) -> tuple[list[dict], list[dict]]:
+    """A task's records split into those ranked together and the rest, shown but never ranked,
+    marked best or compared: the ranked are those on the newest reference copy of the dataset any
+    of them was scored on; when none is on reference data (a board of a user's own recording),
+    those on the copy most of them share."""
+
+    def copy_of(r):
+        g = data_generation(r)
+        return (
+            ("reference", g) if g is not None else ("other", r["dataset"].get("content") or r["dataset"]["fingerprint"])
+        )
+
+    copies = {id(r): copy_of(r) for r in records}
+    references = sorted(c for c in copies.values() if c[0] == "reference")
+    if references:
+        chosen = references[0]
+    else:
+        counts = defaultdict(int)
+        for c in copies.values():
+            counts[c] += 1
+        chosen = max(counts, key=counts.get)
+    return [r for r in records if copies[id(r)] == chosen], [r for r in records if copies[id(r)] != chosen]
+
+
 def _lift(records: list[dict]) -> str:
     floors = [r for r in records if _is_floor(r)]
     others = [r for r in records if not _is_floor(r)]
@@ -144,9 +174,11 @@ def _board(track: str, records: list[dict]) -> str:
         by_entry[_entry_name(r)][r["task"]["id"]] = r
     marks, lifts = {}, {}
     for task in tasks:
-        mine = [r for r in records if r["task"]["id"] == task]
-        marks.update(_marks(mine))
-        lifts[task] = _lift(mine)
+        ranked, other = _ranked_copy([r for r in records if r["task"]["id"] == task])
+        marks.update(_marks(ranked))
+        marks.update({id(r): "other data" for r in other})
+        on_other = "" if data_generation(ranked[0]) == 0 else f"ranked on {html.escape(_standing(ranked[0]))}"
+        lifts[task] = "; ".join(part for part in (_lift(ranked), on_other) if part)
     head = "".join(
         f"<th title='{html.escape(t)}'>{html.escape(t.removeprefix('graspbench/'))}<br>"
         f"<small>{html.escape(next(r for r in records if r['task']['id'] == t)['task']['main_score'])}</small><br>"
@@ -170,6 +202,8 @@ def _board(track: str, records: list[dict]) -> str:
                 if mark.endswith("*")
                 else (" <small>(other splits: not compared)</small>" if mark == "other splits" else "")
             )
+            if mark == "other data":
+                sig = f" <small class=other-data>({html.escape(_standing(r))}: not ranked)</small>"
             used = f"{r['splits']['repeats']}/{r['splits'].get('repeats_stored', r['splits']['repeats'])}"
             shifted = _variant_mean(r)
             cells.append(
@@ -254,7 +288,7 @@ def _entry_page(record: dict, out: Path, *, figures: bool = True) -> str:
     imgs = "".join(f"<img alt='{p.stem.rsplit('-', 1)[-1]}' src='{figures_dir.name}/{p.name}'>" for p in pngs)
     body = (
         f"<p><a href='../index.html'>&larr; leaderboard</a></p><h1>{html.escape(name)}</h1>"
-        f"<p>task <b>{html.escape(record['task']['id'])}</b> on dataset fingerprint "
+        f"<p>task <b>{html.escape(record['task']['id'])}</b> on {html.escape(_standing(record))}, fingerprint "
         f"<code>{record['dataset']['fingerprint']}</code>, {record['splits']['units']} units over "
         f"{record['splits']['repeats']} repeats; {len(record['failed'])} failed folds</p>"
         f"<h2>Figures</h2>{imgs}"

@@ -39,9 +39,10 @@ from graspbench.errors import GraspbenchError, ModalityError, SubmissionError
 from graspbench.harness.evaluate import PredictorInfo, assemble, collect, plan_run, unit_entry
 from graspbench.harness.results import save
 from graspbench.harness.tasks import TASKS, Task, get_task, resolve_data
+from graspbench.hub.download import describe_generation, reference_standing
 from graspbench.hub.fetch import sha256_of
 from graspbench.predictors.checks import small_dataset
-from leaderboard import sandbox
+from leaderboard import is_shipped_board, sandbox
 from leaderboard.signing import sign, signing_key, trust, trusted_keys
 
 DEFAULT_TIME_LIMIT = 4 * 3600.0
@@ -167,12 +168,29 @@ def _unit_request(plan, u: int, blind: Path, info: PredictorInfo) -> dict:
     }
 
 
+def refuse_other_data(spec: str, tasks: list[Task], root: Path, leaderboard: Path) -> None:
+    """Raise when ``leaderboard`` is the shipped records' folder and ``root`` is not the reference
+    data of every task's dataset: that page ranks the reference copy only, so a record on a user's
+    own recording is refused there before any work (any other folder files it, labelled)."""
+    if not is_shipped_board(leaderboard):
+        return
+    for task in tasks:
+        standing = reference_standing(task.dataset, root)
+        if standing["reference"] is None:
+            raise SubmissionError(
+                f"{spec}: {root} is {describe_generation(task.dataset, None)} (fingerprint "
+                f"{standing['fingerprint']}, content {standing['content']}), and {leaderboard} is the shipped "
+                f"leaderboard, which files records on its tasks' reference data only: submit to a leaderboard "
+                f"of your own (--leaderboard DIR), where the record says which copy it was scored on; nothing was run"
+            )
+
+
 def submit(
     spec: str,
     tasks: list,
     *,
     data=None,
-    leaderboard: str | Path = "leaderboard",
+    leaderboard: str | Path = "my-leaderboard",
     repeats: int | None = None,
     jobs: int = 1,
     time_limit: float = DEFAULT_TIME_LIMIT,
@@ -194,7 +212,9 @@ def submit(
     data : str or Path, optional
         The tasks' dataset (default: ``$GRASPBENCH_DATA/<dataset>`` or the downloaded copy).
     leaderboard : str or Path
-        The leaderboard folder records are filed in.
+        The leaderboard folder records are filed in (default ``./my-leaderboard``). The shipped
+        records' folder (:data:`leaderboard.SHIPPED_BOARD`) takes records on each task's reference
+        data only; any other folder files a record on another copy, which says so.
     repeats : int, optional
         Score on the first R repeats (default: the predictor's budget, else every repeat).
     jobs : int
@@ -235,6 +255,7 @@ def submit(
             f"{spec}: the tasks name different datasets ({', '.join(map(str, opened))}); submit them separately"
         )
     ((root, dataset),) = opened.items()
+    refuse_other_data(spec, tasks, root, leaderboard)
     code_dir = [Path(spec.rpartition(":")[0]).parent] if ".py:" in spec else []
     check_data = small_dataset().root
     box = _Sandboxed(

@@ -43,7 +43,8 @@ from graspbench.harness.metrics import get_metric
 from graspbench.harness.results import FORMAT, rescore, save
 from graspbench.harness.search import select
 from graspbench.harness.splits import Splits
-from graspbench.harness.tasks import Task, fingerprint, resolve_data
+from graspbench.harness.tasks import Task, resolve_data
+from graspbench.hub.download import reference_standing
 from graspbench.predictors.contract import declared_grid, has_capability, predictor_card, predictor_modalities
 from graspbench.sensing.pose_noise import with_pose_noise
 from graspbench.sensing.rerender import training_sensor, with_sensor
@@ -337,11 +338,9 @@ def assemble(plan: RunPlan, info: PredictorInfo, done: dict[int, dict], run: dic
     record = {
         "format": FORMAT,
         "task": {**plan.task.to_dict(), "id": plan.task.id},
-        "dataset": {
-            "path": str(plan.dataset.root),
-            "fingerprint": fingerprint(plan.dataset.root),
-            "episodes": len(plan.episodes),
-        },
+        # the copy by name and identity, not by a local path (meaningless on any other machine); whether
+        # it is the task's reference data decides whether a leaderboard ranks the record
+        "dataset": {**reference_standing(plan.task.dataset, plan.dataset.root), "episodes": len(plan.episodes)},
         "splits": {
             "digest": splits.digest(),
             "units": len(units),
@@ -518,6 +517,6 @@ def _resume(partial: Path | None, key: str) -> dict[int, dict]:
 
 
 def _bar(total: int, initial: int, desc: str, enabled: bool):
-    from tqdm import tqdm
+    from graspbench.utils.progress import progress_bar
 
-    return tqdm(total=total, initial=initial, desc=desc, unit="fold", disable=not enabled, leave=False)
+    return progress_bar(total=total, initial=initial, desc=desc, unit="fold", enabled=enabled, leave=False)

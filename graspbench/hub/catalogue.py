@@ -202,9 +202,17 @@ def find_entry(name: str) -> DatasetEntry | None:
     return versions[-1] if versions else None
 
 
+def close_names(name: str) -> str:
+    """A "did you mean" hint for a name the catalogue does not hold (ids and names), or ""."""
+    from graspbench.utils.names import did_you_mean
+
+    known = entries()
+    return did_you_mean(name, {*known, *(e.name for e in known.values())})
+
+
 def get_entry(name: str) -> DatasetEntry:
     """:func:`find_entry`, raising :class:`DatasetError` for a name the catalogue does not hold."""
     entry = find_entry(name)
     if entry is None:
-        raise DatasetError(f"unknown dataset {name!r}; `graspbench datasets` lists the catalogue")
+        raise DatasetError(f"unknown dataset {name!r}{close_names(name)}; `graspbench datasets` lists the catalogue")
     return entry

@@ -37,7 +37,7 @@ from graspbench.data.card import note_source, read_source, write_card
 from graspbench.data.fingerprint import content_digest, fingerprint
 from graspbench.errors import DatasetError
 from graspbench.hub.archives import dataset_root, extract
-from graspbench.hub.catalogue import DatasetEntry, find_entry
+from graspbench.hub.catalogue import DatasetEntry, close_names, find_entry
 from graspbench.hub.fetch import fetch
 
 log = logging.getLogger(__name__)
@@ -155,7 +155,7 @@ def download(
         return _from_hub(spec.removeprefix("hf://"), revision, to, None)
     raise DatasetError(
         f"{spec}: not a catalogued dataset, a URL (https://, http://, file://) or a Hub repo id "
-        f"(owner/name); `graspbench datasets` lists the catalogue"
+        f"(owner/name){close_names(spec)}; `graspbench datasets` lists the catalogue"
     )
 
 
@@ -293,6 +293,56 @@ def reference_of(dataset_id: str) -> dict | None:
         return json.loads(REFERENCES.read_text()).get(dataset_id)
     except FileNotFoundError:
         return None
+
+
+def reference_copies(dataset_id: str) -> list[dict]:
+    """Every copy of a catalogue dataset the maintainers have recorded as its reference, newest
+    first (the entry of ``references.json`` and its ``previous`` chain); empty without one."""
+    copies, ref = [], reference_of(dataset_id)
+    while ref:
+        if ref.get("fingerprint"):
+            copies.append({k: v for k, v in ref.items() if k != "previous"})
+        ref = ref.get("previous")
+    return copies
+
+
+def reference_generation(dataset_id: str, fingerprint: str, content: str | None = None) -> int | None:
+    """Which reference copy of ``dataset_id`` a copy is (0: the current reference, 1: the one before,
+    ...), or None when it is none of them. Identity is the content digest where both sides have
+    one (the same trials and values in other parquet bytes are the same data), else the bytes'
+    fingerprint."""
+    for generation, ref in enumerate(reference_copies(dataset_id)):
+        if content and ref.get("content"):
+            if content == ref["content"]:
+                return generation
+        elif fingerprint == ref["fingerprint"]:
+            return generation
+    return None
+
+
+def reference_standing(dataset_id: str, root: Path) -> dict:
+    """How a local copy stands against the dataset's reference: the fields a result record's
+    ``dataset`` block keeps (``name``, ``fingerprint``, ``content``, ``reference``: the generation
+    of :func:`reference_generation`, None when it is not reference data)."""
+    fp, content = fingerprint(root), content_digest(root)
+    return {
+        "name": dataset_id,
+        "fingerprint": fp,
+        "content": content,
+        "reference": reference_generation(dataset_id, fp, content),
+    }
+
+
+def describe_generation(dataset_id: str, generation: int | None) -> str:
+    """Words for a reference generation: "the reference data of X", "the previous reference copy
+    of X (recorded ...)", or "not the reference data of X"."""
+    if generation is None:
+        copies = reference_copies(dataset_id)
+        return f"not the reference data of {dataset_id}" + ("" if copies else f" ({dataset_id} has no reference copy)")
+    if generation == 0:
+        return f"the reference data of {dataset_id}"
+    ref = reference_copies(dataset_id)[generation]
+    return f"an earlier reference copy of {dataset_id} ({generation} back: {ref['fingerprint']})"
 
 
 def regeneration_difference(dataset_id: str, root: Path) -> str | None:

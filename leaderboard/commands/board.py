@@ -53,10 +53,17 @@ def run(args) -> int:
     problems, checked = verify_leaderboard(folder, data=args.data, rerun=args.rerun, report=True)
     for line in problems:
         print(line)
+    for line in checked["other data"]:
+        print(f"note: {line}")
     print(
         f"checked {checked['records']} records in {folder}: part digests, Ed25519 signatures against "
         f"{checked['keys']} trusted key(s), summaries recomputed with each record's metric version, task "
         f"versions{', dataset fingerprints' if checked['fingerprints'] else ''}"
         f"{', re-runs' if args.rerun else ''}: {len(problems)} problem(s)"
+        + (
+            f"; {len(checked['other data'])} on other data than the reference (not ranked)"
+            if checked["other data"]
+            else ""
+        )
     )
     return 1 if problems else 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 NAME = "submit"
+DEFAULT_BOARD = "my-leaderboard"  # never the shipped records' folder, which ./leaderboard is at the repository root
 HELP = "submit a predictor: check it, run each task's protocol label-blind in a sandbox, file signed records"
 
 
@@ -10,7 +11,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("predictor", help="entry-point name or path/to/file.py:Class")
     parser.add_argument("--task", action="append", required=True, help="task id or task file (repeatable)")
     parser.add_argument("--data", help="dataset (default: $GRASPBENCH_DATA/<task dataset> or the downloaded copy)")
-    parser.add_argument("--leaderboard", default="leaderboard", help="leaderboard folder (default ./leaderboard)")
+    parser.add_argument(
+        "--leaderboard",
+        default=DEFAULT_BOARD,
+        help=f"leaderboard folder (default ./{DEFAULT_BOARD}, a board of your own; the shipped records' folder "
+        "takes records on its tasks' reference data only)",
+    )
     parser.add_argument("--repeats", type=int, help="score on the first R repeats (default: the predictor's budget)")
     parser.add_argument("--jobs", type=int, default=1, help="units run in parallel, each in a sandbox of its own")
     parser.add_argument(
@@ -31,7 +37,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from graspbench.harness.results import load, main_score
+    from graspbench.harness.results import data_generation, load, main_score
+    from graspbench.hub.download import describe_generation
     from leaderboard.submit import submit
 
     for path in submit(
@@ -51,6 +58,7 @@ def run(args) -> int:
         print(
             f"{record['task']['id']}: {record['task']['main_score']} {s['mean']:.3f} "
             f"[{s['low']:.3f}, {s['high']:.3f}] over {record['splits']['repeats']} of "
-            f"{record['splits'].get('repeats_stored', record['splits']['repeats'])} repeats -> {path}"
+            f"{record['splits'].get('repeats_stored', record['splits']['repeats'])} repeats on "
+            f"{describe_generation(record['dataset']['name'], data_generation(record))} -> {path}"
         )
     return 0

@@ -316,3 +316,91 @@ def test_a_rescore_differing_in_the_last_bits_verifies_and_one_differing_in_a_sc
     assert verify_record(sign(record, key)) == [
         "summary does not follow from the stored predictions (with the record's metric version)"
     ]
+
+
+# --- which copy a record was scored on (issue 40: records on a user's own recording) --------------
+def _as_reference(monkeypatch, tmp_path, dataset_id: str, root: Path) -> None:
+    """Make ``root`` the reference copy of ``dataset_id`` (a references.json of the test's own)."""
+    from graspbench.data.fingerprint import content_digest, fingerprint
+    from graspbench.hub import download
+
+    refs = tmp_path / "references.json"
+    refs.write_text(json.dumps({dataset_id: {"fingerprint": fingerprint(root), "content": content_digest(root)}}))
+    monkeypatch.setattr(download, "REFERENCES", refs)
+
+
+def test_a_record_names_its_copy_and_says_it_is_not_reference_data(board, synthetic_root, monkeypatch, tmp_path):
+    from graspbench.data.fingerprint import content_digest, fingerprint
+    from graspbench.harness.results import data_generation
+
+    folder, path = board
+    data = load(path)["dataset"]
+    assert "path" not in data  # a local path names nothing on another machine
+    assert data["name"] == "synthetic" and data["fingerprint"] == fingerprint(synthetic_root)
+    assert data["content"] == content_digest(synthetic_root) and data["reference"] is None
+    problems, checked = verify_leaderboard(folder, report=True)
+    assert problems == [] and len(checked["other data"]) == 1  # labelled on a board of one's own, not a problem
+    assert "not the reference data of synthetic" in checked["other data"][0]
+    _as_reference(monkeypatch, tmp_path, "synthetic", synthetic_root)
+    assert data_generation(load(path)) == 0  # the same copy, once it is the reference: derived, not claimed
+    problems, checked = verify_leaderboard(folder, report=True)
+    assert checked["other data"] == [] and len(problems) == 1
+    assert "says it was scored on not the reference data of synthetic, but references.json now makes" in problems[0]
+
+
+def test_the_shipped_board_refuses_another_copy_before_any_work(synthetic_root, store, monkeypatch, tmp_path):
+    import leaderboard
+    from leaderboard.submit import refuse_other_data
+
+    shipped = tmp_path / "shipped"
+    shipped.mkdir()
+    monkeypatch.setattr(leaderboard, "SHIPPED_BOARD", shipped.resolve())
+    spec = f"{ROOT / 'examples' / 'total_pressure.py'}:TotalPressure"
+    with pytest.raises(
+        SubmissionError, match=r"is not the reference data of synthetic .*is the shipped leader.*nothing was run"
+    ):
+        submit(spec, [TINY], data=synthetic_root, leaderboard=shipped, split_store=store)
+    assert list(shipped.iterdir()) == []
+    refuse_other_data(spec, [TINY], synthetic_root, tmp_path / "mine")  # any other folder takes it
+    _as_reference(monkeypatch, tmp_path, "synthetic", synthetic_root)
+    refuse_other_data(spec, [TINY], synthetic_root, shipped)  # the reference copy: the shipped board takes it
+
+
+def test_the_shipped_board_reports_a_record_on_other_data_as_a_problem(board, monkeypatch, tmp_path):
+    import leaderboard
+
+    copy_ = tmp_path / "copy"
+    shutil.copytree(board[0], copy_)
+    monkeypatch.setattr(leaderboard, "SHIPPED_BOARD", copy_.resolve())
+    problems, checked = verify_leaderboard(copy_, report=True)
+    assert checked["other data"] == []
+    assert len(problems) == 1 and "the shipped leaderboard files reference data only" in problems[0]
+
+
+@pytest.mark.parametrize("field, value", [("content", "0" * 16), ("reference", 0), ("name", "sim-hierarchy-v3")])
+def test_a_changed_copy_identity_is_caught(board, tmp_path, field, value):
+    def edit(r):
+        r["dataset"][field] = value
+
+    assert any("dataset.identity changed since the record was signed" in p for p in _tampered(board, tmp_path, edit))
+
+
+def test_a_record_of_another_copy_is_shown_but_never_ranked_among_reference_entries(
+    board, synthetic_root, monkeypatch, tmp_path
+):
+    from leaderboard.site import build_site
+
+    _as_reference(monkeypatch, tmp_path, "synthetic", synthetic_root)
+    record = load(board[1])
+    mine = copy.deepcopy(record)
+    mine["predictor"]["card"]["name"] = "on-my-own-recording"
+    mine["dataset"].update(fingerprint="1" * 16, content="2" * 16, reference=None)
+    mine["summary"][""]["accuracy"]["mean"] = 2.0  # above the reference entry: still never its best
+    index = build_site([record, mine], tmp_path / "site", figures=False).read_text()
+    cells = {
+        name: row
+        for name, row in re.findall(r"<tr class='[a-z]*'><td class=name data-sort='([^']+)'>(.*?)</tr>", index)
+    }
+    assert "class='best'" in cells["example-total-pressure 1.0"]
+    assert "class='best'" not in cells["on-my-own-recording 1.0"]
+    assert "not the reference data of synthetic: not ranked" in cells["on-my-own-recording 1.0"]

@@ -82,6 +82,7 @@ def _entry(args) -> int | None:
     from pathlib import Path
 
     from graspbench.cli.datasets import source_text
+    from graspbench.harness.tasks import all_tasks
     from graspbench.hub.catalogue import find_entry
     from graspbench.hub.download import cached_copy
 
@@ -91,8 +92,14 @@ def _entry(args) -> int | None:
     if args.json:
         print(json.dumps({**entry.to_dict(), "id": entry.id, "cached": ""}, indent=2))
         return 0
+    how = f"`graspbench download {entry.id}" + ("`" if entry.published else " --regenerate --workers 2`")
+    readers = sorted(t.name for t in all_tasks().values() if t.dataset == entry.id and not t.deprecated)
+    if readers:
+        how += f"; read by {len(readers)} task(s): {', '.join(readers[:3])}{', ...' if len(readers) > 3 else ''}"
+    elif entry.name == "sim-hierarchy":
+        how += "; no current task reads it: today's tasks read sim-hierarchy-v3"
     print(
-        f"dataset   {entry.id} (not downloaded; `graspbench download {entry.id}`)\n"
+        f"dataset   {entry.id} (not downloaded; {how})\n"
         f"source    {source_text(entry)}\nepisodes  {entry.episodes or '?'}\nlicence   {entry.license}\n"
         f"recipe    {entry.recipe or 'none'}\n\n{entry.description}"
     )

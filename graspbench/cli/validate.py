@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import sys
+from pathlib import Path
 
 NAME = "validate"
 HELP = "check a dataset against the grasp-episode schema (read-only); exit 1 on any problem"
@@ -20,7 +22,8 @@ def run(args) -> int:
     for problem in iter_problems(args.path):
         count += 1
         if count <= args.max_problems:
-            print(f"{args.path}/{problem}", file=sys.stderr)
+            # a problem names its file relative to the dataset ("." the dataset itself)
+            print(str(dataclasses.replace(problem, file=str(Path(args.path) / problem.file))), file=sys.stderr)
     if count:
         more = f" (first {args.max_problems} shown)" if count > args.max_problems else ""
         print(f"{args.path}: {count} problem(s){more}", file=sys.stderr)

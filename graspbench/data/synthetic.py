@@ -96,9 +96,9 @@ def write_synthetic_dataset(
     hand = sdh_hand()
     episodes = synthetic_episodes(n_episodes, seed, hand, frames=frames)
     if progress:
-        from tqdm import tqdm
+        from graspbench.utils.progress import progress_bar
 
-        episodes = tqdm(episodes, total=n_episodes, desc="writing episodes", unit="ep")
+        episodes = progress_bar(episodes, total=n_episodes, desc="writing episodes", unit="ep")
     recorded = {"rig": "synthetic (graspbench.data.synthetic, no physics)", "seed": seed, "episodes": n_episodes}
     with GraspDatasetWriter.create(root, hand, repo_id=f"local/{Path(root).name}", recorded=recorded) as writer:
         with writer.batched():  # nobody reads the dataset before it is finalised

@@ -90,7 +90,7 @@ def iter_problems(root: str | Path) -> Iterator[Problem]:
     root = Path(root)
     info_path = root / "meta" / "info.json"
     if not root.is_dir():
-        yield Problem(str(root), "no such dataset directory")
+        yield Problem(".", "no such dataset directory")  # like every problem's file: relative to root
         return
     try:
         info = json.loads(info_path.read_text())

@@ -438,4 +438,7 @@ def get_task(name_or_path: str) -> Task:
     latest = sorted((t for t in known.values() if f"graspbench/{t.name}" == key), key=lambda t: t.version)
     if latest:
         return latest[-1]
-    raise TaskError(f"unknown task {name_or_path!r}; `graspbench tasks` lists them")
+    from graspbench.utils.names import did_you_mean
+
+    hint = did_you_mean(name_or_path.removeprefix("graspbench/"), {t.name for t in known.values()})  # newest versions
+    raise TaskError(f"unknown task {name_or_path!r}{hint}; `graspbench tasks` lists them")

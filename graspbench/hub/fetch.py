@@ -71,7 +71,7 @@ def fetch(
 
 
 def _http_get(url: str, part: Path, timeout: float, progress: bool) -> None:
-    from tqdm import tqdm
+    from graspbench.utils.progress import progress_bar
 
     have = part.stat().st_size if part.exists() else 0
     request = urllib.request.Request(url, headers={"Range": f"bytes={have}-"} if have else {})
@@ -90,13 +90,13 @@ def _http_get(url: str, part: Path, timeout: float, progress: bool) -> None:
         total = start + int(length) if length is not None else None
         with (
             open(part, mode) as f,
-            tqdm(
+            progress_bar(
                 total=total,
                 initial=start,
                 unit="B",
                 unit_scale=True,
                 desc=Path(urllib.parse.urlsplit(url).path).name,
-                disable=not progress,
+                enabled=progress,
             ) as bar,
         ):
             got = start

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from graspbench.data.dataset import GraspDataset, open_dataset
 from graspbench.errors import DatasetError
-from graspbench.hub.catalogue import find_entry
+from graspbench.hub.catalogue import close_names, find_entry
 from graspbench.hub.download import download, is_url
 
 
@@ -42,6 +42,9 @@ def load(name_or_path: str | Path, *, modalities: Iterable[str] | None = None) -
     if not path.is_dir():
         spec = str(name_or_path)
         if not (find_entry(spec) or is_url(spec) or spec.startswith("hf://")):
-            raise DatasetError(f"{path}: no dataset directory here, and not a catalogued name (`graspbench datasets`)")
+            raise DatasetError(
+                f"{path}: no dataset directory here, and not a catalogued name{close_names(spec)} "
+                "(`graspbench datasets`)"
+            )
         path = download(spec, progress=False)
     return open_dataset(path, modalities=modalities)

@@ -24,6 +24,7 @@ from pathlib import Path
 
 from graspbench.errors import RegistryError
 from graspbench.predictors.contract import contract_problems, predictor_card
+from graspbench.utils.names import did_you_mean
 from graspbench.utils.plugins import origin, registered
 
 GROUP = "graspbench.predictors"
@@ -56,7 +57,10 @@ def _load_file_class(spec: str) -> type:
     try:
         return getattr(module, class_name)
     except AttributeError:
-        raise RegistryError(f"{path}: no class {class_name!r}") from None
+        defined = sorted(n for n, v in vars(module).items() if isinstance(v, type) and v.__module__ == module_name)
+        hint = did_you_mean(class_name, defined)
+        listed = f"; it defines {', '.join(defined)}" if defined else "; it defines no class"
+        raise RegistryError(f"{path}: no class {class_name!r}{hint}{listed}") from None
 
 
 def resolve_predictor(spec: str) -> type:
@@ -82,7 +86,8 @@ def resolve_predictor(spec: str) -> type:
     else:
         if spec not in registry:
             known = ", ".join(registry) or "none installed"
-            raise RegistryError(f"unknown predictor {spec!r}; installed: {known}; or give path/to/file.py:Class")
+            hint = did_you_mean(spec, registry)
+            raise RegistryError(f"unknown predictor {spec!r}{hint}; installed: {known}; or give path/to/file.py:Class")
         try:
             cls = registry[spec].load()
         except Exception as exc:

@@ -1,6 +1,6 @@
 """``graspbench demo``: the package end to end on the embedded default, the PyBullet rig.
 
-Records a small balanced dataset with a rig (``--rig pybullet --recipe sim-hierarchy``), validates
+Records a small balanced dataset with a rig (``--rig pybullet --recipe sim-hierarchy-v1``), validates
 it, summarises it, runs the predictor contract on ``--predictor``, then scores it and every
 installed predictor (the baselines), each submitted through ``graspbench submit`` (sandboxed; signed
 records in ``<out>-leaderboard``), with the harness's repeated double cross-validation
@@ -13,6 +13,7 @@ With ``--rig synthetic`` it writes synthetic episodes instead (no physics; see
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 NAME = "demo"
@@ -44,6 +45,22 @@ def add_arguments(parser) -> None:
         const="",
         help="score only --predictor, not the installed predictors too",
     )
+
+
+class _Steps:
+    """Wall-clock seconds of each step of the demo, for its last line."""
+
+    def __init__(self):
+        self.start = self.last = time.perf_counter()
+        self.times: dict[str, float] = {}
+
+    def done(self, step: str) -> None:
+        now = time.perf_counter()
+        self.times[step], self.last = now - self.last, now
+
+    def __str__(self) -> str:
+        steps = ", ".join(f"{name} {t:.1f} s" for name, t in self.times.items())
+        return f"{steps}; {time.perf_counter() - self.start:.1f} s in all"
 
 
 def _make(args, out: Path):
@@ -89,9 +106,16 @@ def run(args) -> int:
         wanted = [n for n in args.baselines.split(",") if n]
         unknown = [n for n in wanted if n not in shipped]
         if unknown:
-            raise RegistryError(f"--baselines: {', '.join(unknown)} not among the shipped {', '.join(shipped)}")
+            from graspbench.utils.names import did_you_mean
+
+            named = ", ".join(
+                n + (f" ({did_you_mean(n, shipped).removeprefix('; ')})" if did_you_mean(n, shipped) else "")
+                for n in unknown
+            )
+            raise RegistryError(f"--baselines: {named} not among the shipped {', '.join(shipped)}")
         shipped = wanted
     out = args.out or Path("demo-output") / args.rig
+    clock = _Steps()
     if out.exists():
         problems = validate(out)
         if problems:
@@ -103,11 +127,14 @@ def run(args) -> int:
         problems = validate(out)
         if problems:
             raise DatasetError(f"{out}: freshly written dataset fails validation: {problems[0]}")
+    clock.done("record")
     print(f"[2/4] validated {out}: no problems")
     info_run(type("Args", (), {"path": str(out), "json": False})())
+    clock.done("validate")
     print(f"[3/4] check_predictor({cls.__name__})")
     report = check_predictor(cls(), ds, raise_on_failure=False)
     print(report)
+    clock.done("check")
     if not report.ok:
         return 1
     y = ds.labels
@@ -149,11 +176,14 @@ def run(args) -> int:
             f"({record['run']['wall_s']:.0f} s{grid}, {len(record['failed'])} failed folds)"
         )
         records.append(record)
+    clock.done("score")
     print(compare_table(records))
     figures = plot_records(records, results / "figures")
     print(f"      figures: {', '.join(str(f) for f in figures)}")
     index = build_site(records_in(board / "records"), results / "site")
     print(f"      leaderboard: open {index.resolve().as_uri()}")
+    clock.done("figures and page")
+    print(f"      step times: {clock}")
     if args.rig == "synthetic":
         print("      synthetic data: this shows the pipeline runs, not how well anything predicts stability")
     return 0 if all(r["summary"] for r in records) else 1

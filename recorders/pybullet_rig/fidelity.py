@@ -20,14 +20,13 @@ REFERENCE = PhysicsSettings(dt=1 / 1000, solver_iterations=150)
 
 
 def fidelity_report(recipe: Recipe, seed: int, n: int, *, progress: bool = True) -> dict:
-    from tqdm import tqdm
-
+    from graspbench.utils.progress import progress_bar
     from recorders.pybullet_rig.recorder import simulate
 
     fast = replace(recipe.settings, sense=False)
     fine = replace(fast, physics=replace(REFERENCE, fps=recipe.settings.physics.fps))
     rows = []
-    for i in tqdm(range(n), desc="fidelity trials", disable=not progress):
+    for i in progress_bar(range(n), desc="fidelity trials", enabled=progress):
         a = simulate(recipe, seed, i, settings=fast)
         if not a.contact:
             continue

@@ -308,9 +308,9 @@ class _Progress:
     """trials/s and the running label balance; the total is open (balanced runs stop when both classes are full)."""
 
     def __init__(self, enabled: bool):
-        from tqdm import tqdm
+        from graspbench.utils.progress import progress_bar
 
-        self.bar = tqdm(unit="trial", desc="trials", disable=not enabled, dynamic_ncols=True)
+        self.bar = progress_bar(unit="trial", desc="trials", enabled=enabled, dynamic_ncols=True)
         self.start, self.ran = time.perf_counter(), 0
 
     def update(self, done: dict[int, str]) -> None:
@@ -553,9 +553,8 @@ def _write(
     bytes, slower: kept for the tests and the benchmark that compare the two)."""
     tmp = out.with_name(out.name + ".writing")
     shutil.rmtree(tmp, ignore_errors=True)  # a write cut short: the checkpoints are still there
-    from tqdm import tqdm
-
     from graspbench import __version__
+    from graspbench.utils.progress import progress_bar
 
     recorded = {
         "rig": "pybullet",
@@ -585,7 +584,7 @@ def _write(
         loaded, physics = {}, {}
         with writer.batched() if batched else contextlib.nullcontext():
             for episode, index in enumerate(
-                tqdm(kept, desc="writing episodes", unit="ep", disable=not request.progress)
+                progress_bar(kept, desc="writing episodes", unit="ep", enabled=request.progress)
             ):
                 frames, meta, extra = load_trial(trials / f"{index:07d}.npz")
                 if extra["lift_poses"]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -66,6 +67,11 @@ def test_demo_runs_end_to_end_and_reuses_its_dataset(tmp_path):
     assert "example-total-pressure" in first.stdout and "floor-majority (floor)" in first.stdout
     assert " svm " not in first.stdout and "adaboost" not in first.stdout
     assert "corrected resampled t-test" in first.stdout  # the comparison table
+    s = r"[0-9]+\.[0-9] s"
+    assert re.search(
+        rf"step times: record {s}, validate {s}, check {s}, score {s}, figures and page {s}; {s} in all",
+        first.stdout,
+    ), first.stdout[-600:]
     results = tmp_path / "demo-results"
     records = tmp_path / "demo-leaderboard" / "records" / "demo-demo-v1"
     assert sorted(p.name for p in records.iterdir()) == ["example-total-pressure-1.0.json", "floor-majority-1.0.json"]
@@ -80,7 +86,7 @@ def test_demo_names_an_unknown_baseline_before_it_records(tmp_path):
     proc = graspbench(
         "demo", "--rig", "synthetic", "--out", tmp_path / "d", "--predictor", EXAMPLE, "--baselines", "svn"
     )
-    assert proc.returncode != 0 and "--baselines: svn not among the shipped" in proc.stderr
+    assert proc.returncode != 0 and "--baselines: svn (did you mean 'svm'?) not among the shipped" in proc.stderr
     assert not (tmp_path / "d").exists()
 
 

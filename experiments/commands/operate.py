@@ -1,7 +1,7 @@
 """``graspbench operate --rig pybullet --predictor P``: the closed loop of thesis algorithms 1 and 2.
 
 Calibration trains each predictor on ``--train`` (a recording, by default the catalogue's
-``sim-hierarchy-v1``); operation records ``--scenes`` fresh scenes with the rig (recipe
+``sim-hierarchy-v3``); operation records ``--scenes`` fresh scenes with the rig (recipe
 ``--recipe``, seed ``--seed``: trials the training recording never ran), up to ``--max-attempts``
 grasps each, and replays the loop for the open loop, every predictor gating the lift at
 ``--threshold`` (and swept over thresholds) and the oracle (:mod:`experiments.closed_loop`).
@@ -23,8 +23,8 @@ HELP = "closed loop: grasp, predict stability before lifting, lift only trusted 
 def add_arguments(parser) -> None:
     parser.add_argument("--rig", required=True, help="registered rig, e.g. pybullet")
     parser.add_argument("--predictor", required=True, help="comma-separated entry-point names or path/to/file.py:Class")
-    parser.add_argument("--train", default="sim-hierarchy-v1", help="training recording: path or catalogue name")
-    parser.add_argument("--recipe", default="sim-hierarchy-v1", help="the rig's recipe for the scenes")
+    parser.add_argument("--train", default="sim-hierarchy-v3", help="training recording: path or catalogue name")
+    parser.add_argument("--recipe", default="sim-hierarchy-v3", help="the rig's recipe for the scenes")
     parser.add_argument("--scenes", type=int, default=100, help="scenes to operate on")
     parser.add_argument("--max-attempts", type=int, default=5, help="grasps per scene before giving up")
     parser.add_argument("--threshold", type=float, default=0.5, help="lift when P(stable) >= this")

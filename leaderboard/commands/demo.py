@@ -1,6 +1,6 @@
 """``graspbench demo``: the package end to end on the embedded default, the PyBullet rig.
 
-Records a small balanced dataset with a rig (``--rig pybullet --recipe sim-hierarchy-v1``), validates
+Records a small balanced dataset with a rig (``--rig pybullet --recipe sim-hierarchy-v3``), validates
 it, summarises it, runs the predictor contract on ``--predictor``, then scores it and every
 installed predictor (the baselines), each submitted through ``graspbench submit`` (sandboxed; signed
 records in ``<out>-leaderboard``), with the harness's repeated double cross-validation
@@ -26,7 +26,7 @@ HELP = (
 def add_arguments(parser) -> None:
     parser.add_argument("--predictor", required=True, help="entry-point name or path/to/file.py:Class")
     parser.add_argument("--rig", default="pybullet", help="registered rig, or 'synthetic' (default pybullet)")
-    parser.add_argument("--recipe", default="sim-hierarchy-v1", help="the rig's recipe (default sim-hierarchy-v1)")
+    parser.add_argument("--recipe", default="sim-hierarchy-v3", help="the rig's recipe (default sim-hierarchy-v3)")
     parser.add_argument("--out", type=Path, help="dataset folder (reused if already valid; default demo-output/RIG)")
     parser.add_argument("--episodes", type=int, default=60, help="episodes to keep (default 60)")
     parser.add_argument("--workers", type=int, default=2, help="parallel simulation workers (default 2)")

@@ -18,8 +18,8 @@ class PyBulletRigConfig(RigConfig):
 
     recipe: str | None = option(
         None,
-        "shipped recipe by name (newest version) or id (sim-hierarchy-v1), or a "
-        "recipe .toml file; default sim-hierarchy-v1",
+        "shipped recipe by name (newest version) or id (sim-hierarchy-v3), or a "
+        "recipe .toml file; default sim-hierarchy-v3",
     )
     thesis_size: bool = option(False, "record the recipe at the size the thesis used")
     scales: tuple[float, ...] = option((), "comma-separated scales (filter the recipe's)")

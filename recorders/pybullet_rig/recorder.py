@@ -46,7 +46,7 @@ if TYPE_CHECKING:  # the config imports this module when it records
     from recorders.pybullet_rig.config import PyBulletRigConfig
 
 log = logging.getLogger(__name__)
-DEFAULT_RECIPE = "sim-hierarchy-v1"  # pinned: the shipped tasks' dataset, and balanced overall (a small demo works)
+DEFAULT_RECIPE = "sim-hierarchy-v3"  # pinned: most current tasks' dataset (60 balanced episodes: 41 s, 2 workers)
 _CLIENT: dict[str, int] = {}
 
 

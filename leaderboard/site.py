@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbench.harness.metrics import METRICS
 from graspbench.harness.results import data_generation, main_score, paired
 from graspbench.harness.results import load as load_record
 from graspbench.harness.tasks import all_tasks, tracks
@@ -110,6 +111,15 @@ def _marks(records: list[dict]) -> dict[int, str]:
         p = paired(best, r)["p"]
         out[id(r)] = ("floor " if _is_floor(r) else "") + ("*" if np.isfinite(p) and p < 0.05 else "")
     return out
+
+
+def _interval(s: dict, metric: str, digits: int = 3) -> str:
+    """A score's 95 % interval as shown: within the metric's range (a t interval over few repeats
+    reaches past 0 or 1), or that there is none (a single test fold: no spread to estimate)."""
+    if not (np.isfinite(s.get("low", np.nan)) and np.isfinite(s.get("high", np.nan))):
+        return "no interval (a single score)"
+    lo, hi = METRICS[metric].bounds if metric in METRICS else (-np.inf, np.inf)
+    return f"[{max(s['low'], lo):.{digits}f}, {min(s['high'], hi):.{digits}f}]"
 
 
 def _standing(record: dict) -> str:
@@ -209,7 +219,7 @@ def _board(track: str, records: list[dict]) -> str:
             cells.append(
                 f"<td class='{'best' if mark == 'best' else ''}' data-sort='{s['mean']:.6f}'>"
                 f"<a href='{_entry_file(r)}'>{s['mean']:.3f}</a>{sig}<br>"
-                f"<small>[{s['low']:.3f}, {s['high']:.3f}]</small><br><small>{used} repeats</small>"
+                f"<small>{_interval(s, r['task']['main_score'])}</small><br><small>{used} repeats</small>"
                 + (f"<br><small class=variants>variants {shifted:.3f}</small>" if shifted is not None else "")
                 + "</td>"
             )
@@ -252,13 +262,13 @@ def _entry_page(record: dict, out: Path, *, figures: bool = True) -> str:
     summary = next(iter(record["summary"].values()))
     metric_rows = "".join(
         f"<tr><td class=name>{m}</td><td>{s['mean']:.4f}</td><td>{s['std']:.4f}</td>"
-        f"<td>[{s['low']:.4f}, {s['high']:.4f}]</td><td>{s['n']}</td></tr>"
+        f"<td>{_interval(s, m, 4)}</td><td>{s['n']}</td></tr>"
         for m, s in summary.items()
     )
     main = record["task"]["main_score"]
     variant_rows = "".join(
         f"<tr><td class=name>{html.escape(v)}</td><td>{s[main]['mean']:.4f}</td>"
-        f"<td>[{s[main]['low']:.4f}, {s[main]['high']:.4f}]</td></tr>"
+        f"<td>{_interval(s[main], main, 4)}</td></tr>"
         for v, tagged in sorted(record.get("variant_summary", {}).items())
         for s in [next(iter(tagged.values()))]
         if main in s

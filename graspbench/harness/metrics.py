@@ -32,6 +32,7 @@ class Metric:
     fn: Callable[[np.ndarray, np.ndarray], float]
     greater_is_better: bool = True
     doc: str = ""
+    bounds: tuple[float, float] = (0.0, 1.0)  # the values the score can take (an interval is shown within them)
 
 
 def _rate(y, pred, cls):
@@ -83,6 +84,7 @@ METRICS: dict[str, Metric] = {
             lambda y, p: float(skm.log_loss(y, np.clip(p, 1e-15, 1 - 1e-15), labels=[0, 1])),
             greater_is_better=False,
             doc="mean negative log-likelihood",
+            bounds=(0.0, float("inf")),
         ),
         Metric(
             "brier",

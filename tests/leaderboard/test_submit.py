@@ -404,3 +404,16 @@ def test_a_record_of_another_copy_is_shown_but_never_ranked_among_reference_entr
     assert "class='best'" in cells["example-total-pressure 1.0"]
     assert "class='best'" not in cells["on-my-own-recording 1.0"]
     assert "not the reference data of synthetic: not ranked" in cells["on-my-own-recording 1.0"]
+
+
+def test_the_page_shows_intervals_within_the_metric_and_says_when_there_is_none(board, tmp_path):
+    from leaderboard.site import _interval, build_site
+
+    assert _interval({"low": -0.117, "high": 0.417}, "tpr_at_fpr05") == "[0.000, 0.417]"
+    assert _interval({"low": 0.81, "high": 1.04}, "balanced_accuracy") == "[0.810, 1.000]"
+    assert _interval({"low": -1.47, "high": 7.09}, "log_loss") == "[0.000, 7.090]"  # no upper end
+    assert _interval({"low": float("nan"), "high": float("nan"), "n": 1}, "accuracy") == "no interval (a single score)"
+    record = load(board[1])
+    record["summary"][""]["accuracy"].update(low=float("nan"), high=float("nan"))
+    index = build_site([record], tmp_path / "site", figures=False).read_text()
+    assert "no interval (a single score)" in index and "[nan" not in index

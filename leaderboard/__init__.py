@@ -24,5 +24,6 @@ SHIPPED_BOARD = _Path(__file__).resolve().parent
 
 
 def is_shipped_board(folder) -> bool:
-    """Whether ``folder`` is the shipped leaderboard's folder (this package's own)."""
-    return _Path(folder).resolve() == SHIPPED_BOARD
+    """Whether ``folder`` is the shipped leaderboard's folder (this package's own) or inside it."""
+    folder = _Path(folder).resolve()
+    return folder == SHIPPED_BOARD or SHIPPED_BOARD in folder.parents

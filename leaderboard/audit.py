@@ -18,7 +18,7 @@ from pathlib import Path
 from graspbench.data.fingerprint import fingerprint
 from graspbench.harness.results import data_generation, load, main_score
 from graspbench.harness.tasks import Task
-from graspbench.hub.download import cached_copy, describe_generation
+from graspbench.hub.download import cached_copy, describe_generation, reference_generation
 from leaderboard import is_shipped_board
 from leaderboard.signing import trusted_keys, verify_record
 from leaderboard.submit import submit, task_definitions
@@ -87,15 +87,22 @@ def verify_leaderboard(
         scores_too = rescore == "all" or record["task"]["id"] not in rescored
         rescored.add(record["task"]["id"])
         n_rescored += scores_too
-        name = record["dataset"].get("name") or record["task"]["dataset"]
-        claimed = cached_copy(name)  # the local copy of the record's dataset, if this machine has one
-        fp = given if given is not None else (fingerprint(claimed) if local_data and claimed is not None else None)
+        name = record["task"]["dataset"]
+        generation = data_generation(record)
+        # the local copy of the record's dataset, when this machine's is the same reference copy (an
+        # earlier reference copy, or a user's own recording, is not compared with today's cache)
+        claimed = cached_copy(name) if local_data and given is None and generation is not None else None
+        if claimed is not None and generation != reference_generation(name, fingerprint(claimed)):
+            claimed = None
+        fp = given if given is not None else (fingerprint(claimed) if claimed is not None else None)
         fingerprints += fp is not None
         problems = verify_record(record, tasks=tasks, fingerprint=fp, keys=keys, rescore_scores=scores_too)
-        generation = data_generation(record)
-        if "content" in record["dataset"] and (record["dataset"]["reference"] is None) != (generation is None):
+        if record["dataset"].get("name", name) != name:
+            problems.append(f"dataset.name {record['dataset']['name']} is not the task's dataset {name}")
+        said = record["dataset"].get("reference")
+        if "content" in record["dataset"] and (said is None) != (generation is None):
             problems.append(
-                f"the record says it was scored on {describe_generation(name, record['dataset']['reference'])}, "
+                f"the record says it was scored on {describe_generation(name, said)}, "
                 f"but references.json now makes its copy {describe_generation(name, generation)}"
             )
         if generation is None:

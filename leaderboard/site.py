@@ -129,25 +129,23 @@ def _standing(record: dict) -> str:
 
 def _ranked_copy(records: list[dict]) -> tuple[list[dict], list[dict]]:
     """A task's records split into those ranked together and the rest, shown but never ranked,
-    marked best or compared: the ranked are those on the newest reference copy of the dataset any
-    of them was scored on; when none is on reference data (a board of a user's own recording),
-    those on the copy most of them share."""
+    marked best or compared. Ranked are the records on one reference copy of the dataset: the one
+    most entries (floors aside) were scored on, the newer on a tie, so that a re-scoring under way
+    (a floor already on the new copy) does not unrank the rest; when none is on reference data (a
+    board of a user's own recording), those on the copy (the same bytes) most of them share."""
 
     def copy_of(r):
         g = data_generation(r)
-        return (
-            ("reference", g) if g is not None else ("other", r["dataset"].get("content") or r["dataset"]["fingerprint"])
-        )
+        return ("reference", g) if g is not None else ("other", r["dataset"]["fingerprint"])
 
     copies = {id(r): copy_of(r) for r in records}
-    references = sorted(c for c in copies.values() if c[0] == "reference")
-    if references:
-        chosen = references[0]
-    else:
-        counts = defaultdict(int)
-        for c in copies.values():
-            counts[c] += 1
-        chosen = max(counts, key=counts.get)
+    counts: dict[tuple, list[int]] = defaultdict(lambda: [0, 0])
+    for r in records:
+        counts[copies[id(r)]][0] += not _is_floor(r)
+        counts[copies[id(r)]][1] += 1
+    references = [c for c in counts if c[0] == "reference"]
+    pool = references or list(counts)
+    chosen = max(pool, key=lambda c: (counts[c][0], counts[c][1], -c[1] if c[0] == "reference" else 0))
     return [r for r in records if copies[id(r)] == chosen], [r for r in records if copies[id(r)] != chosen]
 
 

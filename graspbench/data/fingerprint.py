@@ -88,6 +88,8 @@ def _content(state: tuple) -> str:
                 values = values.flatten()
             if pa.types.is_string(values.type) or pa.types.is_large_string(values.type):
                 h.update("\0".join(v or "" for v in values.to_pylist()).encode())
-            else:
+            elif pa.types.is_integer(values.type) or pa.types.is_floating(values.type):
                 h.update(np.ascontiguousarray(values.fill_null(0).to_numpy(zero_copy_only=False)).tobytes())
+            else:  # booleans, bytes, structs, dictionaries (no recorder writes them; a lab's copy may)
+                h.update(repr(values.to_pylist()).encode())
     return h.hexdigest()[:16]

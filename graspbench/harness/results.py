@@ -301,12 +301,12 @@ def load_with_packing(path: str | Path) -> tuple[dict, str | None]:
 def data_generation(record: dict) -> int | None:
     """Which reference copy of its dataset a record was scored on (0: the current reference, 1: the
     one before, ...; None: not reference data), from today's ``references.json`` and the record's
-    signed fingerprint and content digest, not from what the record says of itself. Records filed
-    before they named their copy carry the fingerprint only (``task.dataset`` names the dataset)."""
+    signed task, fingerprint and content digest, not from what the record says of itself. Records
+    filed before they named their copy carry the fingerprint only."""
     from graspbench.hub.download import reference_generation
 
-    data = record["dataset"]
-    return reference_generation(data.get("name") or record["task"]["dataset"], data["fingerprint"], data.get("content"))
+    data = record["dataset"]  # the dataset by the task's signed name (``dataset.name`` is unsigned on old records)
+    return reference_generation(record["task"]["dataset"], data["fingerprint"], data.get("content"))
 
 
 def paired(a: dict, b: dict, metric: str | None = None) -> dict:

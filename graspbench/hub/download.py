@@ -308,14 +308,10 @@ def reference_copies(dataset_id: str) -> list[dict]:
 
 def reference_generation(dataset_id: str, fingerprint: str, content: str | None = None) -> int | None:
     """Which reference copy of ``dataset_id`` a copy is (0: the current reference, 1: the one before,
-    ...), or None when it is none of them. Identity is the content digest where both sides have
-    one (the same trials and values in other parquet bytes are the same data), else the bytes'
-    fingerprint."""
+    ...), or None when it is none of them: the same bytes (fingerprint), or the same content digest
+    where both sides have one (the same trials and values in other parquet bytes are the same data)."""
     for generation, ref in enumerate(reference_copies(dataset_id)):
-        if content and ref.get("content"):
-            if content == ref["content"]:
-                return generation
-        elif fingerprint == ref["fingerprint"]:
+        if fingerprint == ref["fingerprint"] or (content and content == ref.get("content")):
             return generation
     return None
 
@@ -341,8 +337,10 @@ def describe_generation(dataset_id: str, generation: int | None) -> str:
         return f"not the reference data of {dataset_id}" + ("" if copies else f" ({dataset_id} has no reference copy)")
     if generation == 0:
         return f"the reference data of {dataset_id}"
-    ref = reference_copies(dataset_id)[generation]
-    return f"an earlier reference copy of {dataset_id} ({generation} back: {ref['fingerprint']})"
+    copies = reference_copies(dataset_id)
+    if generation >= len(copies):  # a claim made against a longer chain than today's
+        return f"a reference copy of {dataset_id} no longer listed ({generation} back)"
+    return f"an earlier reference copy of {dataset_id} ({generation} back: {copies[generation]['fingerprint']})"
 
 
 def regeneration_difference(dataset_id: str, root: Path) -> str | None:

@@ -45,7 +45,9 @@ def test_the_shipped_board_renders_every_task_with_every_baseline_and_floor(tmp_
                 name = cells[0][0].split()[0]
                 for task, (text, sort) in zip(heads, cells[1:-1]):
                     if sort != "-1":
-                        assert "[" in text and "repeats" in text, f"{task} {name}: {text!r}"
+                        assert ("[" in text or "no interval (a single score)" in text) and "repeats" in text, (
+                            f"{task} {name}: {text!r}"
+                        )
                         assert "variants 0." in text or "sensor-shift" not in task, f"{task} {name}: {text!r}"
                         shown.setdefault(task, set()).add(name)
         for task, names in _expected().items():

@@ -417,3 +417,45 @@ def test_the_page_shows_intervals_within_the_metric_and_says_when_there_is_none(
     record["summary"][""]["accuracy"].update(low=float("nan"), high=float("nan"))
     index = build_site([record], tmp_path / "site", figures=False).read_text()
     assert "no interval (a single score)" in index and "[nan" not in index
+
+
+def test_a_copy_is_a_reference_by_its_bytes_or_by_its_content(monkeypatch, tmp_path):
+    from graspbench.hub import download
+    from graspbench.hub.download import describe_generation, reference_generation
+
+    chain = {"fingerprint": "f0", "content": "c0", "previous": {"fingerprint": "f1", "content": None}}
+    chain["previous"]["previous"] = {"fingerprint": "f0", "content": None}  # a chain may name one copy twice
+    refs = tmp_path / "references.json"
+    refs.write_text(json.dumps({"d": chain}))
+    monkeypatch.setattr(download, "REFERENCES", refs)
+    assert reference_generation("d", "f0") == 0 and reference_generation("d", "f0", "other pyarrow's digest") == 0
+    assert reference_generation("d", "re-encoded", "c0") == 0  # other bytes, the same content
+    assert reference_generation("d", "f1", "c9") == 1 and reference_generation("d", "f9", "c9") is None
+    assert reference_generation("unlisted", "f0", "c0") is None
+    assert describe_generation("d", 1) == "an earlier reference copy of d (1 back: f1)"
+    assert describe_generation("d", 7) == "a reference copy of d no longer listed (7 back)"  # a stale claim: no crash
+
+
+def test_a_record_is_judged_by_its_signed_task_not_by_an_added_name(board, synthetic_root, monkeypatch, tmp_path):
+    from graspbench.harness.results import data_generation
+
+    _as_reference(monkeypatch, tmp_path, "sim-hierarchy-v3", synthetic_root)  # the copy is v3's, not synthetic's
+    record = load(board[1])
+    record["dataset"]["name"] = "sim-hierarchy-v3"
+    assert data_generation(record) is None  # the task reads "synthetic": the name changes nothing
+
+    def edit(r):
+        del r["dataset"]["content"]  # as a record filed before records named their copy (no signed identity)
+        r["dataset"]["name"] = "sim-hierarchy-v3"
+
+    problems = _tampered(board, tmp_path, edit)
+    assert any("dataset.name sim-hierarchy-v3 is not the task's dataset synthetic" in p for p in problems)
+
+
+def test_a_folder_inside_the_shipped_board_is_the_shipped_board(synthetic_root, monkeypatch, tmp_path):
+    import leaderboard
+    from leaderboard.submit import refuse_other_data
+
+    monkeypatch.setattr(leaderboard, "SHIPPED_BOARD", tmp_path.resolve())
+    with pytest.raises(SubmissionError, match="is the shipped leaderboard"):
+        refuse_other_data("x.py:X", [TINY], synthetic_root, tmp_path / "records")

@@ -99,3 +99,22 @@ def test_info_on_an_unpublished_dataset_says_how_to_get_it_and_who_reads_it(caps
     assert "`graspbench download sim-hierarchy-v3 --regenerate --workers 2`; read by 29 task(s)" in first
     assert main(["info", "sim-hierarchy"]) == 0  # the newest version, which no task reads yet
     assert "no current task reads it: today's tasks read sim-hierarchy-v3" in capsys.readouterr().out
+
+
+def test_the_content_digest_reads_every_column_type(tmp_path):
+    """A lab's copy may hold columns no recorder writes (booleans, bytes, structs): digested, not a crash."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from graspbench.data.fingerprint import content_digest
+
+    digests = []
+    for flag in (True, False):
+        root = tmp_path / str(flag)
+        (root / "meta").mkdir(parents=True)
+        (root / "meta" / "info.json").write_text("{}")
+        (root / "data").mkdir()
+        table = pa.table({"ok": [flag, True], "raw": [b"a", b"b"], "s": [{"k": 1}, {"k": 2}], "x": [1.0, 2.0]})
+        pq.write_table(table, root / "data" / "a.parquet")
+        digests.append(content_digest(root))
+    assert digests[0] != digests[1]  # the booleans count

@@ -42,7 +42,7 @@ STYLE = """body{font-family:system-ui,sans-serif;margin:2em;max-width:110em;colo
 table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #ccc;padding:.3em .6em;text-align:right}
 th{background:#f2f2f2;cursor:pointer;user-select:none}td.name,th.name{text-align:left}
 td.best{font-weight:bold}.sig{color:#b00}tr.floor td{background:#f7f7f2;color:#555}small.lift{font-weight:normal}
-small{color:#666}img{max-width:32em;margin:.5em;border:1px solid #ddd}"""
+small{color:#666}figure.plot{display:inline-block;margin:.5em;border:1px solid #ddd}"""
 
 SORT = """<script>
 document.querySelectorAll("table.board").forEach(function (table) {
@@ -246,12 +246,11 @@ def _board(track: str, records: list[dict]) -> str:
 
 
 def _entry_page(record: dict, out: Path, *, figures: bool = True) -> str:
-    from graspbench.harness.plots import plot_records
+    from leaderboard.svg import entry_figures
 
     name = _entry_name(record)
     page = out / _entry_file(record)
-    figures_dir = page.with_suffix("")
-    pngs = plot_records([record], figures_dir) if figures else []
+    drawn = entry_figures(record) if figures else {}
     card = record["predictor"]["card"]
     card_rows = "".join(
         f"<tr><td class=name>{html.escape(k)}</td><td class=name>{html.escape(str(v))}</td></tr>"
@@ -293,7 +292,7 @@ def _entry_page(record: dict, out: Path, *, figures: bool = True) -> str:
         "submission": sub,
         "verification": record.get("verification", {}).get("digest"),
     }
-    imgs = "".join(f"<img alt='{p.stem.rsplit('-', 1)[-1]}' src='{figures_dir.name}/{p.name}'>" for p in pngs)
+    imgs = "".join(f"<figure class=plot data-figure='{n}'>{svg}</figure>" for n, svg in drawn.items())
     body = (
         f"<p><a href='../index.html'>&larr; leaderboard</a></p><h1>{html.escape(name)}</h1>"
         f"<p>task <b>{html.escape(record['task']['id'])}</b> on {html.escape(_standing(record))}, fingerprint "
@@ -321,8 +320,8 @@ def build_site(
     records: list[dict], out: str | Path, *, title: str = "graspbench leaderboard", figures: bool = True
 ) -> Path:
     """Write the site for ``records`` into ``out`` (replacing an older build there); returns index.html.
-    ``figures=False`` leaves the entry pages without their plots (most of the build's time: three
-    matplotlib figures per record), for a check of the tables alone."""
+    ``figures=False`` leaves the entry pages without their figures (four inline SVGs per record,
+    :mod:`leaderboard.svg`), for a check of the tables alone."""
     out = Path(out)
     staging = out.with_name(out.name + ".building")
     shutil.rmtree(staging, ignore_errors=True)

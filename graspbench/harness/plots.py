@@ -77,14 +77,29 @@ def _hist(ax, records, transform, xlabel, bins):
     ax.set(xlabel=xlabel, ylabel="density")
 
 
+def reliability_points(record: dict, n_bins: int = 10) -> np.ndarray:
+    """``(k, 2)``: mean predicted P(stable) and the fraction stable of each non-empty bin of P(stable)."""
+    y, p = _pooled(record)
+    b = np.minimum((p * n_bins).astype(int), n_bins - 1)
+    return np.array([(p[b == k].mean(), y[b == k].mean()) for k in range(n_bins) if (b == k).any()]).reshape(-1, 2)
+
+
+def logit(p: np.ndarray) -> np.ndarray:
+    """log-odds of P(stable), clipped at 1e-6 from 0 and 1."""
+    return np.log(np.clip(p, 1e-6, 1 - 1e-6) / np.clip(1 - p, 1e-6, 1 - 1e-6))
+
+
+def pooled(record: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Labels and P(stable) of every test grasp of the record's finished units, end to end."""
+    return _pooled(record)
+
+
 def _reliability(ax, records):
     edges = np.linspace(0, 1, 11)
     for r in records:
-        y, p = _pooled(r)
-        b = np.minimum((p * 10).astype(int), 9)
-        centers = [(p[b == k].mean(), y[b == k].mean()) for k in range(10) if (b == k).any()]
-        if centers:
-            ax.plot(*np.array(centers).T, "o-", label=_name(r))
+        centers = reliability_points(r)
+        if len(centers):
+            ax.plot(*centers.T, "o-", label=_name(r))
     ax.plot(edges, edges, ":", color="grey")
     ax.set(xlabel="predicted P(stable)", ylabel="fraction stable", title="reliability")
 
@@ -122,7 +137,6 @@ def plot_records(records: list[dict], out: str | Path, *, fmt: str = "png") -> l
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     task = records[0]["task"]["name"]
-    logit = lambda p: np.log(np.clip(p, 1e-6, 1 - 1e-6) / np.clip(1 - p, 1e-6, 1 - 1e-6))  # noqa: E731
     figures = {
         "roc": _roc,
         "p_stable": lambda ax, rs: (

@@ -97,10 +97,13 @@ def test_the_page_sorts_opens_an_entry_and_shows_its_plots(site, browser):
     name = first.text
     first.click()
     assert name in browser.find_element("tag name", "h1").text
-    images = browser.find_elements("tag name", "img")
-    assert {i.get_attribute("alt") for i in images} >= {"roc", "p_stable", "reliability"}
-    for image in images:
-        assert browser.execute_script("return arguments[0].complete && arguments[0].naturalWidth", image) > 100
+    figures = browser.find_elements("css selector", "figure.plot")
+    assert [f.get_attribute("data-figure") for f in figures] == ["roc", "p_stable", "log_odds", "reliability"]
+    for figure in figures:  # drawn inline as SVG: laid out at full size, with a curve in it
+        svg = figure.find_element("tag name", "svg")
+        assert svg.size["width"] > 300 and svg.size["height"] > 200
+        curves = svg.find_elements("tag name", "polyline")
+        assert curves and all(c.size["width"] > 20 for c in curves[-1:]), figure.get_attribute("data-figure")
     artifacts = Path(os.environ.get("GRASPBENCH_ARTIFACTS", ROOT / "test-artifacts"))
     artifacts.mkdir(parents=True, exist_ok=True)
     shot = artifacts / "leaderboard-entry.png"

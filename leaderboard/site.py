@@ -100,8 +100,18 @@ def _is_floor(record: dict) -> bool:
 
 def _marks(records: list[dict]) -> dict[int, str]:
     """Per record (by id): "best", "*" (differs from the best at p < 0.05), "" or "floor". The
-    floors are reference rows: never ranked best, each marked against the best like any entry."""
-    ranked = sorted(records, key=lambda r: (_is_floor(r), -np.nan_to_num(main_score(r)["mean"], nan=-np.inf)))
+    floors are reference rows: never ranked best, each marked against the best like any entry.
+    Best is chosen among the entries scored on the most repeats any entry of the task has (one
+    scored on 1 of 10 repeats has a wider interval, and its mean is not the same estimate)."""
+    full = max(r["splits"]["repeats"] for r in records)
+    ranked = sorted(
+        records,
+        key=lambda r: (
+            _is_floor(r) or r["splits"]["repeats"] < full,
+            _is_floor(r),
+            -np.nan_to_num(main_score(r)["mean"], nan=-np.inf),
+        ),
+    )
     best = ranked[0]
     out = {id(best): "best" if not _is_floor(best) else "floor"}
     for r in ranked[1:]:
@@ -194,7 +204,13 @@ def _board(track: str, records: list[dict]) -> str:
         for t in tasks
     )
     rows = []
-    floors_last = sorted(by_entry.items(), key=lambda kv: (any(_is_floor(r) for r in kv[1].values()), kv[0]))
+
+    def order(item):  # by the mean main score over the entry's tasks, best first; floors last
+        name, per_task = item
+        means = [main_score(r)["mean"] for r in per_task.values() if np.isfinite(main_score(r)["mean"])]
+        return (any(_is_floor(r) for r in per_task.values()), -(np.mean(means) if means else -np.inf), name)
+
+    floors_last = sorted(by_entry.items(), key=order)
     for entry, per_task in floors_last:
         first = next(iter(per_task.values()))
         cells = []

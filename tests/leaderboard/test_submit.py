@@ -459,3 +459,21 @@ def test_a_folder_inside_the_shipped_board_is_the_shipped_board(synthetic_root, 
     monkeypatch.setattr(leaderboard, "SHIPPED_BOARD", tmp_path.resolve())
     with pytest.raises(SubmissionError, match="is the shipped leaderboard"):
         refuse_other_data("x.py:X", [TINY], synthetic_root, tmp_path / "records")
+
+
+def test_best_is_among_entries_on_the_most_repeats_and_rows_go_by_score(board, tmp_path):
+    from leaderboard.site import build_site
+
+    record = load(board[1])
+    fewer = copy.deepcopy(record)
+    fewer["predictor"]["card"]["name"] = "on-one-repeat"
+    fewer["splits"]["repeats"] = 1  # as a budget of 1 of the task's 2 repeats files it
+    fewer["summary"][""]["accuracy"]["mean"] = 2.0
+    worse = copy.deepcopy(record)
+    worse["predictor"]["card"]["name"] = "worse"
+    worse["summary"][""]["accuracy"]["mean"] = -1.0
+    index = build_site([worse, record, fewer], tmp_path / "site", figures=False).read_text()
+    rows = re.findall(r"<tr class='[a-z]*'><td class=name data-sort='([^']+)'>(.*?)</tr>", index)
+    assert [name for name, _ in rows] == ["on-one-repeat 1.0", "example-total-pressure 1.0", "worse 1.0"]
+    best = [name for name, row in rows if "class='best'" in row]
+    assert best == ["example-total-pressure 1.0"]  # the highest mean is on 1 repeat of 2: not the best

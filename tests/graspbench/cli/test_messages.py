@@ -63,21 +63,20 @@ def test_a_missing_class_lists_only_the_classes_the_file_defines(capsys, tmp_pat
     assert error.endswith("no class 'Third'; it defines First, Second")  # not the imported OrderedDict
 
 
-WRITE = (
-    "from graspbench.data.synthetic import write_synthetic_dataset; "
-    "write_synthetic_dataset({out!r}, n_episodes=8, progress=True)"
+BAR = (
+    "from graspbench.utils.progress import progress_bar\nfor _ in progress_bar(range(8), desc='writing episodes'): pass"
 )
+ROOT = Path(__file__).parents[3]
 
 
-def test_a_progress_bar_shows_on_a_terminal_and_not_in_a_file(tmp_path):
-    code = WRITE.format(out=str(tmp_path / "piped"))
-    piped = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+def test_a_progress_bar_shows_on_a_terminal_and_not_in_a_file():
+    piped = subprocess.run([sys.executable, "-c", BAR], capture_output=True, text=True)
     assert piped.returncode == 0, piped.stderr
     assert "writing episodes" not in piped.stderr and "\r" not in piped.stderr
-    # the same call with a terminal on stderr draws its bar
+    # the same bar with a terminal on stderr is drawn
     leader, follower = pty.openpty()
     fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # a terminal 100 columns wide
-    proc = subprocess.Popen([sys.executable, "-c", WRITE.format(out=str(tmp_path / "tty"))], stderr=follower)
+    proc = subprocess.Popen([sys.executable, "-c", BAR], stderr=follower)
     os.close(follower)
     drawn = b""
     while True:
@@ -90,6 +89,16 @@ def test_a_progress_bar_shows_on_a_terminal_and_not_in_a_file(tmp_path):
         drawn += chunk
     os.close(leader)
     assert proc.wait() == 0 and b"writing episodes" in drawn and b"8/8" in drawn
+
+
+def test_every_progress_bar_is_made_by_the_one_helper():
+    direct = [
+        str(p.relative_to(ROOT))
+        for room in ("graspbench", "recorders", "leaderboard", "experiments", "baselines")
+        for p in (ROOT / room).rglob("*.py")
+        if "from tqdm import" in p.read_text() and p.name != "progress.py"
+    ]
+    assert direct == [], f"tqdm used directly (bars on files and pipes): {direct}"
 
 
 def test_info_on_an_unpublished_dataset_says_how_to_get_it_and_who_reads_it(capsys, monkeypatch, tmp_path):

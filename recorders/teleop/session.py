@@ -46,6 +46,8 @@ from recorders.rig import CommandError, RigError
 from recorders.teleop.keys import HELP_LINE, KEYS_TABLE
 
 STAGE_KEYS = {"1": "reached", "2": "lifted", "3": "transported", "4": "rotated", "5": "pushed"}
+BLOCKED_AFTER_S = 0.5  # a free wrist reaches a 32 mm step well within this (rig time)
+PUSHED_M = 0.005  # an object moved this far by the approach is being pushed (tracking noise is below 1 mm)
 PRESHAPES_DEG = (0.0, 60.0, 90.0)  # parallel, ball, the third of the thesis' preshapes
 STEPS_M = (0.001, 0.002, 0.004, 0.008, 0.016, 0.032)  # the wrist step an operator picks with [ and ]
 SHADES = " .:-=+*#%@"
@@ -82,9 +84,14 @@ class OperatorSession:
         self.work = Path(str(config.out) + ".session")
         self.trials = self.work / "trials"
         self.message = ""
-        self.fates: list[str] = []  # what became of the latest commands, newest last
+        self.fates: list[str] = []  # what became of the latest commands and keys, newest last
         self.preshape = 0
         self.show_keys = False
+        self.quitting = False  # q pressed once: a second q ends the session
+        self.object_at_start, self.pushed_reported = np.zeros(3), 0.0  # for "object pushed" (per trial)
+
+    def _fate(self, *lines: str) -> None:
+        self.fates = (self.fates + list(lines))[-3:]
 
     # --- the session ---------------------------------------------------------------------------
     def run(self) -> Path | None:
@@ -98,9 +105,19 @@ class OperatorSession:
                 quit_ = True
             elif outcome is not None:
                 self._checkpoint(outcome)
-        self.message = "session over: writing the dataset"
+        self.message = f"session over: {self._why_over(quit_)}; writing the dataset"
         self._draw(self.robot.frame, "-", "done")
         return self._write()
+
+    def _why_over(self, quit_: bool) -> str:
+        """Why the session ended, for its last screen (and the terminal it leaves behind)."""
+        counts = ", ".join(f"{o} {n}" for o, n in sorted(self._counts().items())) or "none"
+        if quit_:
+            return f"ended with q, {len(self.kept)} trial(s) kept ({counts})"
+        return (
+            f"every object has its {self.config.per_object} trial(s) (--episodes is per object and counts what "
+            f"{self.config.out} already holds: {counts}); raise --episodes to record more"
+        )
 
     def _next_object(self) -> str | None:
         counts = self._counts()
@@ -124,29 +141,45 @@ class OperatorSession:
         """The kept trial ``(frames, meta)``, None (discarded), or "quit"."""
         robot, cfg = self.robot, self.config
         period = 1.0 / cfg.fps
+        n = len(self.kept) + 1  # this trial's number if kept (a discard or a redo keeps the number)
         while True:  # a redo comes back here
             robot.reset_scene(obj)
+            self.object_at_start, self.pushed_reported = np.asarray(robot.frame.object_pose[:3], float), 0.0
             frames, phase, still_s, step = [], "approach", 0.0, 0
             label = stage = None
             result: dict = {}
-            closed_at = None
+            closed_at = moved = ended = None
             self.preshape = 0
-            self.message = f"trial on {obj}: drive the wrist to the object (w/s a/d r/f), p preshape, c close"
+            self.message = (
+                f"trial {n} on {obj}: drive the wrist to the object (w/s a/d r/f) until the pads are a few mm "
+                "from it, p preshape, c close"
+            )
             while True:
                 action = self.teleop.get_action()
                 keys = self._keys()
                 if "q" in keys:
-                    return "quit"
+                    if self.quitting or keys.count("q") > 1:
+                        return "quit"
+                    self.quitting = True
+                    self._fate(f"q: press q again to end the session (trial {n} is not kept; {len(self.kept)} kept)")
+                elif keys:
+                    self.quitting = False
                 self._session_keys(keys)
                 if phase == "approach" and "p" in keys:
                     self.preshape = (self.preshape + 1) % len(PRESHAPES_DEG)
                     action["preshape"] = float(np.deg2rad(PRESHAPES_DEG[self.preshape]))
                 if phase in ("approach", "closing"):
                     robot.send_action(action)
-                    self.fates = (self.fates + list(robot.fates))[-3:]
-                robot.get_observation()
-                frame = robot.frame
+                    self._fate(*robot.fates)
+                    if any(f.startswith("wrist") and ": applied" in f for f in robot.fates):
+                        moved = None  # measured against the new command once the wrist had time to get there
+                robot.get_observation()  # paced by the rig's stream, in every phase
+                # once the outcome test is over the screen keeps the world as the test left it (an object
+                # dropped with no floor under it would otherwise fall on, 100 m in 8 s)
+                frame = ended if phase in ("label", "decide") and ended is not None else robot.frame
                 step += 1
+                if phase == "approach":
+                    moved = self._blocked(frame, moved)
                 if phase == "approach" and robot.closed:
                     phase, closed_at = "closing", frame.t
                     self.message = "closing: recording from first contact to steady state"
@@ -168,6 +201,9 @@ class OperatorSession:
                 elif phase == "outcome":
                     try:
                         result = robot.rig.send({"outcome": cfg.outcome})
+                        robot.rig.drain()  # frames queued during the test show it under way
+                        robot.get_observation()
+                        ended = robot.frame  # the world as the test left it: what the decide screen shows
                         stage = result["stage"]
                         label = label_of(stage, cfg.outcome)
                         phase = "decide"
@@ -185,14 +221,45 @@ class OperatorSession:
                         label = label_of(stage, cfg.outcome)
                         phase, self.message = "decide", f"{stage}, so {label}: k keep, x discard, g redo"
                 elif phase == "decide":
+                    typed = [STAGE_KEYS[k] for k in keys if k in STAGE_KEYS]
+                    if typed and frames and not result:  # the operator's label: editable until kept
+                        if typed[-1] != stage:
+                            self._fate(f"stage {stage} -> {typed[-1]}, so {label_of(typed[-1], cfg.outcome)}")
+                        stage, label = typed[-1], label_of(typed[-1], cfg.outcome)
+                        self.message = f"{stage}, so {label}: k keep, x discard, g redo"
+                    elif typed:
+                        self._fate(f"{typed[-1]}: not changed, the rig's outcome test measured {stage}")
                     if "k" in keys and frames and label:
                         return frames, self._meta(obj, frames, label, stage, result)
+                    if "k" in keys:
+                        self._fate(f"k: trial {n} had no contact, nothing to keep (g redo, x discard)")
                     if "x" in keys:
+                        self._fate(f"discarded trial {n}")
                         return None
                     if "g" in keys:
+                        self._fate(f"redo trial {n}: a new scene on {obj}")
                         break
                 if step % cfg.screen_every == 0 or phase in ("label", "decide") or keys:
                     self._draw(frame, obj, phase)
+
+    def _blocked(self, frame, moved):
+        """Flag a move that did not do what it says (applied, but the hand is against something), once
+        per command, half a second of rig time after it: the wrist short of where it was sent, or the
+        object pushed from where it stood (the distance then stays put while the wrist moves on).
+        ``moved`` is when the latest command was sent, None before its time is taken, False once checked."""
+        if moved is None:
+            return frame.t
+        if moved is False or frame.t - moved < BLOCKED_AFTER_S:
+            return moved
+        gap = np.asarray(self.robot.wrist[:3], float) - np.asarray(frame.wrist_pose[:3], float)
+        short = float(np.linalg.norm(gap))
+        pushed = float(np.linalg.norm(np.asarray(frame.object_pose[:3], float) - self.object_at_start))
+        if short > max(0.5 * self.robot.config.step_m, 0.002):
+            self._fate(f"wrist blocked: {short * 1000:.0f} mm short of where it was sent (against something?)")
+        elif pushed > self.pushed_reported + PUSHED_M:
+            self.pushed_reported = pushed
+            self._fate(f"object pushed {pushed * 1000:.0f} mm from where it stood: the hand is against it")
+        return False
 
     def _session_keys(self, keys: list[str]) -> None:
         """The keys that change the session, not the trial: the step size and the key list."""
@@ -202,7 +269,8 @@ class OperatorSession:
                 now = min(range(len(steps)), key=lambda i: abs(steps[i] - self.robot.config.step_m))
                 new = max(0, now - 1) if key == "[" else min(len(steps) - 1, now + 1)
                 self.robot.config.step_m = steps[new]
-                self.fates = (self.fates + [f"step {steps[new] * 1000:g} mm"])[-3:]
+                limit = " (the smallest)" if new == now == 0 else " (the largest)" if new == now else ""
+                self._fate(f"step {steps[new] * 1000:g} mm{limit}")
             elif key == "?":
                 self.show_keys = not self.show_keys
 
@@ -269,6 +337,7 @@ class OperatorSession:
             SimpleNamespace(frames=rows, meta=meta, analytic_stable=False, contact=True, felt=[], lift_poses={}),
         )
         self.kept.append((meta.object_id, meta.label))
+        self._fate(f"kept trial {len(self.kept)}: {meta.object_id} {meta.label}")
         self.message = f"kept: {meta.object_id} {meta.label} ({len(self.kept)} trials)"
 
     def _write(self) -> Path | None:

@@ -3,6 +3,8 @@ teleoperator drives it through graspbench's operator session, and the dataset is
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -75,6 +77,22 @@ def test_a_scripted_teleoperator_records_five_labelled_trials_over_the_bridge(br
     screen = "\n".join(screens[-1])
     assert "kept 5: stable 3, unstable 2" in screen and "sphere@1.00 3/3 (3 stable, 0 unstable)" in screen
     assert "box@1.25 2/3 (0 stable, 2 unstable)" in screen
+    decided = [float(m) for s in screens if "phase: decide" in s[0] for m in re.findall(r"distance ([0-9.]+) m", s[2])]
+    assert decided and max(decided) < 1.0  # the dropped box is shown where the test left it, not falling on
+    fates = [line for s in screens for line in s if line.startswith("last: ")]
+    for confirmed in ("kept trial 1: ", "discarded trial 2", "redo trial 3: a new scene on", "kept trial 5: "):
+        assert any(confirmed in f for f in fates), confirmed
+
+
+def test_a_pushed_object_and_a_k_without_contact_are_said_on_the_screen(tmp_path):
+    pushing = ["w"] * (2 * APPROACH) + [""] * 80 + ["c"] + [""] * 320 + ["1", "x", "x"]  # driven on into the sphere
+    in_the_air = ["c"] + [""] * 450 + ["k", "x", "x"]  # closed at the start: nothing touched (3 s to give up)
+    out, screens = _session(tmp_path, pushing + in_the_air + ["q"], rig=_NoOutcome())
+    fates = " ".join(line for s in screens for line in s if line.startswith("last: "))
+    pushed = [int(mm) for mm in re.findall(r"object pushed ([0-9]+) mm from where it stood", fates)]
+    assert pushed and max(pushed) > 50, fates[-400:]  # the hand shoved it on some 90 mm while the wrist "applied"
+    assert "k: trial 1 had no contact, nothing to keep (g redo, x discard)" in fates
+    assert "discarded trial 1" in fates and out is None  # nothing kept, nothing written
 
 
 def _NoOutcome():
@@ -83,9 +101,10 @@ def _NoOutcome():
 
 
 def test_the_operator_labels_where_the_rig_cannot_and_a_second_session_appends(tmp_path):
-    out, _ = _session(tmp_path, trial("4", "k") + trial("1", "k") + ["q"], rig=_NoOutcome())
+    out, screens = _session(tmp_path, trial("2", "4", "k") + trial("1", "k") + ["q"], rig=_NoOutcome())
     eps = graspbench.load(out).episodes
     assert list(eps.label) == ["stable", "unstable"] and list(eps.stage) == ["rotated", "reached"]
+    assert any("stage lifted -> rotated, so stable" in line for s in screens for line in s)  # corrected before k
     out2, screens = _session(tmp_path, trial("2", "k") + ["q"], rig=_NoOutcome(), out=out)
     eps = graspbench.load(out2).episodes
     assert list(eps.label) == ["stable", "unstable", "unstable"] and validate(out2) == []

@@ -120,6 +120,12 @@ def test_an_operator_records_a_trial_from_the_terminal(bridge, tmp_path):
     out = tmp_path / "typed"
     session = _start(tmp_path, bridge, out, 1, "one")
     try:
+        for decision, confirmed in (("x", "discarded trial 1"), ("g", "redo trial 1: a new scene on sphere@1.00")):
+            _wait_for(session, "phase: approach")
+            _tmux("send-keys", "-t", session, APPROACH + "c")
+            _wait_for(session, "k keep, x discard, g redo")
+            _tmux("send-keys", "-t", session, decision)
+            assert "kept 0:" in _wait_for(session, confirmed)  # each decision confirmed, none kept
         _wait_for(session, "phase: approach")
         _tmux("send-keys", "-t", session, APPROACH + "c")
         screen = _wait_for(session, "k keep, x discard, g redo")
@@ -128,7 +134,8 @@ def test_an_operator_records_a_trial_from_the_terminal(bridge, tmp_path):
         _tmux("send-keys", "-t", session, "k")
         screen = _wait_for(session, "SESSION-EXIT-")
         assert "SESSION-EXIT-0" in screen, screen
-        assert f"recorded {out}" in screen
+        assert f"recorded {out}" in screen and "last: " in screen and "kept trial 1: sphere@1.00" in screen
+        assert "session over: every object has its 1 trial(s)" in screen
     finally:
         _kill(session)
     ds = graspbench.load(out)
@@ -207,8 +214,13 @@ def test_every_key_shows_its_effect_on_the_screen(bridge, tmp_path):
         _tmux("send-keys", "-t", session, "]]" + "s" * 12)  # 32 mm steps towards -x, past the workspace
         screen = _wait_for(session, "clipped")
         assert "x >= -0.50 m" in screen and _wrist_x(screen) >= -0.5
+        _tmux("send-keys", "-t", session, "]")
+        _wait_for(session, "step 32 mm (the")  # "(the largest)": the limit is named, not a silent repeat
         _tmux("send-keys", "-t", session, "q")
-        assert "SESSION-EXIT-0" in _wait_for(session, "SESSION-EXIT-")
+        _wait_for(session, "q: press q again to end the session (trial 1 is not kept; 0 kept)")
+        _tmux("send-keys", "-t", session, "q")
+        screen = _wait_for(session, "SESSION-EXIT-")
+        assert "SESSION-EXIT-0" in screen and "session over: ended with q, 0 trial(s) kept" in screen
     finally:
         _kill(session)
 
@@ -255,7 +267,7 @@ def test_the_docs_teleoperation_block_runs_verbatim(tmp_path):
         _wait_for(session, "k keep, x discard, g redo")
         _tmux("send-keys", "-t", session, "k")
         _wait_for(session, "kept 1:")
-        _tmux("send-keys", "-t", session, "q")
+        _tmux("send-keys", "-t", session, "qq")
         _wait_for(session, "recorded ")
     finally:
         _kill(session)

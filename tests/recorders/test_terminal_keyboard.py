@@ -233,8 +233,11 @@ def test_a_lifted_but_not_rotated_trial_gets_the_recipes_label(operator_bridge, 
         _tmux("send-keys", "-t", session, APPROACH + "c")
         screen = _wait_for(session, "label it:")
         assert "stable once at least rotated" in screen
-        _tmux("send-keys", "-t", session, "2")
-        _wait_for(session, "lifted, so unstable: k keep")
+        _tmux("send-keys", "-t", session, "4")  # a slip of the finger: rotated (stable)
+        _wait_for(session, "rotated, so stable: k keep")
+        _tmux("send-keys", "-t", session, "2")  # corrected before k: the stage is editable until kept
+        screen = _wait_for(session, "lifted, so unstable: k keep")
+        assert "stage rotated -> lifted, so unstable" in screen
         _tmux("send-keys", "-t", session, "k")
         assert "SESSION-EXIT-0" in _wait_for(session, "SESSION-EXIT-")
     finally:

@@ -103,7 +103,7 @@ def _marks(records: list[dict]) -> dict[int, str]:
     floors are reference rows: never ranked best, each marked against the best like any entry.
     Best is chosen among the entries scored on the most repeats any entry of the task has (one
     scored on 1 of 10 repeats has a wider interval, and its mean is not the same estimate)."""
-    full = max(r["splits"]["repeats"] for r in records)
+    full = _full_repeats(records)
     ranked = sorted(
         records,
         key=lambda r: (
@@ -159,9 +159,16 @@ def _ranked_copy(records: list[dict]) -> tuple[list[dict], list[dict]]:
     return [r for r in records if copies[id(r)] == chosen], [r for r in records if copies[id(r)] != chosen]
 
 
+def _full_repeats(records: list[dict]) -> int:
+    """The most repeats any entry (floors aside, unless there are only floors) of a task was scored on."""
+    entries = [r for r in records if not _is_floor(r)] or records
+    return max(r["splits"]["repeats"] for r in entries)
+
+
 def _lift(records: list[dict]) -> str:
+    full = _full_repeats(records)
     floors = [r for r in records if _is_floor(r)]
-    others = [r for r in records if not _is_floor(r)]
+    others = [r for r in records if not _is_floor(r) and r["splits"]["repeats"] >= full]  # as best is chosen
     if not floors or not others:
         return "no floor filed" if not floors else ""
     f = max(floors, key=lambda r: main_score(r)["mean"])

@@ -18,6 +18,7 @@ import html
 import numpy as np
 
 from graspbench.harness.plots import logit, mean_roc, pooled, reliability_points
+from graspbench.harness.results import summary
 
 W, H = 330, 250  # the figure
 L, R, T, B = 46, 10, 24, 40  # margins: left (tick labels), right, top (title), bottom (ticks, x label)
@@ -143,9 +144,66 @@ def reliability(record: dict) -> str:
     return _chart("reliability", "predicted P(stable)", "fraction stable", (0, 1), (0, 1), body)
 
 
+def _band_chart(title: str, xlabel: str, ylabel: str, x, mean, sd, *, bars: bool = False) -> str:
+    """A mean with +-1 std over ``x``: a band (a learning curve) or error bars (pose noise)."""
+    x, mean, sd = (np.asarray(v, float) for v in (x, mean, sd))
+    lo_x, hi_x = (float(x.min()), float(x.max())) if len(x) else (0.0, 1.0)
+
+    def body(sx, sy):
+        if not len(x):
+            return ""
+        hi, lo = np.clip(mean + sd, 0, 1), np.clip(mean - sd, 0, 1)
+        if bars:
+            spread = "".join(
+                f"<line x1='{a:.1f}' y1='{b:.1f}' x2='{a:.1f}' y2='{c:.1f}' stroke='{STABLE}'/>"
+                for a, b, c in zip(sx(x), sy(hi), sy(lo))
+            )
+        else:
+            pts = " ".join(f"{a:.1f},{b:.1f}" for a, b in zip(sx(np.r_[x, x[::-1]]), sy(np.r_[hi, lo[::-1]])))
+            spread = f"<polygon points='{pts}' fill='{STABLE}' fill-opacity='0.2' stroke='none'/>"
+        return (
+            spread
+            + _line(sx, sy, [lo_x, hi_x], [0.5, 0.5], GREY, dash="2 3")
+            + _line(sx, sy, x, mean, STABLE, marker=True)
+        )
+
+    return _chart(title, xlabel, ylabel, (lo_x, hi_x if hi_x > lo_x else lo_x + 1), (0, 1), body)
+
+
+def learning_curve(record: dict) -> str:
+    s, metric = summary(record), record["task"]["main_score"]
+    sizes = sorted((t for t in s if t), key=int)
+    return _band_chart(
+        "learning curve",
+        "training grasps per class",
+        metric,
+        [int(t) for t in sizes],
+        [s[t][metric]["mean"] for t in sizes],
+        [s[t][metric]["std"] for t in sizes],
+    )
+
+
+def pose_noise(record: dict) -> str:
+    s = summary(record)
+    tag = next(iter(s))  # "" (all folds), or the smallest training size of a learning curve
+    levels = [(0.0, s[tag]["accuracy"])] + [
+        (mm, record["variant_summary"][name][tag]["accuracy"]) for name, mm, _deg in record["run"]["variants"]
+    ]
+    x, mean, sd = zip(*((mm, v["mean"], v["std"]) for mm, v in levels))
+    return _band_chart("accuracy under pose noise", "pose noise (mm and deg)", "accuracy", x, mean, sd, bars=True)
+
+
 FIGURES = {"roc": roc, "p_stable": p_stable, "log_odds": log_odds, "reliability": reliability}
 
 
 def entry_figures(record: dict) -> dict[str, str]:
-    """Each figure of an entry page by name, as an ``<svg>`` element."""
-    return {name: draw(record) for name, draw in FIGURES.items()}
+    """Each figure of an entry page by name, as an ``<svg>`` element: the four of every record, and, as
+    :func:`~graspbench.harness.plots.plot_records` draws them, the learning curve of a learning-curve
+    task and the accuracy under pose noise of a record run with it."""
+    out = {name: draw(record) for name, draw in FIGURES.items()}
+    if record.get("task", {}).get("protocol", {}).get("kind") == "learning_curve":
+        out["learning_curve"] = learning_curve(record)
+    variants = record.get("run", {}).get("variants") or []
+    if variants and all(isinstance(v, list | tuple) and len(v) == 3 for v in variants):  # (name, mm, deg)
+        out["pose_noise"] = pose_noise(record)
+    return out

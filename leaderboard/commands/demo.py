@@ -124,10 +124,12 @@ def run(args) -> int:
         ds = load(out)
     else:
         ds = _make(args, out)
+        clock.done("record")
         problems = validate(out)
         if problems:
             raise DatasetError(f"{out}: freshly written dataset fails validation: {problems[0]}")
-    clock.done("record")
+    if "record" not in clock.times:
+        clock.done("record")  # reused: the time it took to validate and open it
     print(f"[2/4] validated {out}: no problems")
     info_run(type("Args", (), {"path": str(out), "json": False})())
     clock.done("validate")

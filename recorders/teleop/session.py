@@ -32,6 +32,7 @@ is resumed by the next one on the same ``--out``, its checkpoints included.
 from __future__ import annotations
 
 import shutil
+from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
@@ -47,7 +48,9 @@ from recorders.teleop.keys import HELP_LINE, KEYS_TABLE
 
 STAGE_KEYS = {"1": "reached", "2": "lifted", "3": "transported", "4": "rotated", "5": "pushed"}
 BLOCKED_AFTER_S = 0.5  # a free wrist reaches a 32 mm step well within this (rig time)
-PUSHED_M = 0.005  # an object moved this far by the approach is being pushed (tracking noise is below 1 mm)
+PUSHED_M = 0.010  # the object's mean pose over 10 frames moved this far: pushed. The simulated tracker's
+# noise is 2 mm an axis (TrialSettings.tracker_noise_m), 0.6 mm in a 10-frame mean: 10 mm is over 6 sd
+TRACK_FRAMES = 10
 PRESHAPES_DEG = (0.0, 60.0, 90.0)  # parallel, ball, the third of the thesis' preshapes
 STEPS_M = (0.001, 0.002, 0.004, 0.008, 0.016, 0.032)  # the wrist step an operator picks with [ and ]
 SHADES = " .:-=+*#%@"
@@ -88,7 +91,10 @@ class OperatorSession:
         self.preshape = 0
         self.show_keys = False
         self.quitting = False  # q pressed once: a second q ends the session
-        self.object_at_start, self.pushed_reported = np.zeros(3), 0.0  # for "object pushed" (per trial)
+        # for "object pushed", per trial: the object's first readings (their mean is where it stood) and the latest
+        self.object_first: list = []
+        self.object_seen: deque = deque(maxlen=TRACK_FRAMES)
+        self.object_at_start, self.pushed_reported = np.zeros(3), 0.0
 
     def _fate(self, *lines: str) -> None:
         self.fates = (self.fates + list(lines))[-3:]
@@ -144,7 +150,7 @@ class OperatorSession:
         n = len(self.kept) + 1  # this trial's number if kept (a discard or a redo keeps the number)
         while True:  # a redo comes back here
             robot.reset_scene(obj)
-            self.object_at_start, self.pushed_reported = np.asarray(robot.frame.object_pose[:3], float), 0.0
+            self.object_first, self.object_seen, self.pushed_reported = [], deque(maxlen=TRACK_FRAMES), 0.0
             frames, phase, still_s, step = [], "approach", 0.0, 0
             label = stage = None
             result: dict = {}
@@ -171,7 +177,7 @@ class OperatorSession:
                 if phase in ("approach", "closing"):
                     robot.send_action(action)
                     self._fate(*robot.fates)
-                    if any(f.startswith("wrist") and ": applied" in f for f in robot.fates):
+                    if any(f.startswith("wrist") and "not moved" not in f for f in robot.fates):  # applied or clipped
                         moved = None  # measured against the new command once the wrist had time to get there
                 robot.get_observation()  # paced by the rig's stream, in every phase
                 # once the outcome test is over the screen keeps the world as the test left it (an object
@@ -179,6 +185,7 @@ class OperatorSession:
                 frame = ended if phase in ("label", "decide") and ended is not None else robot.frame
                 step += 1
                 if phase == "approach":
+                    self._track_object(frame)
                     moved = self._blocked(frame, moved)
                 if phase == "approach" and robot.closed:
                     phase, closed_at = "closing", frame.t
@@ -215,6 +222,8 @@ class OperatorSession:
                             f"({rule_text(cfg.outcome)})"
                         )
                 elif phase == "label":
+                    if "k" in keys and not any(k in STAGE_KEYS for k in keys):
+                        self._fate("k: press the stage reached first (1-5), then k")
                     for key in keys:
                         stage = STAGE_KEYS.get(key, stage)
                     if stage:
@@ -222,7 +231,9 @@ class OperatorSession:
                         phase, self.message = "decide", f"{stage}, so {label}: k keep, x discard, g redo"
                 elif phase == "decide":
                     typed = [STAGE_KEYS[k] for k in keys if k in STAGE_KEYS]
-                    if typed and frames and not result:  # the operator's label: editable until kept
+                    if typed and not frames:
+                        self._fate(f"{typed[-1]}: trial {n} had no contact, nothing to label")
+                    elif typed and not result:  # the operator's label: editable until kept
                         if typed[-1] != stage:
                             self._fate(f"stage {stage} -> {typed[-1]}, so {label_of(typed[-1], cfg.outcome)}")
                         stage, label = typed[-1], label_of(typed[-1], cfg.outcome)
@@ -242,6 +253,13 @@ class OperatorSession:
                 if step % cfg.screen_every == 0 or phase in ("label", "decide") or keys:
                     self._draw(frame, obj, phase)
 
+    def _track_object(self, frame) -> None:
+        pose = np.asarray(frame.object_pose[:3], float)
+        if len(self.object_first) < TRACK_FRAMES:
+            self.object_first.append(pose)
+            self.object_at_start = np.mean(self.object_first, axis=0)
+        self.object_seen.append(pose)
+
     def _blocked(self, frame, moved):
         """Flag a move that did not do what it says (applied, but the hand is against something), once
         per command, half a second of rig time after it: the wrist short of where it was sent, or the
@@ -253,7 +271,9 @@ class OperatorSession:
             return moved
         gap = np.asarray(self.robot.wrist[:3], float) - np.asarray(frame.wrist_pose[:3], float)
         short = float(np.linalg.norm(gap))
-        pushed = float(np.linalg.norm(np.asarray(frame.object_pose[:3], float) - self.object_at_start))
+        if len(self.object_seen) < TRACK_FRAMES:
+            return moved  # not enough readings yet to tell a push from the tracker's noise
+        pushed = float(np.linalg.norm(np.mean(self.object_seen, axis=0) - self.object_at_start))
         if short > max(0.5 * self.robot.config.step_m, 0.002):
             self._fate(f"wrist blocked: {short * 1000:.0f} mm short of where it was sent (against something?)")
         elif pushed > self.pushed_reported + PUSHED_M:

@@ -52,3 +52,31 @@ def test_a_calibrated_predictor_draws_its_reliability_on_the_diagonal():
     _, bent = _points(svg.reliability(_record(y, p**3)))  # overconfident in "unstable": off the diagonal
     assert max(abs(yy - (y0 + (x - x0) * (y1 - y0) / (x1 - x0))) for x, yy in bent) > 20
     assert len(svg.entry_figures(_record(y, p))) == 4
+
+
+def test_a_learning_curve_and_pose_noise_are_drawn_where_the_record_has_them(monkeypatch):
+    def score(mean):
+        return {"accuracy": {"mean": mean, "std": 0.02}, "balanced_accuracy": {"mean": mean, "std": 0.02}}
+
+    base = _record([0, 1, 0, 1], [0.2, 0.8, 0.3, 0.7])
+    curve = {
+        **base,
+        "task": {"protocol": {"kind": "learning_curve"}, "main_score": "balanced_accuracy"},
+        "run": {"variants": []},
+    }
+    summaries = {"10": score(0.6), "50": score(0.7), "100": score(0.8)}
+    noisy = {
+        **base,
+        "task": {"protocol": {"kind": "rdcv"}, "main_score": "balanced_accuracy"},
+        "run": {"variants": [["pose-5", 5.0, 5.0], ["pose-10", 10.0, 10.0]]},
+        "variant_summary": {"pose-5": {"": score(0.7)}, "pose-10": {"": score(0.6)}},
+    }
+    monkeypatch.setattr(svg, "summary", lambda r: summaries if r is curve else {"": score(0.8)})
+    figures = svg.entry_figures(curve)
+    assert list(figures) == ["roc", "p_stable", "log_odds", "reliability", "learning_curve"]
+    (line,) = [p for p in _points(figures["learning_curve"]) if len(p) == 3]  # the mean over 3 sizes
+    assert line[0][1] > line[1][1] > line[2][1]  # rising: higher on screen is a smaller y
+    figures = svg.entry_figures(noisy)
+    assert "pose_noise" in figures and "learning_curve" not in figures
+    (line,) = [p for p in _points(figures["pose_noise"]) if len(p) == 3]  # 0, 5 and 10 mm
+    assert line[0][1] < line[1][1] < line[2][1]  # falling with the noise

@@ -95,6 +95,12 @@ def test_a_pushed_object_and_a_k_without_contact_are_said_on_the_screen(tmp_path
     assert "discarded trial 1" in fates and out is None  # nothing kept, nothing written
 
 
+def test_an_untouched_object_is_not_reported_pushed(tmp_path):
+    """The tracker's 2 mm noise an axis is no push: nothing on the screen for a wrist left alone."""
+    out, screens = _session(tmp_path, [""] * 150 + ["w"] * 3 + [""] * 100, rig=_NoOutcome())
+    assert len(screens) > 5 and not any("object pushed" in line for s in screens for line in s)
+
+
 def _NoOutcome():
     """The live rig as hardware is: it cannot run an outcome test by itself, the operator labels it."""
     return OperatorLabelled(_rig("pybullet", 100))

@@ -75,6 +75,7 @@ def environment() -> dict[str, str]:
 
 def blas_core() -> str | None:
     """The kernel family OpenBLAS loaded in this process (threadpoolctl), None without OpenBLAS."""
+    import numpy  # noqa: F401  (loads OpenBLAS: threadpoolctl lists only the libraries already loaded)
     from threadpoolctl import threadpool_info
 
     return next((i.get("architecture") for i in threadpool_info() if i.get("internal_api") == "openblas"), None)

@@ -71,3 +71,14 @@ def test_a_process_on_other_kernels_is_not_pinned_and_a_trial_there_is_refused(t
     )
     assert done.stdout.split() == ["False", "Haswell", "Sandybridge"]  # the user's own setting comes back
     assert done.returncode == 1 and "start it with OPENBLAS_CORETYPE='Haswell'" in done.stderr
+
+
+def test_a_fresh_process_names_the_pins_before_it_imports_numpy_itself():
+    """./dev asks a bare process for the pins (it imports nothing else first): the answer must not
+    depend on whether numpy, and so OpenBLAS, happened to be loaded by an earlier import."""
+    if not kernels.supported():
+        pytest.skip("this CPU cannot run the pinned kernels")
+    code = "from recorders.pybullet_rig import kernels; print(sorted(kernels.environment()))"
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout
+    assert out.strip() == "['NPY_DISABLE_CPU_FEATURES', 'OPENBLAS_CORETYPE']"

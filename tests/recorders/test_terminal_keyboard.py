@@ -217,7 +217,7 @@ def test_every_key_shows_its_effect_on_the_screen(bridge, tmp_path):
         _tmux("send-keys", "-t", session, "]")
         _wait_for(session, "step 32 mm (the")  # "(the largest)": the limit is named, not a silent repeat
         _tmux("send-keys", "-t", session, "q")
-        _wait_for(session, "q: press q again to end the session (trial 1 is not kept; 0 kept)")
+        _wait_for(session, "q: press q again to end the session (trial 1 is not")  # the line wraps at 160
         _tmux("send-keys", "-t", session, "q")
         screen = _wait_for(session, "SESSION-EXIT-")
         assert "SESSION-EXIT-0" in screen and "session over: ended with q, 0 trial(s) kept" in screen

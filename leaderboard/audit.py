@@ -136,13 +136,22 @@ def verify_leaderboard(
 
 def rescore_leaderboard(folder: Path) -> list[str]:
     """Score every filed record again with today's metric set and version, and re-sign it (the
-    explicit step after a metric is added; verifying never re-scores)."""
+    explicit step after a metric is added; verifying never re-scores). Every record must verify as
+    filed (its parts and its signature against the folder's trusted keys) before any is re-signed:
+    re-signing an edited record would make the edit valid. Nothing is written when one does not."""
+    from graspbench.errors import SubmissionError
     from graspbench.harness.results import rescore, save
     from leaderboard.signing import sign, signing_key
 
+    keys = trusted_keys(folder)
+    files = record_files(folder)
+    for path in files:
+        problems = verify_record(load(path), keys=keys, rescore_scores=False)
+        if problems:
+            raise SubmissionError(f"{path}: {problems[0]}; not re-signed, nothing was written")
     key, where = signing_key()
     lines = []
-    for path in record_files(folder):
+    for path in files:
         record = load(path)
         before = record.get("metrics", {"version": 1})["version"]
         again = sign(rescore({k: v for k, v in record.items() if k != "verification"}, upgrade=True), key)

@@ -477,3 +477,22 @@ def test_best_is_among_entries_on_the_most_repeats_and_rows_go_by_score(board, t
     assert [name for name, _ in rows] == ["on-one-repeat 1.0", "example-total-pressure 1.0", "worse 1.0"]
     best = [name for name, row in rows if "class='best'" in row]
     assert best == ["example-total-pressure 1.0"]  # the highest mean is on 1 repeat of 2: not the best
+
+
+def test_rescoring_re_signs_only_records_that_verify_as_filed(board, tmp_path):
+    from leaderboard.audit import rescore_leaderboard
+
+    intact = tmp_path / "intact"
+    shutil.copytree(board[0], intact)
+    (line,) = rescore_leaderboard(intact)
+    assert "signed with" in line and verify_leaderboard(intact) == []
+    edited = tmp_path / "edited"
+    shutil.copytree(board[0], edited)
+    target = edited / board[1].relative_to(board[0])
+    record = load(target)
+    record["units"][0]["p"][0] = 1.0 - record["units"][0]["p"][0]  # a prediction changed after signing
+    save(record, target)
+    before = tree_digest(edited)
+    with pytest.raises(SubmissionError, match=r"units\[0\] changed since the record was signed .*; not re-signed"):
+        rescore_leaderboard(edited)
+    assert tree_digest(edited) == before  # the edit was not made valid, nothing was written

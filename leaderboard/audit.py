@@ -51,6 +51,21 @@ def _rerun(record: dict, data) -> dict:
         return load(again)
 
 
+def signed_records(folder: Path) -> tuple[list[dict], list[str]]:
+    """The records of a leaderboard folder that verify as filed (every signed part, and the signature
+    against the folder's trusted keys; the scores are not recomputed), and one line per record left
+    out. What ``leaderboard build`` renders: a record edited after signing never reaches the page."""
+    keys, kept, left_out = trusted_keys(folder), [], []
+    for path in record_files(folder):
+        record = load(path)
+        problems = verify_record(record, keys=keys, rescore_scores=False)
+        if problems:
+            left_out.append(f"{path}: {problems[0]}")
+        else:
+            kept.append(record)
+    return kept, left_out
+
+
 RESCORE = ("all", "one per task")
 
 

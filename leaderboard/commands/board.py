@@ -36,11 +36,18 @@ def run(args) -> int:
         print(f"wrote {args.out}; add this entry to the leaderboard's keys.json to trust it:")
         print(json.dumps(entry, indent=1))
         return 0
-    from leaderboard.site import build_site, records_in
+    from leaderboard.site import build_site
 
     folder = Path(args.leaderboard)
     if args.action == "build":
-        print(build_site(records_in(folder / "records"), args.out))
+        import sys
+
+        from leaderboard.audit import signed_records
+
+        records, left_out = signed_records(folder)  # a page shows what verifies: an edited record is left out
+        for line in left_out:
+            print(f"left out: {line}", file=sys.stderr)
+        print(build_site(records, args.out))
         return 0
     if args.action == "rescore":
         from leaderboard.audit import rescore_leaderboard

@@ -496,3 +496,20 @@ def test_rescoring_re_signs_only_records_that_verify_as_filed(board, tmp_path):
     with pytest.raises(SubmissionError, match=r"units\[0\] changed since the record was signed .*; not re-signed"):
         rescore_leaderboard(edited)
     assert tree_digest(edited) == before  # the edit was not made valid, nothing was written
+
+
+def test_the_page_command_leaves_out_a_record_edited_after_signing(board, tmp_path, capsys):
+    from graspbench.cli.main import main
+
+    copy_ = tmp_path / "copy"
+    shutil.copytree(board[0], copy_)
+    assert main(["leaderboard", "build", "--leaderboard", str(copy_), "--out", str(tmp_path / "site")]) == 0
+    assert "example-total-pressure 1.0" in (tmp_path / "site" / "index.html").read_text()
+    target = copy_ / board[1].relative_to(board[0])
+    record = load(target)
+    record["summary"][""]["accuracy"]["mean"] = 0.99  # a better score, typed in
+    save(record, target)
+    capsys.readouterr()
+    assert main(["leaderboard", "build", "--leaderboard", str(copy_), "--out", str(tmp_path / "site")]) == 0
+    assert "left out: " in capsys.readouterr().err
+    assert "example-total-pressure 1.0" not in (tmp_path / "site" / "index.html").read_text()

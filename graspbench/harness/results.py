@@ -298,6 +298,13 @@ def load_with_packing(path: str | Path) -> tuple[dict, str | None]:
     return record, arrays
 
 
+def same_copy(a: dict, b: dict) -> bool:
+    """Whether two records were scored on the same copy of their data: the same bytes, or the same
+    content digest where both records have one."""
+    da, db = a["dataset"], b["dataset"]
+    return da["fingerprint"] == db["fingerprint"] or bool(da.get("content") and da.get("content") == db.get("content"))
+
+
 def data_generation(record: dict) -> int | None:
     """Which reference copy of its dataset a record was scored on (0: the current reference, 1: the
     one before, ...; None: not reference data), from today's ``references.json`` and the record's
@@ -330,6 +337,13 @@ def compare_table(records: list[dict], metric: str | None = None, alpha: float =
     tasks = {r["task"]["id"] for r in records}
     if len(tasks) != 1:
         raise DatasetError(f"records of different tasks cannot be compared: {', '.join(sorted(tasks))}")
+    other = [r for r in records[1:] if not same_copy(records[0], r)]
+    if other:  # fold-by-fold pairing needs the same grasps: another copy may hold other trials
+        raise DatasetError(
+            f"records scored on different copies of {records[0]['task']['dataset']} cannot be paired: "
+            f"{records[0]['predictor']['name']} on {records[0]['dataset']['fingerprint']}, "
+            f"{other[0]['predictor']['name']} on {other[0]['dataset']['fingerprint']}"
+        )
     metric = metric or records[0]["task"]["main_score"]
     tag = next(iter(records[0]["summary"]))
     rows = sorted(

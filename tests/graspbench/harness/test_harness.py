@@ -296,6 +296,10 @@ def test_evaluate_compare_and_plot_commands(synthetic_root, tmp_path):
     spec = f"{tests_dir}/harness_predictors.py:Pressure"
     assert main([*base[:1], spec, *base[1:], "--out", str(tmp_path / "p.json"), "--jobs", "2"]) == 0
     assert main(["compare", str(tmp_path / "a.json"), str(tmp_path / "p.json")]) == 0
+    elsewhere = json.loads((tmp_path / "p.json").read_text())
+    elsewhere["dataset"].update(fingerprint="0" * 16, content="1" * 16)  # as if scored on another recording
+    (tmp_path / "q.json").write_text(json.dumps(elsewhere))
+    assert main(["compare", str(tmp_path / "a.json"), str(tmp_path / "q.json")]) == 2  # not paired across copies
     assert main(["plot", str(tmp_path / "a.json"), str(tmp_path / "p.json"), "--out", str(tmp_path / "fig")]) == 0
     figures = sorted(p.name for p in (tmp_path / "fig").iterdir())
     assert figures == ["cli-log_odds.png", "cli-p_stable.png", "cli-reliability.png", "cli-roc.png"]

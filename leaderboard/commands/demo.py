@@ -108,10 +108,8 @@ def run(args) -> int:
         if unknown:
             from graspbench.utils.names import did_you_mean
 
-            named = ", ".join(
-                n + (f" ({did_you_mean(n, shipped).removeprefix('; ')})" if did_you_mean(n, shipped) else "")
-                for n in unknown
-            )
+            hints = {n: did_you_mean(n, shipped).removeprefix("; ") for n in unknown}
+            named = ", ".join(n + (f" ({hints[n]})" if hints[n] else "") for n in unknown)
             raise RegistryError(f"--baselines: {named} not among the shipped {', '.join(shipped)}")
         shipped = wanted
     out = args.out or Path("demo-output") / args.rig

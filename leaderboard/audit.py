@@ -51,10 +51,11 @@ def _rerun(record: dict, data) -> dict:
         return load(again)
 
 
-def signed_records(folder: Path) -> tuple[list[dict], list[str]]:
+def signed_records(folder: Path) -> tuple[list[tuple[Path, dict]], list[str]]:
     """The records of a leaderboard folder that verify as filed (every signed part, and the signature
-    against the folder's trusted keys; the scores are not recomputed), and one line per record left
-    out. What ``leaderboard build`` renders: a record edited after signing never reaches the page."""
+    against the folder's trusted keys; the scores are not recomputed), as ``(file, record)``, and one
+    line per record left out. What ``leaderboard build`` renders and ``rescore`` may re-sign: a record
+    edited after signing never reaches a page, nor a new signature."""
     keys, kept, left_out = trusted_keys(folder), [], []
     for path in record_files(folder):
         record = load(path)
@@ -62,7 +63,7 @@ def signed_records(folder: Path) -> tuple[list[dict], list[str]]:
         if problems:
             left_out.append(f"{path}: {problems[0]}")
         else:
-            kept.append(record)
+            kept.append((path, record))
     return kept, left_out
 
 
@@ -158,16 +159,12 @@ def rescore_leaderboard(folder: Path) -> list[str]:
     from graspbench.harness.results import rescore, save
     from leaderboard.signing import sign, signing_key
 
-    keys = trusted_keys(folder)
-    files = record_files(folder)
-    for path in files:
-        problems = verify_record(load(path), keys=keys, rescore_scores=False)
-        if problems:
-            raise SubmissionError(f"{path}: {problems[0]}; not re-signed, nothing was written")
+    kept, left_out = signed_records(folder)
+    if left_out:
+        raise SubmissionError(f"{left_out[0]}; not re-signed, nothing was written")
     key, where = signing_key()
     lines = []
-    for path in files:
-        record = load(path)
+    for path, record in kept:
         before = record.get("metrics", {"version": 1})["version"]
         again = sign(rescore({k: v for k, v in record.items() if k != "verification"}, upgrade=True), key)
         save(again, path)

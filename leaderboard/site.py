@@ -133,8 +133,7 @@ def _interval(s: dict, metric: str, digits: int = 3) -> str:
 
 
 def _standing(record: dict) -> str:
-    name = record["dataset"].get("name") or record["task"]["dataset"]
-    return describe_generation(name, data_generation(record))
+    return describe_generation(record["task"]["dataset"], data_generation(record))  # the signed task's dataset
 
 
 def _ranked_copy(records: list[dict]) -> tuple[list[dict], list[dict]]:

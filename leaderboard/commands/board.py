@@ -44,10 +44,10 @@ def run(args) -> int:
 
         from leaderboard.audit import signed_records
 
-        records, left_out = signed_records(folder)  # a page shows what verifies: an edited record is left out
+        kept, left_out = signed_records(folder)  # a page shows what verifies: an edited record is left out
         for line in left_out:
             print(f"left out: {line}", file=sys.stderr)
-        print(build_site(records, args.out))
+        print(build_site([record for _, record in kept], args.out))
         return 0
     if args.action == "rescore":
         from leaderboard.audit import rescore_leaderboard

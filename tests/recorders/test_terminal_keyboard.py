@@ -190,8 +190,9 @@ def _wrist_x(screen: str) -> float:
 def test_every_key_shows_its_effect_on_the_screen(bridge, tmp_path):
     session = _start(tmp_path, bridge, tmp_path / "keys", 1, "keys")
     try:
-        screen = _wait_for(session, "phase: approach")
-        assert "q end" in screen and "? all keys" in screen  # the help line names every key, q too
+        # the help line is the screen's last: waiting for it, not the first line, reads a whole redraw
+        screen = _wait_for(session, "? all keys, q end")
+        assert "phase: approach" in screen  # the help line names every key, q too
         assert "step 4 mm" in screen and "preshape 0 deg" in screen and "hand open" in screen
         contact, *texels = screen.split("finger1_proximal", 1)[1].split("\n\n", 1)[0].splitlines()[1:]
         assert "contact" not in contact and "".join(texels).strip() == ""  # out of contact; the noise stays blank
